@@ -47,7 +47,7 @@ if [ -z "$system_ros" ]; then
   fi
   # The ros2 stand-in, only where no real ros2cli is installed.
   if ! "$venv/bin/python" -c 'import ros2cli' 2>/dev/null; then
-    install -m 755 tools/ros2_standin/ros2 "$venv/bin/ros2"
+    printf '#!/bin/sh\nexec "%s/bin/python" "%s/tools/ros2_standin/ros2" "$@"\n' "$venv" "$root" > "$venv/bin/ros2"; chmod 755 "$venv/bin/ros2"
   fi
 fi
 

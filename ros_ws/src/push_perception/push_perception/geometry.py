@@ -1,0 +1,420 @@
+"""Mask geometry shared by every part of the project (numpy + OpenCV, no ROS).
+
+Conventions (docs/ARCHITECTURE.md): pixels are (u, v) = (column, row) with integer values at pixel
+centres; table points are (x, y) metres in `table`; masks are 2-D arrays, foreground > 0. A camera
+maps pixels to the table by intersecting pixel rays with the plane z = plane_height, which for a
+pinhole is the homography `H_table_from_pix`.
+"""
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+PUSHER_RADIUS = 0.005
+PUSH_FORWARD = 0.025
+
+
+def quat_to_matrix(q_xyzw) -> np.ndarray:
+    """Rotation matrix of a quaternion (x, y, z, w); it need not be normalised."""
+    x, y, z, w = np.asarray(q_xyzw, dtype=float)
+    n = x * x + y * y + z * z + w * w
+    if not np.isfinite(n) or n < 1e-12:
+        raise ValueError(f'camera quaternion {q_xyzw} is not a rotation')
+    s = 2.0 / n
+    return np.array([
+        [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
+        [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
+        [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)]])
+
+
+def _apply_h(H: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+    w = H[2, 0] * pts[:, 0] + H[2, 1] * pts[:, 1] + H[2, 2]
+    x = (H[0, 0] * pts[:, 0] + H[0, 1] * pts[:, 1] + H[0, 2]) / w
+    y = (H[1, 0] * pts[:, 0] + H[1, 1] * pts[:, 1] + H[1, 2]) / w
+    return np.stack([x, y], axis=1)
+
+
+class CameraModel:
+    """Pinhole camera (no distortion) whose pixel rays meet the table plane z = plane_height.
+
+    K: 3x3 intrinsics; cam_pos: optical centre in `table`; cam_quat_xyzw: orientation of
+    `camera_optical` (x right, y down, z forward) in `table`.
+    """
+
+    def __init__(self, K, width: int, height: int, cam_pos, cam_quat_xyzw, plane_height: float = 0.02):
+        K = np.asarray(K, dtype=float).reshape(3, 3)
+        if not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0 or abs(K[2, 2] - 1.0) > 1e-9:
+            raise ValueError(f'camera intrinsics are not a pinhole K: {K.flatten().tolist()}')
+        if int(width) <= 0 or int(height) <= 0:
+            raise ValueError(f'camera size must be positive, got {width}x{height}')
+        pos = np.asarray(cam_pos, dtype=float).reshape(3)
+        R = quat_to_matrix(cam_quat_xyzw)
+        if not np.all(np.isfinite(pos)) or pos[2] <= plane_height or R[2, 2] >= 0:
+            raise ValueError(f'camera at {pos.tolist()} does not look down at the plane z={plane_height}')
+        self.K, self.width, self.height = K, int(width), int(height)
+        self.position, self.rotation, self.plane_height = pos, R, float(plane_height)
+        M = np.array([[1.0, 0.0, -pos[0]], [0.0, 1.0, -pos[1]], [0.0, 0.0, plane_height - pos[2]]])
+        self.H_pix_from_table = K @ R.T @ M
+        self.H_table_from_pix = np.linalg.inv(self.H_pix_from_table)
+
+    @classmethod
+    def from_dict(cls, info: dict, plane_height: float = 0.02) -> 'CameraModel':
+        """From the dict of `push_sim.world.PushWorld.camera_info()` (K, width, height, position, quaternion)."""
+        return cls(info['K'], info['width'], info['height'], info['position'], info['quaternion'], plane_height)
+
+    def pixels_to_table(self, uv) -> np.ndarray:
+        """(N,2) pixels (u, v) -> (N,2) table points (x, y) on the plane."""
+        return _apply_h(self.H_table_from_pix, uv)
+
+    def table_to_pixels(self, xy) -> np.ndarray:
+        """(N,2) table points (x, y) on the plane -> (N,2) pixels (u, v)."""
+        return _apply_h(self.H_pix_from_table, xy)
+
+    def pixel_areas(self, uv) -> np.ndarray:
+        """(N,) table area (m^2) that the pixel centred at each uv covers."""
+        uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+        H = self.H_table_from_pix
+        w = H[2, 0] * uv[:, 0] + H[2, 1] * uv[:, 1] + H[2, 2]
+        return np.abs(np.linalg.det(H) / w ** 3)
+
+
+@dataclass
+class MaskState:
+    """What one mask says about the object. Invalid states carry NaN VCOMs and empty contours."""
+
+    valid: bool
+    reason: str
+    blob_count: int
+    vcom: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    vcom_px: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    area: float = 0.0
+    contour: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    normals: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+
+
+def _single_blob(mask, min_blob_area_px: int):
+    """(blob bool image or None, blob_count, reason): the one connected component >= min area."""
+    mask = np.asarray(mask)
+    if mask.ndim != 2 or mask.size == 0:
+        return None, 0, f'mask must be a non-empty 2-D image, got shape {mask.shape}'
+    fg = (mask > 0).astype(np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    big = np.flatnonzero(areas >= min_blob_area_px) + 1
+    if big.size == 0:
+        biggest = int(areas.max()) if areas.size else 0
+        return None, 0, f'empty mask: no blob of at least {min_blob_area_px} px (largest {biggest} px)'
+    if big.size > 1:
+        sizes = ', '.join(str(int(a)) for a in sorted(areas[big - 1], reverse=True))
+        return None, int(big.size), f'{big.size} blobs of at least {min_blob_area_px} px ({sizes} px)'
+    blob = labels == big[0] if n > 2 else fg.astype(bool)
+    return blob, 1, ''
+
+
+def _vcom_area(blob: np.ndarray, camera: CameraModel):
+    """Area-weighted table centroid (2,) and table area (m^2) of the foreground pixels."""
+    v, u = np.nonzero(blob)
+    uv = np.stack([u, v], axis=1).astype(float)
+    w = camera.pixel_areas(uv)
+    xy = camera.pixels_to_table(uv)
+    area = float(w.sum())
+    return (w[:, None] * xy).sum(axis=0) / area, area
+
+
+def _resample_closed(pts: np.ndarray, spacing: float) -> np.ndarray:
+    """A closed polyline resampled to n points at (near) uniform arc-length spacing."""
+    closed = np.vstack([pts, pts[:1]])
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(closed, axis=0), axis=1))])
+    n = max(8, int(round(s[-1] / spacing)))
+    t = np.arange(n) * (s[-1] / n)
+    return np.stack([np.interp(t, s, closed[:, 0]), np.interp(t, s, closed[:, 1])], axis=1)
+
+
+def contour_normals(contour: np.ndarray, half_window: int = 3) -> np.ndarray:
+    """Outward unit normals of a CCW closed contour, tangents averaged over +-half_window points."""
+    t = np.zeros_like(contour)
+    for j in range(1, max(1, half_window) + 1):
+        t += np.roll(contour, -j, axis=0) - np.roll(contour, j, axis=0)
+    n = np.stack([t[:, 1], -t[:, 0]], axis=1)
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+
+
+def _signed_area(poly: np.ndarray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def mask_state(mask, camera: CameraModel, min_blob_area_px: int = 20, contour_spacing: float = 0.003,
+               normal_smoothing: float = 0.009) -> MaskState:
+    """VCOM, area, outer contour (CCW in `table`) and outward normals of a one-blob mask.
+
+    Components smaller than min_blob_area_px are ignored as noise; blob_count counts the others.
+    The contour follows the pixel edges (pixel-centre boundary moved out by half a pixel), resampled
+    every contour_spacing metres; normals average the tangent over +-normal_smoothing metres.
+    """
+    blob, count, reason = _single_blob(mask, min_blob_area_px)
+    if blob is None:
+        return MaskState(False, reason, count)
+    vcom, area = _vcom_area(blob, camera)
+    contours, _ = cv2.findContours(blob.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    px = max(contours, key=len).reshape(-1, 2).astype(float)
+    pts = camera.pixels_to_table(px)
+    if _signed_area(pts) < 0:
+        pts = pts[::-1]
+    pts = _resample_closed(pts, contour_spacing)
+    normals = contour_normals(pts, int(round(normal_smoothing / contour_spacing)))
+    half_pixel = 0.5 * np.sqrt(area / np.count_nonzero(blob))
+    contour = pts + half_pixel * normals
+    vcom_px = camera.table_to_pixels(vcom[None])[0]
+    return MaskState(True, '', 1, vcom, vcom_px, area, contour, normals)
+
+
+@dataclass
+class Contacts:
+    """First contacts of a batch of pushes; points, normals are NaN and travel inf where touch is False."""
+
+    touch: np.ndarray            # (N,) bool: the pusher meets the object on the segment
+    point: np.ndarray            # (N,2) contact point on the contour (m, `table`)
+    normal: np.ndarray           # (N,2) outward unit contour normal there
+    travel: np.ndarray           # (N,) distance of the pusher centre along the segment at contact
+    start_overlaps: np.ndarray   # (N,) bool: the pusher already overlaps the object at the start
+
+
+def _interp_normals(normals: np.ndarray, idx: np.ndarray, t: np.ndarray) -> np.ndarray:
+    n = (1 - t)[:, None] * normals[idx] + t[:, None] * normals[(idx + 1) % len(normals)]
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+
+
+def _inside(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """(N,) crossing-number point-in-polygon test."""
+    a, b = poly[None, :, :], np.roll(poly, -1, axis=0)[None, :, :]
+    px, py = points[:, None, 0], points[:, None, 1]
+    crosses = (a[..., 1] > py) != (b[..., 1] > py)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        xi = a[..., 0] + (py - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
+    return (np.count_nonzero(crosses & (px < xi), axis=1) % 2) == 1
+
+
+def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS) -> Contacts:
+    """Where a disc of `radius` moving from each start to its end first touches the contour polygon.
+
+    Exact for the polygon: the disc centre's path is intersected with the polygon grown by radius
+    (edges offset outward, discs at vertices). A start that already overlaps gets travel 0 and the
+    closest contour point. Vectorised over pushes x contour edges.
+    """
+    P = np.asarray(contour, dtype=float)
+    nrm = np.asarray(normals, dtype=float)
+    S = np.atleast_2d(np.asarray(starts, dtype=float))
+    D = np.atleast_2d(np.asarray(ends, dtype=float)) - S
+    length = np.linalg.norm(D, axis=1)
+    d = D / np.where(length > 0, length, 1.0)[:, None]
+    E = np.roll(P, -1, axis=0) - P
+    elen = np.maximum(np.linalg.norm(E, axis=1), 1e-12)
+    u = E / elen[:, None]
+    ne = np.stack([u[:, 1], -u[:, 0]], axis=1)
+
+    wx = S[:, None, 0] - P[None, :, 0]
+    wy = S[:, None, 1] - P[None, :, 1]
+    # Edges offset outward by radius, entered from outside (d . ne < 0).
+    dn = d[:, None, 0] * ne[None, :, 0] + d[:, None, 1] * ne[None, :, 1]
+    wn = wx * ne[None, :, 0] + wy * ne[None, :, 1]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        s_edge = (radius - wn) / dn
+    te = ((wx + s_edge * d[:, None, 0]) * u[None, :, 0] + (wy + s_edge * d[:, None, 1]) * u[None, :, 1]) / elen
+    s_edge = np.where((dn < -1e-12) & (s_edge >= 0) & (te >= 0) & (te <= 1), s_edge, np.inf)
+    # Discs at the vertices.
+    b = wx * d[:, None, 0] + wy * d[:, None, 1]
+    disc = b * b - (wx * wx + wy * wy - radius * radius)
+    s_vert = -b - np.sqrt(np.maximum(disc, 0.0))
+    s_vert = np.where((disc >= 0) & (s_vert >= 0) & (length[:, None] > 0), s_vert, np.inf)
+
+    rows = np.arange(len(S))
+    ie, iv = np.argmin(s_edge, axis=1), np.argmin(s_vert, axis=1)
+    se, sv = s_edge[rows, ie], s_vert[rows, iv]
+    use_edge = se <= sv
+    travel = np.where(use_edge, se, sv)
+    t_edge = np.clip(te[rows, ie], 0, 1)
+    point = np.where(use_edge[:, None], S + se[:, None] * d - radius * ne[ie], P[iv])
+    normal = np.where(use_edge[:, None], _interp_normals(nrm, ie, t_edge), nrm[iv])
+
+    # Starts that already overlap the object: closest contour point, travel 0.
+    tc = np.clip((wx * u[None, :, 0] + wy * u[None, :, 1]) / elen, 0, 1)
+    cx, cy = P[None, :, 0] + tc * E[None, :, 0], P[None, :, 1] + tc * E[None, :, 1]
+    dist2 = (S[:, None, 0] - cx) ** 2 + (S[:, None, 1] - cy) ** 2
+    ic = np.argmin(dist2, axis=1)
+    overlaps = (dist2[rows, ic] < radius * radius) | _inside(S, P)
+    if overlaps.any():
+        travel[overlaps] = 0.0
+        point[overlaps] = np.stack([cx[rows, ic], cy[rows, ic]], axis=1)[overlaps]
+        normal[overlaps] = _interp_normals(nrm, ic, tc[rows, ic])[overlaps]
+
+    touch = travel <= length
+    point[~touch] = np.nan
+    normal[~touch] = np.nan
+    travel[~touch] = np.inf
+    return Contacts(touch, point, normal, travel, overlaps)
+
+
+def push_end(start, direction, contour, normals, forward: float = PUSH_FORWARD,
+             radius: float = PUSHER_RADIUS) -> np.ndarray:
+    """End point(s) of the convention's push: the pusher centre `forward` beyond its first contact.
+
+    start, direction: (2,) or (N,2), broadcast; returns (2,) or (N,2), NaN where the ray from the
+    start along the direction never touches the object.
+    """
+    single = np.ndim(start) == 1 and np.ndim(direction) == 1
+    S, d = np.broadcast_arrays(np.atleast_2d(np.asarray(start, dtype=float)),
+                               np.atleast_2d(np.asarray(direction, dtype=float)))
+    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    c = first_contacts(contour, normals, S, S + 10.0 * d, radius)
+    end = S + (c.travel + forward)[:, None] * d
+    end[~c.touch] = np.nan
+    return end[0] if single else end
+
+
+def table_crop(mask, camera: CameraModel, center_xy, size: int = 64, resolution: float = 0.003,
+               interpolation: str = 'linear') -> np.ndarray:
+    """(size, size) uint8 0/255 table-aligned crop centred at center_xy; row 0 is +y, columns grow with +x.
+
+    'linear' interpolates the 0/255 mask and thresholds at half (the edge lands on pixel edges);
+    'nearest' takes the nearest pixel.
+    """
+    c = (size - 1) / 2.0
+    cx, cy = float(center_xy[0]), float(center_xy[1])
+    table_from_cell = np.array([[resolution, 0.0, cx - c * resolution],
+                                [0.0, -resolution, cy + c * resolution],
+                                [0.0, 0.0, 1.0]])
+    src = np.where(np.asarray(mask) > 0, 255, 0).astype(np.uint8)
+    flag = cv2.INTER_NEAREST if interpolation == 'nearest' else cv2.INTER_LINEAR
+    out = cv2.warpPerspective(src, camera.H_pix_from_table @ table_from_cell, (size, size),
+                              flags=flag | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+    return np.where(out >= 128, 255, 0).astype(np.uint8)
+
+
+def rigid_matrix(dx: float, dy: float, dyaw: float, center) -> np.ndarray:
+    """3x3 table transform: rotate by dyaw (CCW about +z) about center, then translate by (dx, dy)."""
+    c, s = np.cos(dyaw), np.sin(dyaw)
+    px, py = float(center[0]), float(center[1])
+    return np.array([[c, -s, px - c * px + s * py + dx],
+                     [s, c, py - s * px - c * py + dy],
+                     [0.0, 0.0, 1.0]])
+
+
+def transform_mask(mask, camera: CameraModel, dx: float, dy: float, dyaw: float, center=None) -> np.ndarray:
+    """The mask moved rigidly in `table`: rotated by dyaw about its VCOM (or center), then moved by (dx, dy).
+
+    Same image size, uint8 0/255. Raises ValueError for an empty mask when no center is given.
+    """
+    src = np.where(np.asarray(mask) > 0, 255, 0).astype(np.uint8)
+    if center is None:
+        if not src.any():
+            raise ValueError('cannot transform an empty mask about its VCOM')
+        center, _ = _vcom_area(src > 0, camera)
+    T = rigid_matrix(dx, dy, dyaw, center)
+    H = camera.H_pix_from_table @ np.linalg.inv(T) @ camera.H_table_from_pix
+    out = cv2.warpPerspective(src, H, (src.shape[1], src.shape[0]),
+                              flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP, borderValue=0)
+    return np.where(out >= 128, 255, 0).astype(np.uint8)
+
+
+@dataclass
+class RelPose:
+    """Pose of mask b relative to mask a: b = a rotated by dyaw about a's VCOM, then moved by (dx, dy)."""
+
+    dx: float
+    dy: float
+    dyaw: float              # rad in [-pi, pi)
+    overlap: float           # IoU of the VCOM-centred masks after rotating a by dyaw
+    ambiguous: bool          # another rotation > ambiguity_sep_deg away fits nearly as well
+    second_dyaw: float       # best rotation at least ambiguity_sep_deg from dyaw (rad)
+    second_overlap: float
+
+
+def _rotation_ious(crop_a: np.ndarray, crop_b: np.ndarray, resolution: float, angles: np.ndarray) -> np.ndarray:
+    """IoU of crop_b with crop_a rotated by each angle (CCW in `table`) about the crop centres."""
+    n = crop_a.shape[0]
+    c = (n - 1) / 2.0
+    ia, ja = np.nonzero(crop_a)
+    b = crop_b > 0
+    na, nb = len(ia), int(b.sum())
+    x, y = ja - c, c - ia                    # cells, table-aligned (row 0 = +y)
+    cs, sn = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    j = np.rint(cs * x - sn * y + c).astype(np.intp)
+    i = np.rint(c - (sn * x + cs * y)).astype(np.intp)
+    ok = (i >= 0) & (i < n) & (j >= 0) & (j < n)
+    hits = np.count_nonzero(b[np.where(ok, i, 0), np.where(ok, j, 0)] & ok, axis=1)
+    return hits / np.maximum(na + nb - hits, 1)
+
+
+def _wrap(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 2.0,
+                  fine_step_deg: float = 0.25, ambiguity_sep_deg: float = 20.0,
+                  ambiguity_margin: float = 0.04, min_blob_area_px: int = 20) -> RelPose:
+    """Relative pose of two masks of the same object: VCOM difference + IoU rotation search.
+
+    Coarse search over [-180, 180) every coarse_step_deg on coarse VCOM-centred table crops, then
+    refinement every fine_step_deg on half-pixel crops around the best peak and around the best other
+    peak at least ambiguity_sep_deg away; ambiguous when that one's IoU is within ambiguity_margin.
+    Raises ValueError (with the reason) when either mask is not a single blob.
+    """
+    blobs = []
+    for name, m in (('a', mask_a), ('b', mask_b)):
+        blob, _, reason = _single_blob(m, min_blob_area_px)
+        if blob is None:
+            raise ValueError(f'mask {name}: {reason}')
+        v, u = np.nonzero(blob)
+        corners = np.array([[u.min() - 1, v.min() - 1], [u.max() + 1, v.min() - 1],
+                            [u.min() - 1, v.max() + 1], [u.max() + 1, v.max() + 1]], dtype=float)
+        vcom, area = _vcom_area(blob, camera)
+        reach = np.linalg.norm(camera.pixels_to_table(corners) - vcom, axis=1).max()
+        blobs.append((blob, vcom, reach, np.sqrt(area / len(v))))
+    (blob_a, va, ra, pix), (blob_b, vb, rb, _) = blobs
+    reach = max(ra, rb)
+
+    def crops(res):
+        size = int(np.ceil(2 * reach / res)) + 3
+        return table_crop(blob_a, camera, va, size, res), table_crop(blob_b, camera, vb, size, res)
+
+    coarse_res = max(pix, 2 * reach / 40)
+    ca, cb = crops(coarse_res)
+    angles = np.deg2rad(np.arange(-180.0, 180.0, coarse_step_deg))
+    iou = _rotation_ious(ca, cb, coarse_res, angles)
+    best = int(np.argmax(iou))
+    far = np.abs(_wrap(angles - angles[best])) > np.deg2rad(ambiguity_sep_deg)
+    peaks = far & (iou >= np.roll(iou, 1)) & (iou >= np.roll(iou, -1))
+    pool = peaks if peaks.any() else far
+    second = int(np.flatnonzero(pool)[np.argmax(iou[pool])])
+
+    fa, fb = crops(pix / 2)
+    offsets = np.deg2rad(np.arange(-coarse_step_deg, coarse_step_deg + 1e-9, fine_step_deg))
+
+    def refine(a0):
+        ious = _rotation_ious(fa, fb, pix / 2, a0 + offsets)
+        k = int(np.argmax(ious))
+        return float(_wrap(a0 + offsets[k])), float(ious[k])
+
+    dyaw, overlap = refine(angles[best])
+    dyaw2, overlap2 = refine(angles[second])
+    if overlap2 > overlap:
+        dyaw, overlap, dyaw2, overlap2 = dyaw2, overlap2, dyaw, overlap
+    d = vb - va
+    return RelPose(float(d[0]), float(d[1]), dyaw, overlap, bool(overlap2 >= overlap - ambiguity_margin),
+                   dyaw2, overlap2)
+
+
+def fde_features(end, contact, normal, vcom, pcom, area) -> np.ndarray:
+    """(N,11) float32 FDE input: [end - vcom, contact - vcom, normal, vcom, pcom - vcom, area] (metres).
+
+    end, contact, normal: (N,2) or (2,); vcom, pcom: (2,) or (N,2); area: scalar or (N,).
+    """
+    end, contact, normal, vcom, pcom = (np.atleast_2d(np.asarray(a, dtype=float))
+                                        for a in (end, contact, normal, vcom, pcom))
+    n = max(len(end), len(contact), len(normal), len(vcom), len(pcom), np.size(area))
+    area = np.broadcast_to(np.asarray(area, dtype=float).reshape(-1, 1), (n, 1))
+    cols = [end - vcom, contact - vcom, normal, vcom, pcom - vcom]
+    cols = [np.broadcast_to(c, (n, 2)) for c in cols]
+    return np.concatenate(cols + [area], axis=1).astype(np.float32)

@@ -1,0 +1,60 @@
+"""Conversions between ROS messages and the plain numpy types of the geometry library.
+
+The one place where masks become `sensor_msgs/Image` and back (there is no cv_bridge here), and
+where `CameraInfo` + the camera pose become a `CameraModel`.
+"""
+import numpy as np
+from sensor_msgs.msg import CameraInfo, Image
+
+
+def mask_to_image(mask: np.ndarray, stamp, frame_id: str = 'camera_optical') -> Image:
+    """A 2-D 0/255 uint8 mask as a `mono8` Image (step = width)."""
+    mask = np.asarray(mask)
+    if mask.ndim != 2:
+        raise ValueError(f'mask must be 2-D, got shape {mask.shape}')
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(mask.shape[0]), int(mask.shape[1])
+    msg.encoding = 'mono8'
+    msg.is_bigendian = 0
+    msg.step = msg.width
+    msg.data = np.ascontiguousarray(mask, dtype=np.uint8).tobytes()
+    return msg
+
+
+def image_to_mask(msg: Image) -> np.ndarray:
+    """A `mono8` Image as a (height, width) uint8 array; ValueError with the reason otherwise."""
+    if msg.encoding not in ('mono8', '8UC1'):
+        raise ValueError(f"mask encoding must be mono8, got '{msg.encoding}'")
+    if msg.height == 0 or msg.width == 0:
+        raise ValueError(f'mask is empty ({msg.width}x{msg.height})')
+    if msg.step < msg.width:
+        raise ValueError(f'mask step {msg.step} is smaller than its width {msg.width}')
+    data = np.frombuffer(bytes(msg.data), dtype=np.uint8)
+    if data.size != msg.step * msg.height:
+        raise ValueError(f'mask data has {data.size} bytes, expected step*height = {msg.step * msg.height}')
+    return data.reshape(msg.height, msg.step)[:, :msg.width].copy()
+
+
+def camera_info_msg(K, width: int, height: int, stamp, frame_id: str = 'camera_optical') -> CameraInfo:
+    """A distortion-free pinhole `CameraInfo` from a 3x3 intrinsic matrix."""
+    K = np.asarray(K, dtype=float).reshape(3, 3)
+    msg = CameraInfo()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.width, msg.height = int(width), int(height)
+    msg.distortion_model = 'plumb_bob'
+    msg.d = [0.0] * 5
+    msg.k = K.flatten().tolist()
+    msg.r = np.eye(3).flatten().tolist()
+    msg.p = np.hstack([K, np.zeros((3, 1))]).flatten().tolist()
+    return msg
+
+
+def camera_model_from_msgs(info: CameraInfo, pose_stamped, plane_height: float = 0.02):
+    """A `CameraModel` from `CameraInfo` and the camera's `PoseStamped` in `table`."""
+    from push_perception.geometry import CameraModel
+    p, q = pose_stamped.pose.position, pose_stamped.pose.orientation
+    return CameraModel(np.asarray(info.k, dtype=float).reshape(3, 3), info.width, info.height,
+                       (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), plane_height=plane_height)

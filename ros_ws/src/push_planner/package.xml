@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>push_planner</name>
+  <version>0.1.0</version>
+  <description>Learned models of the hybrid 2-stage pushing method (CAP, FDE, PPE), their training and evaluation, and the planner and PPE nodes.</description>
+  <maintainer email="dev@push.local">push dev</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>push_msgs</exec_depend>
+  <exec_depend>push_perception</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- torch comes from pip (requirements.txt); rosdep has no key for it. -->
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

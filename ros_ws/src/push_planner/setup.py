@@ -1,0 +1,31 @@
+from setuptools import find_packages, setup
+
+package_name = 'push_planner'
+
+# One line per executable: 'name = push_planner.module:main'.
+console_scripts = [
+    'train_fde = push_planner.train_fde:main',
+    'train_ppe = push_planner.train_ppe:main',
+    'train_cap = push_planner.train_cap:main',
+    'train_encoder = push_planner.train_encoder:main',
+    'model_metrics = push_planner.model_metrics:main',
+    'bench_models = push_planner.bench_models:main',
+]
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='push dev',
+    maintainer_email='dev@push.local',
+    description='CAP, FDE and PPE models, their training, the PPE and planner nodes.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={'console_scripts': console_scripts},
+)
