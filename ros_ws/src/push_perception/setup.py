@@ -19,7 +19,6 @@ setup(
     maintainer_email='dev@example.com',
     description='Mask geometry library and the perception node.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'perception = push_perception.perception_node:main',

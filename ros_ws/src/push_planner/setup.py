@@ -10,6 +10,9 @@ console_scripts = [
     'train_encoder = push_planner.train_encoder:main',
     'model_metrics = push_planner.model_metrics:main',
     'bench_models = push_planner.bench_models:main',
+    'ppe = push_planner.ppe_node:main',
+    'planner = push_planner.planner_node:main',
+    'bench_planner = push_planner.bench_planner:main',
 ]
 
 setup(
@@ -19,6 +22,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', ['config/planner.yaml', 'config/ppe.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -145,27 +145,48 @@ def _signed_area(poly: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
+_UPSAMPLE = 4
+
+
+def _subpixel_outline(blob: np.ndarray, blur_px: float) -> np.ndarray:
+    """(M,2) pixel (u, v) outline of a blob along its 0.5 iso-line, in 1/_UPSAMPLE pixel steps.
+
+    The blob's bounding box is blurred by blur_px, upsampled bilinearly and thresholded at half, which
+    puts straight edges on the pixel edges and smooths the staircase; points are the boundary
+    sub-pixel centres.
+    """
+    v, u = np.nonzero(blob)
+    u0, v0 = max(u.min() - 1, 0), max(v.min() - 1, 0)
+    crop = np.pad(blob[v0:v.max() + 2, u0:u.max() + 2].astype(np.float32), 3)
+    if blur_px > 0:
+        crop = cv2.GaussianBlur(crop, (0, 0), blur_px)
+    up = cv2.resize(crop, None, fx=_UPSAMPLE, fy=_UPSAMPLE, interpolation=cv2.INTER_LINEAR)
+    contours, _ = cv2.findContours((up >= 0.5).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    pts = max(contours, key=len).reshape(-1, 2).astype(float)
+    return (pts + 0.5) / _UPSAMPLE - 0.5 - 3 + [u0, v0]
+
+
 def mask_state(mask, camera: CameraModel, min_blob_area_px: int = 20, contour_spacing: float = 0.003,
-               normal_smoothing: float = 0.009) -> MaskState:
+               normal_smoothing: float = 0.012, edge_blur_px: float = 0.5) -> MaskState:
     """VCOM, area, outer contour (CCW in `table`) and outward normals of a one-blob mask.
 
     Components smaller than min_blob_area_px are ignored as noise; blob_count counts the others.
-    The contour follows the pixel edges (pixel-centre boundary moved out by half a pixel), resampled
-    every contour_spacing metres; normals average the tangent over +-normal_smoothing metres.
+    The contour is the mask's 0.5 iso-line (on the pixel edges, staircase smoothed), resampled
+    every contour_spacing metres (edge_blur_px Gaussian blur first); normals average the tangent over
+    +-normal_smoothing metres. At 3 mm per pixel expect normals within ~2 deg (median) and ~6 deg
+    (worst) of the true ones on flat faces, and corners cut by up to ~1 pixel.
     """
     blob, count, reason = _single_blob(mask, min_blob_area_px)
     if blob is None:
         return MaskState(False, reason, count)
     vcom, area = _vcom_area(blob, camera)
-    contours, _ = cv2.findContours(blob.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    px = max(contours, key=len).reshape(-1, 2).astype(float)
-    pts = camera.pixels_to_table(px)
+    pts = camera.pixels_to_table(_subpixel_outline(blob, edge_blur_px))
     if _signed_area(pts) < 0:
         pts = pts[::-1]
     pts = _resample_closed(pts, contour_spacing)
     normals = contour_normals(pts, int(round(normal_smoothing / contour_spacing)))
-    half_pixel = 0.5 * np.sqrt(area / np.count_nonzero(blob))
-    contour = pts + half_pixel * normals
+    inset = 0.5 / _UPSAMPLE * np.sqrt(area / np.count_nonzero(blob))
+    contour = pts + inset * normals
     vcom_px = camera.table_to_pixels(vcom[None])[0]
     return MaskState(True, '', 1, vcom, vcom_px, area, contour, normals)
 
@@ -221,7 +242,7 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     wn = wx * ne[None, :, 0] + wy * ne[None, :, 1]
     with np.errstate(divide='ignore', invalid='ignore'):
         s_edge = (radius - wn) / dn
-    te = ((wx + s_edge * d[:, None, 0]) * u[None, :, 0] + (wy + s_edge * d[:, None, 1]) * u[None, :, 1]) / elen
+        te = ((wx + s_edge * d[:, None, 0]) * u[None, :, 0] + (wy + s_edge * d[:, None, 1]) * u[None, :, 1]) / elen
     s_edge = np.where((dn < -1e-12) & (s_edge >= 0) & (te >= 0) & (te <= 1), s_edge, np.inf)
     # Discs at the vertices.
     b = wx * d[:, None, 0] + wy * d[:, None, 1]
@@ -235,6 +256,7 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     use_edge = se <= sv
     travel = np.where(use_edge, se, sv)
     t_edge = np.clip(te[rows, ie], 0, 1)
+    se = np.where(np.isfinite(se), se, 0.0)
     point = np.where(use_edge[:, None], S + se[:, None] * d - radius * ne[ie], P[iv])
     normal = np.where(use_edge[:, None], _interp_normals(nrm, ie, t_edge), nrm[iv])
 
@@ -268,8 +290,7 @@ def push_end(start, direction, contour, normals, forward: float = PUSH_FORWARD,
                                np.atleast_2d(np.asarray(direction, dtype=float)))
     d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
     c = first_contacts(contour, normals, S, S + 10.0 * d, radius)
-    end = S + (c.travel + forward)[:, None] * d
-    end[~c.touch] = np.nan
+    end = S + (np.where(c.touch, c.travel, np.nan) + forward)[:, None] * d
     return end[0] if single else end
 
 

@@ -8,8 +8,10 @@ from sensor_msgs.msg import CameraInfo, Image
 
 
 def mask_to_image(mask: np.ndarray, stamp, frame_id: str = 'camera_optical') -> Image:
-    """A 2-D 0/255 uint8 mask as a `mono8` Image (step = width)."""
+    """A 2-D 0/255 uint8 mask (or a bool mask, True -> 255) as a `mono8` Image (step = width)."""
     mask = np.asarray(mask)
+    if mask.dtype == bool:
+        mask = mask.astype(np.uint8) * 255
     if mask.ndim != 2:
         raise ValueError(f'mask must be 2-D, got shape {mask.shape}')
     msg = Image()

@@ -1,11 +1,10 @@
 """Synthetic masks of known geometry, drawn through the ARCHITECTURE.md camera."""
-import cv2
 import numpy as np
+from matplotlib.path import Path
 
 from push_perception.geometry import CameraModel
 
 K = [[500.0, 0.0, 127.5], [0.0, 500.0, 127.5], [0.0, 0.0, 1.0]]
-SHIFT = 8
 
 
 def camera(plane_height=0.02):
@@ -29,11 +28,10 @@ def centroid(poly):
 
 
 def polygon_mask(cam, poly, size=256):
-    """0/255 mask of a table polygon, drawn with sub-pixel vertices."""
-    uv = cam.table_to_pixels(poly)
-    mask = np.zeros((size, size), np.uint8)
-    cv2.fillPoly(mask, [np.rint(uv * (1 << SHIFT)).astype(np.int32)], 255, lineType=cv2.LINE_8, shift=SHIFT)
-    return mask
+    """0/255 mask of the pixels whose centre lies inside a table polygon."""
+    v, u = np.mgrid[0:size, 0:size]
+    inside = Path(cam.table_to_pixels(poly)).contains_points(np.stack([u.ravel(), v.ravel()], axis=1))
+    return np.where(inside, 255, 0).astype(np.uint8).reshape(size, size)
 
 
 def disk_mask(cam, center, radius, size=256):

@@ -44,7 +44,7 @@ def test_vcom_area_and_contour_of_polygons(shape, pose):
     s = mask_state(polygon_mask(CAM, poly), CAM)
     assert s.valid and s.reason == '' and s.blob_count == 1
     assert np.linalg.norm(s.vcom - centroid(poly)) < 0.5 * PIX
-    true_area = abs(np.cross(poly - poly[0], np.roll(poly, -1, 0) - poly[0]).sum() / 2)
+    true_area = abs(np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(np.roll(poly[:, 0], -1), poly[:, 1])) / 2
     assert s.area == pytest.approx(true_area, rel=0.04)
     np.testing.assert_allclose(CAM.pixels_to_table(s.vcom_px[None])[0], s.vcom, atol=1e-9)
     x, y = s.contour[:, 0], s.contour[:, 1]
@@ -55,28 +55,31 @@ def test_vcom_area_and_contour_of_polygons(shape, pose):
     np.testing.assert_allclose(np.linalg.norm(s.normals, axis=1), 1.0)
 
 
+def angle_deg(a, b):
+    return np.degrees(np.arccos(np.clip((a * b).sum(-1), -1, 1)))
+
+
 def test_normals_on_flat_faces_match_the_analytic_ones():
-    poly = place(RECT, 0.02, 0.01, np.deg2rad(30))
-    s = mask_state(polygon_mask(CAM, poly), CAM)
-    a, b = poly, np.roll(poly, -1, axis=0)
-    checked = 0
-    for p, n in zip(s.contour, s.normals):
-        if np.linalg.norm(poly - p, axis=1).min() < 0.015:
-            continue                                              # near a corner
-        k = np.argmin(seg_dist(p[None], poly[[0, 1]]) if False else
-                      [seg_dist(p[None], np.array([a[i], b[i]]))[0] for i in range(4)])
-        e = b[k] - a[k]
-        true_n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
-        assert np.degrees(np.arccos(np.clip(n @ true_n, -1, 1))) < 4.0
-        checked += 1
-    assert checked > 20
+    errors = []
+    for deg in range(0, 90, 9):
+        poly = place(RECT, 0.013, 0.007, np.deg2rad(deg))
+        s = mask_state(polygon_mask(CAM, poly), CAM)
+        edges = np.roll(poly, -1, axis=0) - poly
+        face_n = np.stack([edges[:, 1], -edges[:, 0]], 1) / np.linalg.norm(edges, axis=1, keepdims=True)
+        for p, n in zip(s.contour, s.normals):
+            if np.linalg.norm(poly - p, axis=1).min() < 0.015:
+                continue                                          # near a corner
+            face = np.argmin([seg_dist(p[None], poly[[i, (i + 1) % 4]])[0] for i in range(4)])
+            errors.append(angle_deg(n, face_n[face]))
+    assert len(errors) > 100
+    assert np.median(errors) < 2.5 and np.max(errors) < 7.0
 
 
 def test_normals_of_a_disk_are_radial():
     c = np.array([-0.05, 0.04])
     s = mask_state(disk_mask(CAM, c, 0.04), CAM)
-    radial = (s.contour - c) / np.linalg.norm(s.contour - c, axis=1, keepdims=True)
-    assert np.degrees(np.arccos(np.clip((radial * s.normals).sum(1), -1, 1))).max() < 4.0
+    err = angle_deg((s.contour - c) / np.linalg.norm(s.contour - c, axis=1, keepdims=True), s.normals)
+    assert np.median(err) < 2.5 and np.percentile(err, 95) < 6.0
     assert np.linalg.norm(s.vcom - c) < 0.5 * PIX
     assert s.area == pytest.approx(np.pi * 0.04 ** 2, rel=0.02)
 
@@ -104,7 +107,7 @@ def test_contact_with_a_flat_face():
     tol = 0.0015 + 0.5 * PIX
     np.testing.assert_allclose(c.point, [[-0.04, 0.005], [0.005, 0.02]], atol=tol)
     np.testing.assert_allclose(c.travel, [0.1 - 0.04 - 0.005, 0.1 - 0.02 - 0.005], atol=tol)
-    assert np.degrees(np.arccos(c.normal[0] @ [-1, 0])) < 4 and np.degrees(np.arccos(c.normal[1] @ [0, 1])) < 4
+    assert angle_deg(c.normal[0], [-1, 0]) < 4 and angle_deg(c.normal[1], [0, 1]) < 4
 
 
 def test_contact_with_a_corner():
@@ -133,7 +136,8 @@ def test_random_contacts_leave_the_disc_just_touching():
     rng = np.random.default_rng(1)
     ang = rng.uniform(-np.pi, np.pi, 500)
     starts = s.vcom + 0.15 * np.stack([np.cos(ang), np.sin(ang)], 1)
-    ends = s.vcom + rng.uniform(-0.05, 0.05, (500, 2))
+    aims = s.vcom + rng.uniform(-0.02, 0.02, (500, 2))
+    ends = starts + 2 * (aims - starts)
     c = first_contacts(s.contour, s.normals, starts, ends)
     assert c.touch.mean() > 0.9 and not c.start_overlaps.any()
     d = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)

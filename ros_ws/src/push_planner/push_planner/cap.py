@@ -92,6 +92,13 @@ class CAP(nn.Module):
         return self.sample_from_features(feats[:1], feats[1:], pcom, n, generator)
 
 
+def uniform_nll(actions_rel: np.ndarray, low: np.ndarray, high: np.ndarray) -> float:
+    """-log density (cm^4) of a uniform over the box [low, high] (m) per action coordinate;
+    inf if an action lies outside."""
+    inside = np.all((actions_rel >= low) & (actions_rel <= high), axis=1)
+    return float(np.sum(np.log((high - low) * CM))) if inside.all() else float('inf')
+
+
 def dataset_targets(ds, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(PCOM - VCOM (K, 2), action - VCOM (K, 4)) in metres for dataset steps (K, 2)."""
     s, t = steps[:, 0], steps[:, 1]

@@ -18,7 +18,8 @@ CROP_KEYS = ('crop', 'crop_next')
 
 
 def split_by_sequence(n: int, val_frac: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Shuffled sequence indices split into (train, val); val has round(n * val_frac), >= 1 if n > 1."""
+    """Shuffled sequence indices split into sorted (train, val); val has round(n * val_frac)
+    sequences, at least 1 when n > 1."""
     order = np.random.default_rng(seed).permutation(n)
     n_val = int(round(n * val_frac))
     if n > 1 and val_frac > 0:
@@ -27,7 +28,7 @@ def split_by_sequence(n: int, val_frac: float, seed: int) -> tuple[np.ndarray, n
 
 
 class PushDataset:
-    """Sequences of pushes: float arrays (S, T, ...) by schema key, `lengths` (S,), `objects` (S,)."""
+    """Sequences of pushes: float arrays (S, T, ...) by schema key, `lengths`, `objects` (S,)."""
 
     def __init__(self, arrays: dict[str, np.ndarray], lengths: np.ndarray, objects: np.ndarray,
                  packed_crops: dict[str, np.ndarray]):
@@ -82,6 +83,6 @@ class PushDataset:
         return np.argwhere(self.step_mask())
 
     def crops(self, key: str, s, t=None) -> np.ndarray:
-        """Unpacked bool crops of `key` ('crop' | 'crop_next') at index s (and t): (..., 64, 64)."""
+        """Unpacked bool crops of key 'crop' | 'crop_next' at index s (and t): (..., 64, 64)."""
         packed = self._packed[key][s] if t is None else self._packed[key][s, t]
         return np.unpackbits(packed, axis=-1, count=CROP_SIZE).astype(bool)

@@ -1,4 +1,4 @@
-"""Residual mask encoder for CAP (the paper's frozen residual blocks), pre-trained as an autoencoder.
+"""Residual mask encoder for CAP (the paper's frozen residual blocks), pre-trained as autoencoder.
 
 ImageNet weights cannot be fetched here, so the encoder learns on our own 64 x 64 crops: a conv
 stem and three strided residual blocks map a mask tiled to 3 channels (as the paper tiles masks
@@ -36,7 +36,7 @@ class MaskEncoder(nn.Module):
     def __init__(self, width: int = 16, code: int = 128):
         super().__init__()
         w = width
-        self.code = code
+        self.width, self.code = width, code
         self.features = nn.Sequential(
             nn.Conv2d(3, w, 5, 2, 2, bias=False), nn.BatchNorm2d(w), nn.ReLU(),
             ResidualBlock(w, 2 * w), ResidualBlock(2 * w, 3 * w), ResidualBlock(3 * w, 4 * w))

@@ -17,7 +17,7 @@ N_STEP_FEATURES = 10
 
 
 def step_features(action, vcom, vcom_next, contact, normal) -> np.ndarray:
-    """(..., 10) float32: start - vcom, end - vcom, vcom_next - vcom, contact - vcom (cm), normal."""
+    """(..., 10) float32: start, end, vcom_next, contact minus vcom (cm), then the normal."""
     action, vcom = np.asarray(action, np.float32), np.asarray(vcom, np.float32)
     rel = [action[..., :2] - vcom, action[..., 2:] - vcom, np.asarray(vcom_next) - vcom,
            np.asarray(contact) - vcom]
@@ -85,7 +85,8 @@ def errors_by_step(model: PPE, ds, batch_size: int = 256) -> dict:
     model.eval()
     sums, base, count = np.zeros(8), np.zeros(8), np.zeros(8)
     for i in range(0, len(ds), batch_size):
-        crop, crop_next, feats, target, mask = dataset_batch(ds, np.arange(i, min(i + batch_size, len(ds))))
+        idx = np.arange(i, min(i + batch_size, len(ds)))
+        crop, crop_next, feats, target, mask = dataset_batch(ds, idx)
         pred, _ = model(crop, crop_next, feats)
         m = mask.numpy()
         sums += np.where(m, (pred - target).norm(dim=-1).numpy(), 0).sum(0)
@@ -93,7 +94,8 @@ def errors_by_step(model: PPE, ds, batch_size: int = 256) -> dict:
         count += m.sum(0)
     with np.errstate(invalid='ignore', divide='ignore'):
         return {'ppe_pcom_error_mm': (sums / count * 10).tolist(),
-                'vcom_pcom_error_mm': (base / count * 10).tolist(), 'count': count.astype(int).tolist()}
+                'vcom_pcom_error_mm': (base / count * 10).tolist(),
+                'count': count.astype(int).tolist()}
 
 
 class PpeTracker:
@@ -110,7 +112,7 @@ class PpeTracker:
         self.steps = 0
 
     def estimate(self, vcom) -> np.ndarray:
-        """(2,) PCOM in table frame for an object whose VCOM is `vcom`; the VCOM before any push."""
+        """(2,) PCOM (table frame) of the object whose VCOM is now `vcom`; vcom before any push."""
         return np.asarray(vcom, float) + self._offset
 
     @torch.no_grad()

@@ -1,4 +1,4 @@
-"""What the four training entry points share: the config base, argparse, seeding, the epoch loop."""
+"""What the four training entry points share: config base, argparse, seeding, the epoch loop."""
 from __future__ import annotations
 
 import argparse
@@ -33,7 +33,7 @@ class TrainConfig:
 
 
 def parse_config(cls, argv=None, description: str = ''):
-    """An instance of the config dataclass cls from `--field value` flags (defaults: the fields')."""
+    """An instance of the config dataclass cls from `--field-name value` flags."""
     parser = argparse.ArgumentParser(description=description)
     for f in dataclasses.fields(cls):
         parser.add_argument('--' + f.name.replace('_', '-'), dest=f.name, type=type(f.default),
@@ -89,7 +89,7 @@ def fit(model: nn.Module, name: str, cfg: TrainConfig, model_args: dict,
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
-            total += float(loss) * len(idx)
+            total += loss.item() * len(idx)
         model.eval()
         curves['train'].append(total / max(n_train, 1))
         curves['val'].append(_mean_loss(val_loss, n_val, cfg.batch_size) if n_val else np.nan)

@@ -128,7 +128,10 @@ def spec_from_dict(d: dict) -> ObjectSpec:
 
 def specs_from_yaml(text: str) -> list[ObjectSpec]:
     """Specs from YAML text: a document with an 'objects' list, a list, or one mapping."""
-    data = yaml.safe_load(text)
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ValueError(f'invalid YAML: {e}') from None
     if isinstance(data, dict) and 'objects' in data:
         data = data['objects']
     if isinstance(data, dict):

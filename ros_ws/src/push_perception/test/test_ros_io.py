@@ -1,0 +1,63 @@
+"""mask <-> Image round trip, its rejections, and the CameraModel built from messages."""
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped
+
+from perception_synthetic import K, L_SHAPE, camera, place, polygon_mask
+from push_perception.geometry import mask_state
+from push_perception.perception_node import state_to_msg
+from push_perception.ros_io import camera_info_msg, camera_model_from_msgs, image_to_mask, mask_to_image
+
+
+def test_mask_round_trip_keeps_every_pixel():
+    rng = np.random.default_rng(0)
+    mask = np.where(rng.random((48, 64)) > 0.5, 255, 0).astype(np.uint8)
+    msg = mask_to_image(mask, Time(sec=3, nanosec=7))
+    assert (msg.encoding, msg.width, msg.height, msg.step) == ('mono8', 64, 48, 64)
+    assert msg.header.stamp.sec == 3 and msg.header.frame_id == 'camera_optical'
+    back = image_to_mask(msg)
+    assert back.dtype == np.uint8 and np.array_equal(back, mask)
+    assert np.array_equal(image_to_mask(mask_to_image(mask > 0, Time())), mask)
+
+
+def test_padded_rows_are_cropped():
+    msg = mask_to_image(np.full((2, 3), 255, np.uint8), Time())
+    msg.step = 4
+    msg.data = bytes([255, 255, 255, 9, 0, 255, 0, 9])
+    np.testing.assert_array_equal(image_to_mask(msg), [[255, 255, 255], [0, 255, 0]])
+
+
+def test_bad_images_are_rejected_with_a_reason():
+    msg = mask_to_image(np.zeros((4, 5), np.uint8), Time())
+    msg.encoding = 'rgb8'
+    with pytest.raises(ValueError, match='encoding must be mono8'):
+        image_to_mask(msg)
+    msg = mask_to_image(np.zeros((4, 5), np.uint8), Time())
+    msg.height = 6
+    with pytest.raises(ValueError, match='expected step\\*height'):
+        image_to_mask(msg)
+    msg.height, msg.width = 0, 0
+    with pytest.raises(ValueError, match='empty'):
+        image_to_mask(msg)
+    with pytest.raises(ValueError, match='2-D'):
+        mask_to_image(np.zeros((2, 2, 3), np.uint8), Time())
+
+
+def test_camera_model_from_messages_matches_the_direct_one():
+    pose = PoseStamped()
+    pose.header.frame_id = 'table'
+    pose.pose.position.z = 1.5
+    pose.pose.orientation.x, pose.pose.orientation.w = 1.0, 0.0
+    cam = camera_model_from_msgs(camera_info_msg(K, 256, 256, Time()), pose, 0.02)
+    np.testing.assert_allclose(cam.H_table_from_pix, camera().H_table_from_pix, atol=1e-12)
+
+
+def test_state_message_carries_the_geometry():
+    cam = camera()
+    s = mask_state(polygon_mask(cam, place(L_SHAPE, 0.02, -0.01, 0.3)), cam)
+    msg = state_to_msg(s, mask_to_image(np.zeros((1, 1), np.uint8), Time(sec=5)).header)
+    assert msg.valid and msg.header.frame_id == 'table' and msg.header.stamp.sec == 5
+    assert (msg.vcom.x, msg.vcom.y) == pytest.approx(tuple(s.vcom))
+    assert len(msg.contour) == len(msg.normals) == len(s.contour)
+    assert msg.normals[0].x == pytest.approx(s.normals[0, 0])

@@ -1,0 +1,322 @@
+"""Planner node: pushes the object to each /push/goal with the hybrid 2-stage planner.
+
+A goal is checked at once (frame `table`, finite, inside the object workspace, a camera model and
+a valid mask received): a bad one gets a REJECTED status with the reason and leaves a running
+episode alone. A good one preempts the running episode (PREEMPTED status for the old goal id).
+A worker thread runs the episode, so callbacks keep flowing while it waits: per push it publishes
+a /push/status, sends the /push/command, waits for its /push/result, for the frame after it
+(mask + object state stamped PushResult.mask_stamp, or the first after the result) and for the
+PPE's /push/pcom stamped like that mask (falling back to the VCOM, logged). A rejected or failed
+push, a timeout or a lost mask ends the episode with that reason.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import threading
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PointStamped, PoseStamped
+from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, Image
+
+from push_perception.ros_io import camera_model_from_msgs, image_to_mask
+from push_planner.cap import load_cap
+from push_planner.episode import FrameBuffer
+from push_planner.fde import load_fde
+from push_planner.goal import Goal, validate_goal, yaw_from_quaternion
+from push_planner.ppe_node import (LATCHED, RELIABLE, default_model_path, param, stamp_ns,
+                                   state_from_msg)
+from push_planner.two_stage import PlannerConfig, TwoStagePlanner
+from push_planner.weights import WeightsError
+
+CONFIG_DOCS = {
+    'candidates': 'stage-2 candidate pushes sampled per decision',
+    'candidate_source': "where stage-2 candidates come from: 'cap' or 'uniform' (baseline)",
+    'subgoal_max_translation': 'largest translation of one sub-goal (m)',
+    'subgoal_max_rotation_deg': 'largest rotation of one sub-goal (deg)',
+    'deg_per_cm': 'stage-2 cost: this many degrees of yaw error weigh as much as 1 cm',
+    'stage1_tolerance': 'stage 1 hands over to stage 2 once the position error is below this (m)',
+    'stage1_max_steps': 'stage 1 hands over to stage 2 after this many pushes',
+    'stage2_max_steps': 'the episode fails after this many stage-2 pushes',
+    'position_tolerance': 'goal region: position error (m)',
+    'orientation_tolerance_deg': 'goal region: orientation error (deg)',
+    'push_forward': "pushes end this far beyond the first contact (m; the paper's 0.025)",
+    'stage1_long_forward': 'stage-1 forward distance when far from the goal (m)',
+    'stage1_long_distance': 'stage 1 is "far" above this position error (m)',
+    'stage1_approach': 'stage-1 pushes start this far before the first contact (m)',
+    'seed': 'seed of the candidate sampling (reset for every goal)',
+}
+
+
+class Preempted(Exception):
+    """A newer goal arrived while waiting."""
+
+
+class Planner(Node):
+    def __init__(self):
+        super().__init__('planner')
+        defaults = PlannerConfig()
+        values = {f.name: param(self, f.name, getattr(defaults, f.name), CONFIG_DOCS[f.name])
+                  for f in dataclasses.fields(PlannerConfig)}
+        self._config = PlannerConfig(**values)
+        self._config.check()
+        cap_path = param(self, 'cap_path', default_model_path('cap.pt'), 'CAP weights (.pt + .json)')
+        fde_path = param(self, 'fde_path', default_model_path('fde.pt'), 'FDE weights (.pt + .json)')
+        self._result_timeout = float(param(self, 'result_timeout', 30.0,
+                                           'an episode fails if a PushResult takes longer (s)'))
+        self._frame_timeout = float(param(self, 'frame_timeout', 5.0,
+                                          'an episode fails if the mask after a push takes longer (s)'))
+        self._pcom_timeout = float(param(self, 'pcom_timeout', 1.0,
+                                         'wait this long for the PPE after a push, then use the VCOM (s)'))
+        self._speed = float(param(self, 'push_speed', 0.0, "pusher speed (m/s); 0 = the driver's default"))
+        self._plane_height = float(param(self, 'plane_height', 0.02,
+                                         'table-plane height (m) of the camera model (as perception)'))
+        self._cap, self._fde = load_cap(cap_path), load_fde(fde_path)
+        self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
+        self._cond = threading.Condition()
+        self._frames = FrameBuffer(int(param(self, 'frame_buffer', 16,
+                                             'masks and object states kept for matching')))
+        self._info = self._pose = self._camera = None
+        self._results: dict[int, PushResult] = {}
+        self._pcoms: dict[int, np.ndarray] = {}
+        self._goal_count = 0
+        self._next: tuple[int, Goal] | None = None
+        self._shutdown = False
+        self._command_id = 0
+        self._status_pub = self.create_publisher(PlannerStatus, '/push/status', RELIABLE)
+        self._command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
+        self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
+        self.create_subscription(Image, '/push/mask', self._on_mask, 10)
+        self.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
+        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, 10)
+        self.create_subscription(PoseStamped, '/push/camera_pose', self._on_camera_pose, LATCHED)
+        self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
+        self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
+        self._worker = threading.Thread(target=self._work, name='planner_episodes', daemon=True)
+        self._worker.start()
+
+    # ---- callbacks (executor thread) --------------------------------------------------------
+    def _on_info(self, msg: CameraInfo) -> None:
+        self._info = msg
+        self._update_camera()
+
+    def _on_camera_pose(self, msg: PoseStamped) -> None:
+        self._pose = msg
+        self._update_camera()
+
+    def _update_camera(self) -> None:
+        if self._info is not None and self._pose is not None:
+            try:
+                camera = camera_model_from_msgs(self._info, self._pose, self._plane_height)
+            except ValueError as err:
+                self.get_logger().warning(f'camera info/pose rejected: {err}')
+                return
+            with self._cond:
+                self._camera = camera
+
+    def _on_mask(self, msg: Image) -> None:
+        try:
+            mask = image_to_mask(msg)
+        except ValueError as err:
+            self.get_logger().warning(f'mask ignored: {err}')
+            return
+        with self._cond:
+            self._frames.add_mask(stamp_ns(msg.header.stamp), mask)
+            self._cond.notify_all()
+
+    def _on_state(self, msg: ObjectState) -> None:
+        with self._cond:
+            self._frames.add_state(stamp_ns(msg.header.stamp), state_from_msg(msg))
+            self._cond.notify_all()
+
+    def _on_result(self, msg: PushResult) -> None:
+        with self._cond:
+            self._results[msg.id] = (msg, self._frames.count)
+            while len(self._results) > 32:
+                self._results.pop(next(iter(self._results)))
+            self._cond.notify_all()
+
+    def _on_pcom(self, msg: PointStamped) -> None:
+        if msg.header.frame_id != 'table' or not (math.isfinite(msg.point.x) and math.isfinite(msg.point.y)):
+            self.get_logger().warning(f"PCOM ignored: frame '{msg.header.frame_id}', "
+                                      f'({msg.point.x}, {msg.point.y})')
+            return
+        with self._cond:
+            self._pcoms[stamp_ns(msg.header.stamp)] = np.array([msg.point.x, msg.point.y])
+            while len(self._pcoms) > 32:
+                self._pcoms.pop(next(iter(self._pcoms)))
+            self._cond.notify_all()
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        q, p = msg.pose.orientation, msg.pose.position
+        goal = Goal(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        with self._cond:
+            self._goal_count += 1
+            goal_id = self._goal_count
+            reason = validate_goal(goal.x, goal.y, goal.yaw, msg.header.frame_id)
+            frame = self._frames.latest()
+            if not reason and self._camera is None:
+                reason = 'no camera model yet (camera_info and camera_pose)'
+            elif not reason and frame is None:
+                reason = 'no mask with its object state received yet'
+            elif not reason and not frame.state.valid:
+                reason = f'the latest mask shows no object: {frame.state.reason}'
+            if reason:
+                self.get_logger().warning(f'goal {goal_id} rejected: {reason}')
+                self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_REJECTED,
+                             reason)
+                return
+            if self._next is not None:
+                old_id, old_goal = self._next
+                self._status(old_id, old_goal, PlannerStatus.STAGE_DONE,
+                             PlannerStatus.OUTCOME_PREEMPTED, f'preempted by goal {goal_id}')
+            self.get_logger().info(f'goal {goal_id}: ({goal.x:.3f}, {goal.y:.3f}) m, '
+                                   f'{math.degrees(goal.yaw):.1f} deg')
+            self._next = (goal_id, goal)
+            self._cond.notify_all()
+
+    # ---- episodes (worker thread) -----------------------------------------------------------
+    def _work(self) -> None:
+        while True:
+            with self._cond:
+                while self._next is None and not self._shutdown:
+                    self._cond.wait(0.5)
+                if self._shutdown:
+                    return
+                goal_id, goal = self._next
+                self._next = None
+            try:
+                self._run(goal_id, goal)
+            except Preempted:
+                with self._cond:
+                    if self._shutdown:
+                        return
+                    new_id = self._next[0]
+                self.get_logger().info(f'goal {goal_id} preempted by goal {new_id}')
+                self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_PREEMPTED,
+                             f'preempted by goal {new_id}')
+
+    def _wait(self, get, timeout: float):
+        """get() under the lock until it is not None or timeout s pass (None); Preempted on a new goal."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                if self._next is not None or self._shutdown:
+                    raise Preempted()
+                value = get()
+                if value is not None or time.monotonic() >= deadline:
+                    return value
+                self._cond.wait(min(0.05, max(deadline - time.monotonic(), 0.0)))
+
+    def _run(self, goal_id: int, goal: Goal) -> None:
+        with self._cond:
+            frame, camera = self._frames.latest(), self._camera
+        planner = TwoStagePlanner(self._cap, self._fde, camera, dataclasses.replace(self._config))
+        fail = PlannerStatus.OUTCOME_FAILED
+        try:
+            planner.start(goal, frame.mask, frame.state)
+        except ValueError as err:
+            self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_REJECTED, str(err))
+            return
+        pcom = frame.state.vcom
+        while True:
+            if self._next is not None:
+                raise Preempted()
+            d = planner.decide(frame.mask, frame.state, pcom)
+            executed = planner.total_steps - (0 if d.done else 1)
+            step = d.step if d.done else d.step - 1
+            self._status(goal_id, goal, d.stage, d.outcome, d.reason, step, executed, d)
+            if d.done:
+                self.get_logger().info(f'goal {goal_id} ended after {executed} pushes: {d.reason}')
+                return
+            self._command_id += 1
+            cid = self._command_id
+            self._publish_command(cid, d.start, d.end)
+            got = self._wait(lambda: self._results.pop(cid, None), self._result_timeout)
+            if got is None:
+                return self._end(goal_id, goal, planner, fail, f'no PushResult for push {cid} within '
+                                 f'{self._result_timeout:.1f} s', d, executed=False)
+            result, count = got
+            if result.status != PushResult.EXECUTED:
+                kind = 'rejected' if result.status == PushResult.REJECTED else 'failed'
+                return self._end(goal_id, goal, planner, fail, f'push {cid} {kind} by the driver: '
+                                 f'{result.reason}', d, executed=result.status == PushResult.FAILED)
+            stamp = stamp_ns(result.mask_stamp)
+            frame = self._wait(lambda: self._frames.get(stamp) if stamp else self._frames.first_after(count),
+                               self._frame_timeout)
+            if frame is None:
+                return self._end(goal_id, goal, planner, fail, f'no mask after push {cid} within '
+                                 f'{self._frame_timeout:.1f} s', d, executed=True)
+            pcom = self._wait(lambda: self._pcoms.get(frame.stamp), self._pcom_timeout)
+            if pcom is None and frame.state.valid:
+                self.get_logger().warning(f'no PCOM for the mask after push {cid} within '
+                                          f'{self._pcom_timeout:.1f} s: using the VCOM')
+                pcom = frame.state.vcom
+
+    def _end(self, goal_id, goal, planner, outcome, reason, d, executed: bool) -> None:
+        """Ends the episode after decision d's push; executed: whether that push counts."""
+        planner.stop()
+        self.get_logger().warning(f'goal {goal_id} failed: {reason}')
+        uncounted = 0 if executed else 1
+        self._status(goal_id, goal, PlannerStatus.STAGE_DONE, outcome, reason, d.step - uncounted,
+                     planner.total_steps - uncounted, d)
+
+    # ---- outputs ----------------------------------------------------------------------------
+    def _publish_command(self, cid: int, start, end) -> None:
+        msg = PushCommand()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = 'table'
+        msg.id = cid
+        msg.start.x, msg.start.y = float(start[0]), float(start[1])
+        msg.end.x, msg.end.y = float(end[0]), float(end[1])
+        msg.speed = self._speed
+        self._command_pub.publish(msg)
+
+    def _status(self, goal_id: int, goal: Goal, stage: int, outcome: int, reason: str,
+                step: int = 0, total: int = 0, d=None) -> None:
+        msg = PlannerStatus()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = 'table'
+        msg.goal_id, msg.stage, msg.outcome, msg.reason = goal_id, stage, outcome, reason
+        msg.step, msg.total_steps = int(step), int(total)
+        if d is not None:
+            msg.position_error, msg.orientation_error = float(d.position_error), float(d.orientation_error)
+            msg.orientation_ambiguous = bool(d.ambiguous)
+        else:
+            msg.position_error = msg.orientation_error = float('nan')
+        msg.goal.x, msg.goal.y, msg.goal.theta = float(goal.x), float(goal.y), float(goal.yaw)
+        self._status_pub.publish(msg)
+
+    def destroy_node(self):
+        with self._cond:
+            self._shutdown = True
+            self._cond.notify_all()
+        self._worker.join(timeout=5.0)
+        return super().destroy_node()
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = Planner()
+    except (WeightsError, ValueError) as err:
+        print(f'[planner] cannot start: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(1)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,223 @@
+"""PPE node: tracks the PCOM of the current episode with the PPE's LSTM, publishes /push/pcom.
+
+A valid /push/goal starts an episode: the LSTM state is reset and the VCOM of the latest frame is
+published as the first estimate. After every EXECUTED push (/push/result) the tracker is fed the
+frame before it (the latest one when its /push/command arrived) and the frame after it (the mask
+stamped PushResult.mask_stamp, or the first one after the result when that stamp is zero); frames
+pair /push/mask with /push/object_state by stamp. Every estimate is a PointStamped in `table`
+whose stamp is the stamp of the mask it belongs to, so the planner can match the two.
+
+Model files: parameter model_path; by default `<models>/ppe.pt` where <models> is $PUSH_MODELS_DIR
+if set, else the repository's models/ folder found from this package's source.
+"""
+from __future__ import annotations
+
+import os
+import pathlib
+import sys
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PointStamped, PoseStamped
+from push_msgs.msg import ObjectState, PushCommand, PushResult
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image
+
+from push_perception.geometry import MaskState
+from push_perception.ros_io import camera_model_from_msgs, image_to_mask
+from push_planner.episode import FrameBuffer, update_tracker
+from push_planner.goal import validate_goal, yaw_from_quaternion
+from push_planner.ppe import PpeTracker, load_ppe
+from push_planner.weights import WeightsError
+
+LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     reliability=ReliabilityPolicy.RELIABLE)
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def models_dir() -> pathlib.Path:
+    """$PUSH_MODELS_DIR, else <repository>/models found from this file (source or symlink install)."""
+    env = os.environ.get('PUSH_MODELS_DIR')
+    if env:
+        return pathlib.Path(env)
+    return pathlib.Path(__file__).resolve().parents[4] / 'models'
+
+
+def default_model_path(name: str) -> str:
+    return str(models_dir() / name)
+
+
+def stamp_ns(stamp) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def state_from_msg(msg: ObjectState) -> MaskState:
+    """The geometry library's MaskState of an ObjectState message."""
+    if not msg.valid:
+        return MaskState(False, msg.reason or 'invalid object state', int(msg.blob_count))
+    contour = np.array([[p.x, p.y] for p in msg.contour], dtype=float).reshape(-1, 2)
+    normals = np.array([[n.x, n.y] for n in msg.normals], dtype=float).reshape(-1, 2)
+    if len(contour) < 3 or len(normals) != len(contour):
+        return MaskState(False, f'object state has {len(contour)} contour points and '
+                                f'{len(normals)} normals', int(msg.blob_count))
+    return MaskState(True, '', int(msg.blob_count), np.array([msg.vcom.x, msg.vcom.y]),
+                     np.array([msg.vcom_u, msg.vcom_v]), float(msg.area), contour, normals)
+
+
+def param(node: Node, name: str, default, description: str):
+    return node.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+
+
+class PcomEstimator(Node):
+    def __init__(self):
+        super().__init__('ppe')
+        model_path = param(self, 'model_path', default_model_path('ppe.pt'),
+                           'PPE weights (.pt with its .json beside it)')
+        self._plane_height = float(param(self, 'plane_height', 0.02,
+                                         'table-plane height (m) of the camera model (as perception)'))
+        self._after_timeout = float(param(self, 'after_mask_timeout', 5.0,
+                                          'give up on a push whose mask after it has not come (s)'))
+        buffer_size = int(param(self, 'frame_buffer', 16, 'masks and object states kept for matching'))
+        self._tracker = PpeTracker(load_ppe(model_path))
+        self.get_logger().info(f'PPE loaded from {model_path}')
+        self._frames = FrameBuffer(buffer_size)
+        self._info = self._pose = self._camera = None
+        self._before = {}            # command id -> frame at command time
+        self._waiting = []           # (result, arrival count at result time, wall time)
+        self._pub = self.create_publisher(PointStamped, '/push/pcom', RELIABLE)
+        self.create_subscription(Image, '/push/mask', self._on_mask, 10)
+        self.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
+        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, 10)
+        self.create_subscription(PoseStamped, '/push/camera_pose', self._on_camera_pose, LATCHED)
+        self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
+        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
+        self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
+
+    # ---- inputs -----------------------------------------------------------------------------
+    def _on_info(self, msg: CameraInfo) -> None:
+        self._info = msg
+        self._update_camera()
+
+    def _on_camera_pose(self, msg: PoseStamped) -> None:
+        self._pose = msg
+        self._update_camera()
+
+    def _update_camera(self) -> None:
+        if self._info is not None and self._pose is not None:
+            try:
+                self._camera = camera_model_from_msgs(self._info, self._pose, self._plane_height)
+            except ValueError as err:
+                self.get_logger().warning(f'camera info/pose rejected: {err}')
+
+    def _on_mask(self, msg: Image) -> None:
+        try:
+            self._frames.add_mask(stamp_ns(msg.header.stamp), image_to_mask(msg))
+        except ValueError as err:
+            self.get_logger().warning(f'mask ignored: {err}')
+            return
+        self._drain()
+
+    def _on_state(self, msg: ObjectState) -> None:
+        self._frames.add_state(stamp_ns(msg.header.stamp), state_from_msg(msg))
+        self._drain()
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        q, p = msg.pose.orientation, msg.pose.position
+        reason = validate_goal(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.header.frame_id)
+        if reason:
+            self.get_logger().info(f'goal ignored: {reason}')
+            return
+        self._tracker.reset()
+        self._before.clear()
+        self._waiting.clear()
+        frame = self._frames.latest()
+        if frame is None or not frame.state.valid:
+            self.get_logger().warning('new episode, but no valid frame yet: no initial PCOM published')
+            return
+        self.get_logger().info(f'new episode: PCOM = VCOM ({frame.state.vcom[0]:.3f}, '
+                               f'{frame.state.vcom[1]:.3f})')
+        self._publish(frame.state.vcom, frame.stamp)
+
+    def _on_command(self, msg: PushCommand) -> None:
+        frame = self._frames.latest()
+        if frame is None or not frame.state.valid:
+            self.get_logger().warning(f'command {msg.id}: no valid frame before it, the push will not '
+                                      'update the PCOM')
+            return
+        self._before[msg.id] = frame
+        while len(self._before) > 32:
+            self._before.pop(next(iter(self._before)))
+
+    def _on_result(self, msg: PushResult) -> None:
+        if msg.status != PushResult.EXECUTED:
+            self._before.pop(msg.id, None)
+            return
+        self._waiting.append((msg, self._frames.count, time.monotonic()))
+        self._drain()
+
+    # ---- updates ----------------------------------------------------------------------------
+    def _drain(self) -> None:
+        """Feed every executed push whose frames have arrived, in order."""
+        while self._waiting:
+            result, count, since = self._waiting[0]
+            stamp = stamp_ns(result.mask_stamp)
+            after = self._frames.get(stamp) if stamp else self._frames.first_after(count)
+            if after is None:
+                if time.monotonic() - since > self._after_timeout:
+                    self.get_logger().warning(f'push {result.id}: no mask after it within '
+                                              f'{self._after_timeout:.1f} s, skipped')
+                    self._waiting.pop(0)
+                    continue
+                return
+            self._waiting.pop(0)
+            self._update(result, after)
+
+    def _update(self, result: PushResult, after) -> None:
+        before = self._before.pop(result.id, None)
+        if before is None or self._camera is None:
+            why = 'its command was not seen' if before is None else 'no camera model yet'
+            self.get_logger().warning(f'push {result.id} skipped: {why}')
+            return
+        if not after.state.valid:
+            self.get_logger().warning(f'push {result.id} skipped: mask after it invalid '
+                                      f'({after.state.reason})')
+            return
+        start, end = (result.start.x, result.start.y), (result.end.x, result.end.y)
+        pcom = update_tracker(self._tracker, self._camera, before, after, start, end)
+        rel = (pcom - after.state.vcom) * 1000
+        self.get_logger().info(f'push {result.id}: PCOM ({pcom[0]:.3f}, {pcom[1]:.3f}), '
+                               f'{rel[0]:+.1f}, {rel[1]:+.1f} mm from the VCOM, '
+                               f'{self._tracker.steps} pushes')
+        self._publish(pcom, after.stamp)
+
+    def _publish(self, point, stamp: int) -> None:
+        msg = PointStamped()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp), 1_000_000_000)
+        msg.header.frame_id = 'table'
+        msg.point.x, msg.point.y = float(point[0]), float(point[1])
+        self._pub.publish(msg)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = PcomEstimator()
+    except (WeightsError, ValueError) as err:
+        print(f'[ppe] cannot start: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(1)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,120 @@
+"""Stage 2: one CAP + FDE decision (seed paper, sec. I and Fig. 2).
+
+Candidates (start, direction) come from CAP given the crops of the current and the sub-goal mask
+(both centred at the current VCOM) and the PCOM, or, as a baseline, uniformly from the action
+space the training data were drawn from. Each is re-projected to the paper's convention (the end
+`forward` beyond the first contact); candidates that miss the object, start on or too close to it,
+or leave the driver workspace are dropped. FDE predicts the change of each; the chosen push is
+the one whose prediction is closest to the required change in
+
+    cost = (dx - rx)^2 + (dy - ry)^2 + (wrap(dyaw - ryaw) * 0.01 m / radians(deg_per_cm))^2,
+
+i.e. `deg_per_cm` degrees of yaw weigh as much as 1 cm of translation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from push_perception.geometry import (PUSH_FORWARD, PUSHER_RADIUS, CameraModel, MaskState,
+                                      fde_features, first_contacts, push_end, table_crop)
+from push_planner.greedy import DRIVER_WORKSPACE
+
+SOURCES = ('cap', 'uniform')
+CROP_SIZE = 64
+CROP_RESOLUTION = 0.003
+UNIFORM_CLEARANCE = 0.02        # uniform starts: this far outside the object's bounding circle
+UNIFORM_LATERAL = 0.9           # ... offset across the object within +-0.9 of its half width
+
+
+@dataclass(frozen=True)
+class Stage2Choice:
+    """The chosen push, its predicted change, and how many candidates there were."""
+
+    start: np.ndarray | None           # None when no candidate survived
+    end: np.ndarray | None
+    predicted: np.ndarray | None       # FDE's (dx, dy, dyaw) for the chosen push
+    cost: float
+    sampled: int
+    valid: int
+    reason: str                        # '' or why nothing was chosen
+
+
+def uniform_actions(state: MaskState, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(starts (n,2), directions (n,2)): random directions, each aimed across the object."""
+    rel = state.contour - state.vcom
+    radius = float(np.linalg.norm(rel, axis=1).max())
+    theta = rng.uniform(-np.pi, np.pi, n)
+    d = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    perp = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    half_width = np.abs(perp @ rel.T).max(axis=1)
+    lateral = rng.uniform(-UNIFORM_LATERAL, UNIFORM_LATERAL, n) * half_width
+    starts = state.vcom + perp * lateral[:, None] - d * (radius + UNIFORM_CLEARANCE)
+    return starts, d
+
+
+def cap_actions(cap, crop: np.ndarray, goal_crop: np.ndarray, vcom: np.ndarray, pcom: np.ndarray,
+                n: int, generator: torch.Generator | None) -> tuple[np.ndarray, np.ndarray]:
+    """(starts (n,2), directions (n,2), unnormalised) from CAP samples relative to the VCOM."""
+    rel = cap.sample(crop, goal_crop, np.asarray(pcom, float) - vcom, n, generator)
+    starts = vcom + rel[:, :2].astype(float)
+    return starts, rel[:, 2:] - rel[:, :2]
+
+
+def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndarray,
+                       forward: float = PUSH_FORWARD, clearance: float = 0.002,
+                       workspace: float = DRIVER_WORKSPACE):
+    """(starts, ends, contact points, contact normals) of the candidates that survive re-projection."""
+    length = np.linalg.norm(directions, axis=1)
+    ok = np.isfinite(length) & (length > 1e-6) & np.all(np.isfinite(starts), axis=1)
+    starts, directions = starts[ok], directions[ok] / length[ok, None]
+    ends = push_end(starts, directions, state.contour, state.normals, forward)
+    gap = np.sqrt(((starts[:, None, :] - state.contour[None]) ** 2).sum(-1).min(axis=1))
+    ok = (np.all(np.isfinite(ends), axis=1) & (gap >= PUSHER_RADIUS + clearance)
+          & np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1))
+    starts, ends = starts[ok], ends[ok]
+    c = first_contacts(state.contour, state.normals, starts, ends)
+    ok = c.touch & ~c.start_overlaps
+    return starts[ok], ends[ok], c.point[ok], c.normal[ok]
+
+
+def change_cost(predicted: np.ndarray, required, deg_per_cm: float) -> np.ndarray:
+    """(N,) weighted squared error (m^2) of (N,3) predicted changes against the required (3,)."""
+    diff = np.asarray(predicted, float) - np.asarray(required, float)
+    yaw = (diff[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    metres_per_rad = 0.01 / np.deg2rad(deg_per_cm)
+    return diff[:, 0] ** 2 + diff[:, 1] ** 2 + (yaw * metres_per_rad) ** 2
+
+
+@torch.no_grad()
+def predict_changes(fde, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
+    """(N,3) FDE predictions (dx, dy, dyaw) of the pushes."""
+    feats = fde_features(ends, contacts, normals, vcom, pcom, area)
+    return fde(torch.from_numpy(feats)).double().numpy()
+
+
+def choose_push(cap, fde, camera: CameraModel, mask: np.ndarray, state: MaskState,
+                subgoal_mask: np.ndarray, required, pcom, n: int = 500, source: str = 'cap',
+                deg_per_cm: float = 10.0, forward: float = PUSH_FORWARD,
+                rng: np.random.Generator | None = None,
+                generator: torch.Generator | None = None) -> Stage2Choice:
+    """One stage-2 decision toward the required change (dx, dy, dyaw) of the sub-goal."""
+    if source not in SOURCES:
+        raise ValueError(f'candidate source must be one of {SOURCES}, got {source!r}')
+    vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
+    if source == 'cap':
+        crop = table_crop(mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        goal_crop = table_crop(subgoal_mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        starts, dirs = cap_actions(cap, crop, goal_crop, vcom, pcom, n, generator)
+    else:
+        starts, dirs = uniform_actions(state, n, rng if rng is not None else np.random.default_rng())
+    starts, ends, contacts, normals = project_candidates(state, starts, dirs, forward)
+    if len(starts) == 0:
+        return Stage2Choice(None, None, None, float('inf'), n, 0,
+                            f'none of {n} {source} candidates touches the object inside the workspace')
+    predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
+    cost = change_cost(predicted, required, deg_per_cm)
+    best = int(np.argmin(cost))
+    return Stage2Choice(starts[best], ends[best], predicted[best], float(cost[best]), n, len(starts), '')

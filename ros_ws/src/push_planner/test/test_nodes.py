@@ -1,0 +1,260 @@
+"""The PPE and planner nodes over DDS with perception and an in-test driver (a fast PushWorld).
+
+Untrained models (saved to tmp_path): these tests check the protocol, not pushing success. The
+driver answers /push/command per its `mode`: 'execute' pushes and publishes the mask after it,
+then the PushResult; 'reject' refuses; 'hold' never answers.
+"""
+import math
+import os
+import pathlib
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+pytest.importorskip('pybullet')
+from geometry_msgs.msg import PointStamped, PoseStamped  # noqa: E402
+from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
+
+from push_perception.ros_io import camera_info_msg, mask_to_image  # noqa: E402
+from push_planner.cap import CAP  # noqa: E402
+from push_planner.fde import FDE  # noqa: E402
+from push_planner.ppe import PPE  # noqa: E402
+from push_planner.weights import save_model  # noqa: E402
+from push_sim.objects import ObjectSpec  # noqa: E402
+from push_sim.world import PushWorld  # noqa: E402
+
+REPO = pathlib.Path(__file__).resolve().parents[4]
+sys.path.insert(0, str(REPO / 'tests'))
+from support.processes import Processes, output_of  # noqa: E402
+
+SRC = REPO / 'ros_ws' / 'src'
+LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+L_BLOCK = ((0.0, 0.0), (0.08, 0.0), (0.08, 0.03), (0.03, 0.03), (0.03, 0.07), (0.0, 0.07))
+
+
+class Driver:
+    """A minimal push driver and observer in one node, spun in a background thread."""
+
+    def __init__(self, domain_id: int):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('fake_driver', context=self.context)
+        self.world = PushWorld('fast')
+        spec = ObjectSpec('l_block', 'polygon', 0.04, 0.3, 0.5, L_BLOCK, pcom=(0.008, 0.0))
+        self.world.reset(spec, (-0.05, -0.04, 0.2))
+        self.mode, self.publishing = 'execute', False
+        self.commands, self.results, self.statuses, self.pcoms = [], [], [], []
+        self.lock = threading.Lock()
+        n = self.node
+        self.mask_pub = n.create_publisher(Image, '/push/mask', 10)
+        self.info_pub = n.create_publisher(CameraInfo, '/push/camera_info', 10)
+        self.pose_pub = n.create_publisher(PoseStamped, '/push/camera_pose', LATCHED)
+        self.result_pub = n.create_publisher(PushResult, '/push/result', RELIABLE)
+        self.goal_pub = n.create_publisher(PoseStamped, '/push/goal', RELIABLE)
+        n.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
+        n.create_subscription(PlannerStatus, '/push/status', lambda m: self._keep(self.statuses, m), RELIABLE)
+        n.create_subscription(PointStamped, '/push/pcom', lambda m: self._keep(self.pcoms, m), RELIABLE)
+        self.valid_states = 0
+        n.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
+        n.create_timer(0.3, self._tick)
+        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _keep(self, box, msg):
+        with self.lock:
+            box.append(msg)
+
+    def _on_state(self, msg):
+        self.valid_states += int(msg.valid)
+
+    def _publish_mask(self):
+        msg = mask_to_image(self.world.render_mask(), self.node.get_clock().now().to_msg())
+        self.mask_pub.publish(msg)
+        return msg.header.stamp
+
+    def _tick(self):
+        if not self.publishing:
+            return
+        info = self.world.camera_info()
+        self.info_pub.publish(camera_info_msg(info['K'], info['width'], info['height'],
+                                              self.node.get_clock().now().to_msg()))
+        pose = PoseStamped()
+        pose.header.frame_id = 'table'
+        (pose.pose.position.x, pose.pose.position.y, pose.pose.position.z) = info['position']
+        q = pose.pose.orientation
+        q.x, q.y, q.z, q.w = info['quaternion']
+        self.pose_pub.publish(pose)
+        with self.lock:
+            self._publish_mask()
+
+    def _on_command(self, msg: PushCommand):
+        self._keep(self.commands, msg)
+        if self.mode == 'hold':
+            return
+        result = PushResult(id=msg.id, start=msg.start, end=msg.end)
+        result.header.frame_id = 'table'
+        if self.mode == 'reject':
+            result.status, result.reason = PushResult.REJECTED, 'test driver refuses every push'
+        else:
+            with self.lock:
+                out = self.world.push((msg.start.x, msg.start.y), (msg.end.x, msg.end.y))
+                result.status = PushResult.EXECUTED if out.ok else PushResult.REJECTED
+                result.reason = out.reason
+                result.mask_stamp = self._publish_mask()
+        self.result_pub.publish(result)
+        self._keep(self.results, result)
+
+    def send_goal(self, x, y, yaw, frame='table'):
+        msg = PoseStamped()
+        msg.header.frame_id = frame
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        self.goal_pub.publish(msg)
+
+    def wait(self, predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self.lock:
+                value = predicate()
+            if value:
+                return value
+            time.sleep(0.05)
+        with self.lock:
+            return predicate()
+
+    def status_of(self, goal_id, outcome=None):
+        return next((s for s in self.statuses if s.goal_id == goal_id and
+                     (outcome is None or s.outcome == outcome)), None)
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.context.try_shutdown()
+        self.world.close()
+
+
+@pytest.fixture
+def models(tmp_path):
+    import torch
+    torch.manual_seed(0)
+    for name, model in (('cap', CAP()), ('fde', FDE()), ('ppe', PPE())):
+        save_model(model, tmp_path / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
+    return tmp_path
+
+
+def _graph(domain_id, models, monkeypatch, planner_params=()):
+    path = os.pathsep.join([str(SRC / p) for p in ('push_perception', 'push_planner', 'push_sim')]
+                           + [os.environ.get('PYTHONPATH', '')])
+    monkeypatch.setenv('PYTHONPATH', path)
+    monkeypatch.setenv('PUSH_MODELS_DIR', str(models))
+    procs = Processes(domain_id)
+    nodes = {'perception': procs.start([sys.executable, '-m', 'push_perception.perception_node']),
+             'ppe': procs.start([sys.executable, '-m', 'push_planner.ppe_node']),
+             'planner': procs.start([sys.executable, '-m', 'push_planner.planner_node', '--ros-args',
+                                     '-p', 'candidates:=100', *planner_params])}
+    return procs, nodes
+
+
+def _up(driver, nodes, timeout=60.0):
+    n = driver.node
+    ok = driver.wait(lambda: n.count_subscribers('/push/goal') >= 2 and n.count_publishers('/push/status') >= 1
+                     and n.count_publishers('/push/pcom') >= 1 and n.count_publishers('/push/object_state') >= 1,
+                     timeout)
+    if not ok:
+        raise AssertionError('nodes did not come up:\n' + '\n'.join(
+            f'--- {k} (rc {p.poll()})' for k, p in nodes.items()))
+
+
+def _dump(procs, nodes):
+    procs.__exit__(None, None, None)
+    return '\n'.join(f'--- {k}\n{output_of(p)[-3000:]}' for k, p in nodes.items())
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
+    driver = Driver(61)
+    procs, nodes = _graph(61, models, monkeypatch, ['-p', 'result_timeout:=2.0'])
+    try:
+        _up(driver, nodes)
+        driver.send_goal(0.1, 0.0, 0.0)                                   # 1: nothing seen yet
+        first = driver.wait(lambda: driver.status_of(1), 10.0)
+        assert first and first.outcome == PlannerStatus.OUTCOME_REJECTED and 'no camera model' in first.reason
+        driver.publishing = True
+        assert driver.wait(lambda: driver.valid_states > 0, 20.0)
+        time.sleep(1.0)
+        driver.send_goal(0.1, 0.0, 0.0, frame='map')                      # 2
+        driver.send_goal(float('nan'), 0.0, 0.0)                          # 3
+        driver.send_goal(0.3, 0.0, 0.0)                                   # 4
+        assert driver.wait(lambda: all(driver.status_of(i) for i in (2, 3, 4)), 10.0)
+        reasons = {i: driver.status_of(i) for i in (2, 3, 4)}
+        assert all(s.outcome == PlannerStatus.OUTCOME_REJECTED and s.stage == PlannerStatus.STAGE_DONE
+                   for s in reasons.values())
+        assert "frame 'map'" in reasons[2].reason and 'NaN' in reasons[3].reason
+        assert 'outside the object workspace' in reasons[4].reason
+
+        driver.mode = 'reject'
+        driver.send_goal(0.1, 0.05, 0.5)                                  # 5: the driver refuses
+        end5 = driver.wait(lambda: driver.status_of(5, PlannerStatus.OUTCOME_FAILED), 20.0)
+        assert end5 and 'rejected by the driver: test driver refuses' in end5.reason
+        running = driver.status_of(5)
+        assert running.stage == PlannerStatus.STAGE_TRANSLATE and running.outcome == PlannerStatus.OUTCOME_NONE
+        assert running.position_error > 0.1 and end5.total_steps == 0
+
+        driver.mode = 'hold'
+        driver.send_goal(0.1, 0.05, 0.5)                                  # 6: no result comes
+        end6 = driver.wait(lambda: driver.status_of(6, PlannerStatus.OUTCOME_FAILED), 20.0)
+        assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
+        assert all(p.poll() is None for p in nodes.values()), 'a node died'
+    except AssertionError as err:
+        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
+    finally:
+        procs.__exit__(None, None, None)
+        driver.close()
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
+    driver = Driver(62)
+    driver.publishing = True
+    procs, nodes = _graph(62, models, monkeypatch)
+    try:
+        _up(driver, nodes)
+        assert driver.wait(lambda: driver.valid_states > 0, 20.0)
+        time.sleep(1.0)
+        driver.mode = 'hold'
+        driver.send_goal(0.1, 0.05, 0.5)                                  # 1: its push is held
+        assert driver.wait(lambda: driver.commands, 20.0), 'no command for goal 1'
+        first_pcom = driver.wait(lambda: driver.pcoms, 10.0)
+        assert first_pcom, 'the PPE published no initial PCOM'
+        driver.mode = 'execute'
+        driver.send_goal(-0.1, 0.1, 0.0)                                  # 2 preempts 1
+        pre = driver.wait(lambda: driver.status_of(1, PlannerStatus.OUTCOME_PREEMPTED), 10.0)
+        assert pre and pre.reason == 'preempted by goal 2' and pre.stage == PlannerStatus.STAGE_DONE
+        # Goal 2 runs: executed pushes, a PCOM per push stamped like the mask after it.
+        assert driver.wait(lambda: len(driver.results) >= 2, 30.0), 'goal 2 made no pushes'
+        stamps = [r.mask_stamp for r in driver.results[:2]]
+        got = driver.wait(lambda: all(any(p.header.stamp == s for p in driver.pcoms) for s in stamps), 10.0)
+        assert got, 'no PCOM estimate for the masks after the pushes'
+        progress = driver.wait(lambda: [s for s in driver.statuses if s.goal_id == 2 and s.total_steps >= 1], 10.0)
+        assert progress and progress[0].stage in (PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT)
+        assert all(s.goal.x == pytest.approx(-0.1) for s in progress)
+        assert driver.commands[1].id > driver.commands[0].id
+        assert np.isfinite(driver.pcoms[-1].point.x) and driver.pcoms[-1].header.frame_id == 'table'
+        assert all(p.poll() is None for p in nodes.values()), 'a node died'
+    except AssertionError as err:
+        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
+    finally:
+        procs.__exit__(None, None, None)
+        driver.close()

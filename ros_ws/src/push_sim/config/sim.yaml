@@ -1,0 +1,17 @@
+# Parameters of the `sim` node (push_sim.sim_node). Start with:
+#   ros2 run push_sim sim --ros-args --params-file config/sim.yaml
+sim:
+  ros__parameters:
+    object_file: ""          # object YAML (DESIGN.md); "" = installed share/push_sim/objects/novel.yaml
+    object: ""               # object name in object_file; "" = the first
+    seed: 0                  # seed of a random PCOM (pcom: random) and of randomize
+    randomize: false         # randomise size (x0.8-1.2) and aspect ratio (x0.8-1.25) of the object
+    mode: arm                # arm: UR10 under joint control | fast: arm-free pusher, same contacts
+    real_time: false         # true: pace the physics to wall time; false: as fast as possible
+    push_speed: 0.05         # default pusher speed along a segment (m/s); 0 = the mode's default
+    initial_x: 0.0           # initial pose of the object's own frame in `table` (m, rad)
+    initial_y: 0.0
+    initial_yaw: 0.0
+    mask_rate: 2.0           # the last mask is republished at this rate for late subscribers (Hz)
+    joint_state_rate: 30.0   # /joint_states rate (Hz), idle and during pushes
+    object_pose_rate: 10.0   # /sim/object_pose (ground truth, evaluation only) rate (Hz)

@@ -1,0 +1,311 @@
+"""The `sim` node: PushWorld behind the driver contract of DESIGN.md, plus the /sim/ services.
+
+Commands are queued and executed in order by one worker thread (the only thread that steps the
+physics, under a lock shared with the services); timers republish the last mask, the joint
+states and the true object pose from a cache that the world's observer refreshes while it moves.
+"""
+import math
+import queue
+import threading
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import Point, Pose, PoseStamped
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
+from push_msgs.msg import PushCommand, PushResult
+from push_msgs.srv import GetGroundTruth, ResetEpisode
+from push_perception.ros_io import camera_info_msg, mask_to_image
+from push_sim import objects
+from push_sim.world import PushWorld
+
+OBJECT_WORKSPACE = 0.25     # |x|, |y| of initial poses (docs/ARCHITECTURE.md)
+
+
+def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation by `yaw` about z."""
+    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+def pose_msg(x: float, y: float, yaw: float) -> Pose:
+    """A planar pose as geometry_msgs/Pose on the table (z = 0)."""
+    msg = Pose()
+    msg.position.x, msg.position.y = float(x), float(y)
+    q = yaw_quaternion(yaw)
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = q
+    return msg
+
+
+def point_msg(xy) -> Point:
+    return Point(x=float(xy[0]), y=float(xy[1]), z=0.0)
+
+
+def resolve_episode(specs: list, name: str, yaml_text: str, randomize: bool, seed: int,
+                    pcom=None):
+    """(spec, pcom offset) for a reset request; ValueError with the reason if it is invalid."""
+    if yaml_text.strip():
+        spec = objects.specs_from_yaml(yaml_text)[0]
+    elif name:
+        by_name = {s.name: s for s in specs}
+        if name not in by_name:
+            raise ValueError(f"unknown object '{name}' (known: {', '.join(by_name)})")
+        spec = by_name[name]
+    else:
+        spec = specs[0]
+    rng = np.random.default_rng(seed)
+    if randomize:
+        spec = objects.randomize(spec, rng)
+    if pcom is not None:
+        spec = objects.spec_from_dict({**spec.to_dict(), 'pcom': [float(v) for v in pcom]})
+    offset = spec.pcom_offset()
+    return spec, (objects.sample_pcom(spec, rng) if offset is None else offset)
+
+
+class SimNode(Node):
+    """Simulated UR10 pushing driver."""
+
+    def __init__(self):
+        super().__init__('sim')
+        p = self._declare_parameters()
+        self._specs = objects.load_objects(p['object_file'] or objects.library_path('novel'))
+        self._lock = threading.Lock()
+        self._cache_lock = threading.Lock()
+        self._world = PushWorld(p['mode'], push_speed=p['push_speed'] or None,
+                                real_time=p['real_time'], observer=self._observe)
+        self._episode_name = ''
+        self._mask_msg = self._info_msg = None
+        self._joints = self._pose = None
+
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._mask_pub = self.create_publisher(Image, '/push/mask', reliable)
+        self._info_pub = self.create_publisher(CameraInfo, '/push/camera_info', reliable)
+        self._camera_pose_pub = self.create_publisher(PoseStamped, '/push/camera_pose', latched)
+        self._result_pub = self.create_publisher(PushResult, '/push/result', reliable)
+        self._joint_pub = self.create_publisher(JointState, '/joint_states', 10)
+        self._truth_pub = self.create_publisher(PoseStamped, '/sim/object_pose', 10)
+
+        services = MutuallyExclusiveCallbackGroup()
+        timers = ReentrantCallbackGroup()
+        self._commands: queue.Queue = queue.Queue()
+        self.create_subscription(PushCommand, '/push/command', self._on_command, reliable,
+                                 callback_group=timers)
+        self.create_service(ResetEpisode, '/sim/reset', self._on_reset, callback_group=services)
+        self.create_service(GetGroundTruth, '/sim/ground_truth', self._on_ground_truth,
+                            callback_group=services)
+
+        spec, offset = resolve_episode(self._specs, p['object'], '', p['randomize'], p['seed'])
+        with self._lock:
+            self._reset_world(spec, (p['initial_x'], p['initial_y'], p['initial_yaw']), offset)
+        self._publish_camera_pose()
+        self.create_timer(1.0 / p['mask_rate'], self._republish_mask, callback_group=timers)
+        self.create_timer(1.0 / p['joint_state_rate'], self._publish_joints,
+                          callback_group=timers)
+        self.create_timer(1.0 / p['object_pose_rate'], self._publish_truth,
+                          callback_group=timers)
+        self._running = True
+        self._worker = threading.Thread(target=self._work, daemon=True)
+        self._worker.start()
+        self.get_logger().info(
+            f"sim ready: mode {p['mode']}, object '{spec.name}', "
+            f"{len(self._specs)} objects in the file")
+
+    def _declare_parameters(self) -> dict:
+        specs = {
+            'object_file': ('', 'object YAML file; empty = the installed objects/novel.yaml'),
+            'object': ('', 'object name in object_file; empty = the first'),
+            'seed': (0, 'seed for a random PCOM and for randomize'),
+            'randomize': (False, 'randomise size and aspect ratio of the initial object'),
+            'mode': ('arm', "'arm' (UR10 under joint control) or 'fast' (arm-free pusher)"),
+            'real_time': (False, 'pace the simulation to wall time; false = as fast as possible'),
+            'push_speed': (0.05, 'default pusher speed along a segment (m/s); '
+                                 '0 = the mode default'),
+            'initial_x': (0.0, 'initial x of the object frame in table (m)'),
+            'initial_y': (0.0, 'initial y of the object frame in table (m)'),
+            'initial_yaw': (0.0, 'initial yaw of the object frame (rad)'),
+            'mask_rate': (2.0, 'rate at which the last mask is republished (Hz)'),
+            'joint_state_rate': (30.0, 'rate of /joint_states (Hz)'),
+            'object_pose_rate': (10.0, 'rate of /sim/object_pose (Hz)'),
+        }
+        from rcl_interfaces.msg import ParameterDescriptor
+        return {name: self.declare_parameter(
+                    name, default, ParameterDescriptor(description=text)).value
+                for name, (default, text) in specs.items()}
+
+    # ---- world access (worker thread or services, always under self._lock) -----------------
+    def _observe(self) -> None:
+        """Called by the world while it steps: refresh the cached readings."""
+        names, q, qdot = self._world.joint_state()
+        with self._cache_lock:
+            self._joints = (names, q, qdot)
+            self._pose = self._world.object_pose()
+
+    def _reset_world(self, spec, pose, offset) -> None:
+        self._world.reset(spec, pose, offset)
+        self._episode_name = spec.name
+        self._observe()
+        self._publish_mask()
+
+    def _publish_mask(self) -> None:
+        stamp = self.get_clock().now().to_msg()
+        info = self._world.camera_info()
+        self._mask_msg = mask_to_image(self._world.render_mask(), stamp)
+        self._info_msg = camera_info_msg(info['K'], info['width'], info['height'], stamp)
+        self._republish_mask()
+        return stamp
+
+    # ---- commands ------------------------------------------------------------------------
+    def _on_command(self, msg: PushCommand) -> None:
+        self._commands.put(msg)
+
+    def _work(self) -> None:
+        while self._running:
+            try:
+                msg = self._commands.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            self._result_pub.publish(self._execute(msg))
+
+    def _execute(self, msg: PushCommand) -> PushResult:
+        result = PushResult(id=msg.id, start=msg.start, end=msg.end)
+        result.header.frame_id = 'table'
+        t0 = time.monotonic()
+        start, end = (msg.start.x, msg.start.y), (msg.end.x, msg.end.y)
+        speed = None if msg.speed == 0.0 else msg.speed
+        try:
+            with self._lock:
+                outcome = self._world.push(start, end, speed)
+                if outcome.executed:
+                    self._observe()
+                    result.mask_stamp = self._publish_mask()
+        except Exception as e:      # a broken command must not take the driver down
+            outcome = None
+            result.status, result.reason = PushResult.FAILED, f'{type(e).__name__}: {e}'
+        if outcome is not None:
+            result.status = (PushResult.EXECUTED if outcome.ok else
+                             PushResult.FAILED if outcome.executed else PushResult.REJECTED)
+            result.reason = outcome.reason
+        result.duration = time.monotonic() - t0
+        result.header.stamp = self.get_clock().now().to_msg()
+        verdict = {PushResult.EXECUTED: 'executed', PushResult.REJECTED: 'rejected',
+                   PushResult.FAILED: 'failed'}[result.status]
+        self.get_logger().info(
+            f'push {msg.id} ({start[0]:.3f}, {start[1]:.3f}) -> ({end[0]:.3f}, {end[1]:.3f}) '
+            f'{verdict} in {result.duration:.2f} s'
+            + (f': {result.reason}' if result.reason else ''))
+        return result
+
+    # ---- services ------------------------------------------------------------------------
+    def _on_reset(self, request, response):
+        pose = (request.x, request.y, request.yaw)
+        try:
+            if not all(math.isfinite(v) for v in pose):
+                raise ValueError(f'initial pose {pose} is not finite')
+            if abs(request.x) > OBJECT_WORKSPACE or abs(request.y) > OBJECT_WORKSPACE:
+                raise ValueError(f'initial position ({request.x:.3f}, {request.y:.3f}) outside '
+                                 f'the object workspace |x|, |y| <= {OBJECT_WORKSPACE} m')
+            spec, offset = resolve_episode(
+                self._specs, request.object_name, request.object_yaml, request.randomize,
+                request.seed, list(request.pcom) if request.use_pcom else None)
+            with self._lock:
+                self._reset_world(spec, pose, offset)
+                x, y, yaw = self._world.object_pose()
+                pcom = self._world.true_pcom()
+        except Exception as e:      # a bad request must not take the driver down
+            response.success, response.message = False, str(e)
+            self.get_logger().warn(f'reset refused: {e}')
+            return response
+        response.success, response.object_name = True, spec.name
+        response.pose, response.pcom = pose_msg(x, y, yaw), point_msg(pcom)
+        self.get_logger().info(f"reset: '{spec.name}' at ({x:.3f}, {y:.3f}, {yaw:.2f}), "
+                               f'pcom offset ({offset[0]:.3f}, {offset[1]:.3f})')
+        return response
+
+    def _on_ground_truth(self, request, response):
+        with self._lock:
+            x, y, yaw = self._world.object_pose()
+            pcom, centroid = self._world.true_pcom(), self._world.centroid()
+        response.success, response.object_name = True, self._episode_name
+        response.pose = pose_msg(x, y, yaw)
+        response.pcom, response.centroid = point_msg(pcom), point_msg(centroid)
+        return response
+
+    # ---- periodic publishers -------------------------------------------------------------
+    def _publish_camera_pose(self) -> None:
+        info = self._world.camera_info()
+        msg = PoseStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = 'table'
+        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = info['position']
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = info['quaternion']
+        self._camera_pose_pub.publish(msg)
+
+    def _republish_mask(self) -> None:
+        """The last mask and its CameraInfo again (same stamp: the same image)."""
+        if self._mask_msg is not None:
+            self._mask_pub.publish(self._mask_msg)
+            self._info_pub.publish(self._info_msg)
+
+    def _idle_refresh(self) -> None:
+        if self._lock.acquire(blocking=False):
+            try:
+                self._observe()
+            finally:
+                self._lock.release()
+
+    def _publish_joints(self) -> None:
+        self._idle_refresh()
+        with self._cache_lock:
+            joints = self._joints
+        if joints is None:
+            return
+        msg = JointState()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.name = list(joints[0])
+        msg.position, msg.velocity = joints[1].tolist(), joints[2].tolist()
+        msg.effort = []
+        self._joint_pub.publish(msg)
+
+    def _publish_truth(self) -> None:
+        with self._cache_lock:
+            pose = self._pose
+        if pose is None:
+            return
+        msg = PoseStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = 'table'
+        msg.pose = pose_msg(*pose)
+        self._truth_pub.publish(msg)
+
+    def shutdown(self) -> None:
+        """Stop the worker and close the physics."""
+        self._running = False
+        self._worker.join(timeout=5.0)
+        with self._lock:
+            self._world.close()
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = SimNode()
+    executor = MultiThreadedExecutor(num_threads=3)
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

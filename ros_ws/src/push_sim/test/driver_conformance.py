@@ -1,0 +1,229 @@
+"""Driver conformance: checks that any node claiming DESIGN.md's driver contract honours it.
+
+Reusable against a real-robot driver: start it with `start_driver(cmd, domain_id)`, make a
+`DriverProbe`, and call the `check_*` functions (each raises AssertionError with what is
+wrong). The checks need an object on the table in view; they only push it along +x by a few
+centimetres from where the mask shows it.
+"""
+import os
+import shlex
+import signal
+import subprocess
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
+from push_msgs.msg import PushCommand, PushResult
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+DRIVER_TOPICS = {'/push/mask': 'sensor_msgs/msg/Image',
+                 '/push/camera_info': 'sensor_msgs/msg/CameraInfo',
+                 '/push/camera_pose': 'geometry_msgs/msg/PoseStamped',
+                 '/push/result': 'push_msgs/msg/PushResult',
+                 '/joint_states': 'sensor_msgs/msg/JointState'}
+WORKSPACE = 0.35
+
+
+def start_driver(cmd: str, domain_id: int, env: dict | None = None) -> subprocess.Popen:
+    """Start the driver command in its own process group on ROS_DOMAIN_ID `domain_id`."""
+    full_env = {**os.environ, **(env or {}), 'ROS_DOMAIN_ID': str(domain_id)}
+    return subprocess.Popen(shlex.split(cmd), env=full_env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop_driver(proc: subprocess.Popen, timeout: float = 10.0) -> str:
+    """SIGINT, then SIGKILL, the driver's process group; returns its output."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.stdout.read().decode(errors='replace') if proc.stdout else ''
+
+
+class DriverProbe(Node):
+    """Subscribes to the driver's topics, records what arrives, and sends commands."""
+
+    def __init__(self, executor, context=None):
+        super().__init__('driver_conformance_probe', context=context)
+        self.executor_ = executor
+        executor.add_node(self)
+        self.masks, self.results, self.joint_times = [], [], []
+        self.info = self.camera_pose = None
+        self.create_subscription(Image, '/push/mask', self.masks.append, RELIABLE)
+        self.create_subscription(PushResult, '/push/result', self.results.append, RELIABLE)
+        self.create_subscription(CameraInfo, '/push/camera_info',
+                                 lambda m: setattr(self, 'info', m), RELIABLE)
+        self.create_subscription(PoseStamped, '/push/camera_pose',
+                                 lambda m: setattr(self, 'camera_pose', m), LATCHED)
+        self.create_subscription(JointState, '/joint_states', self._on_joints, 10)
+        self.command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
+        self._next_id = 1000
+
+    def _on_joints(self, msg: JointState) -> None:
+        self.joint_times.append((time.monotonic(), msg))
+
+    def spin_until(self, predicate, timeout: float) -> bool:
+        """Spin until predicate() is true or timeout seconds pass."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            self.executor_.spin_once(timeout_sec=0.05)
+        return bool(predicate())
+
+    def send(self, start, end, speed: float = 0.0) -> int:
+        """Publish a PushCommand; returns its id."""
+        self._next_id += 1
+        msg = PushCommand(id=self._next_id, speed=float(speed))
+        msg.header.frame_id = 'table'
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.start.x, msg.start.y = float(start[0]), float(start[1])
+        msg.end.x, msg.end.y = float(end[0]), float(end[1])
+        self.command_pub.publish(msg)
+        return self._next_id
+
+    def result_for(self, cmd_id: int, timeout: float) -> PushResult:
+        assert self.spin_until(lambda: any(r.id == cmd_id for r in self.results), timeout), \
+            f'no PushResult for command {cmd_id} within {timeout} s'
+        return next(r for r in self.results if r.id == cmd_id)
+
+    def object_xy(self, mask_msg: Image) -> np.ndarray:
+        """The mask's centroid on the table (z = 0.02 m), from CameraInfo and camera_pose."""
+        assert self.info is not None and self.camera_pose is not None
+        data = np.frombuffer(bytes(mask_msg.data), np.uint8).reshape(mask_msg.height,
+                                                                     mask_msg.step)
+        v, u = np.nonzero(data[:, :mask_msg.width])
+        assert len(u), 'the mask is empty: put an object in view'
+        ray = np.linalg.solve(np.asarray(self.info.k).reshape(3, 3), [u.mean(), v.mean(), 1.0])
+        q = self.camera_pose.pose.orientation
+        x, y, z, w = q.x, q.y, q.z, q.w
+        rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        p = self.camera_pose.pose.position
+        origin, direction = np.array([p.x, p.y, p.z]), rot @ ray
+        t = (0.02 - origin[2]) / direction[2]
+        return (origin + t * direction)[:2]
+
+
+def check_topics(probe: DriverProbe, timeout: float = 10.0) -> None:
+    """Every contract topic exists with its type, and /push/command has a subscriber."""
+    def present():
+        types = dict(probe.get_topic_names_and_types())
+        return all(t in types.get(n, []) for n, t in DRIVER_TOPICS.items())
+    assert probe.spin_until(present, timeout), \
+        f'missing topics: {DRIVER_TOPICS} vs {dict(probe.get_topic_names_and_types())}'
+    assert probe.spin_until(lambda: probe.count_subscribers('/push/command') >= 1, timeout), \
+        'nobody subscribes to /push/command'
+    subs = probe.get_subscriptions_info_by_topic('/push/command')
+    assert any(s.topic_type == 'push_msgs/msg/PushCommand' for s in subs)
+
+
+def check_qos(probe: DriverProbe) -> None:
+    """Results and commands reliable; camera_pose TRANSIENT_LOCAL."""
+    for topic in ('/push/result', '/push/mask'):
+        pubs = probe.get_publishers_info_by_topic(topic)
+        assert pubs and all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                            for p in pubs), f'{topic} publishers must be reliable'
+    subs = [s for s in probe.get_subscriptions_info_by_topic('/push/command')
+            if s.node_name != probe.get_name()]
+    assert subs and all(s.qos_profile.reliability == ReliabilityPolicy.RELIABLE for s in subs), \
+        '/push/command subscription must be reliable'
+    pubs = probe.get_publishers_info_by_topic('/push/camera_pose')
+    assert pubs and all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                        for p in pubs), '/push/camera_pose must be TRANSIENT_LOCAL (latched)'
+
+
+def check_latched_camera_pose(probe: DriverProbe, timeout: float = 5.0) -> None:
+    """A subscriber that joins late still gets exactly one camera pose (depth 1)."""
+    got = []
+    sub = probe.create_subscription(PoseStamped, '/push/camera_pose', got.append, LATCHED)
+    try:
+        assert probe.spin_until(lambda: got, timeout), 'late subscriber got no camera pose'
+        probe.spin_until(lambda: len(got) > 1, 1.0)
+        assert len(got) == 1, f'late subscriber got {len(got)} camera poses, expected 1'
+        assert got[0].header.frame_id == 'table'
+    finally:
+        probe.destroy_subscription(sub)
+
+
+def check_mask_and_camera(probe: DriverProbe, timeout: float = 10.0) -> None:
+    """Masks are mono8, 0/255, of CameraInfo's size, and keep coming for late subscribers."""
+    assert probe.spin_until(lambda: probe.masks and probe.info, timeout), 'no mask/camera_info'
+    m, info = probe.masks[-1], probe.info
+    assert m.encoding == 'mono8' and m.step >= m.width
+    assert (m.width, m.height) == (info.width, info.height)
+    values = set(np.unique(np.frombuffer(bytes(m.data), np.uint8)).tolist())
+    assert values <= {0, 255} and 255 in values, f'mask values {values}'
+    k = np.asarray(info.k).reshape(3, 3)
+    assert k[0, 0] > 0 and k[1, 1] > 0 and k[2, 2] == 1.0
+    n = len(probe.masks)
+    assert probe.spin_until(lambda: len(probe.masks) > n, 3.0), 'masks are not republished'
+
+
+def check_joint_states(probe: DriverProbe, min_rate: float = 10.0) -> None:
+    """Six named joints at >= min_rate Hz."""
+    probe.joint_times.clear()
+    probe.spin_until(lambda: False, 2.0)
+    times = [t for t, _ in probe.joint_times]
+    assert len(times) >= 2, 'no /joint_states'
+    rate = (len(times) - 1) / (times[-1] - times[0])
+    assert rate >= min_rate, f'/joint_states at {rate:.1f} Hz < {min_rate} Hz'
+    msg = probe.joint_times[-1][1]
+    assert len(msg.name) == 6 and len(msg.position) == 6, msg.name
+
+
+def check_push_moves_object(probe: DriverProbe, timeout: float = 60.0) -> None:
+    """A push through the object along +x: EXECUTED, its mask arrives, the object moved."""
+    assert probe.spin_until(lambda: probe.masks, 10.0)
+    before = probe.object_xy(probe.masks[-1])
+    start = (max(before[0] - 0.12, -WORKSPACE + 0.01), before[1])
+    end = (before[0] + 0.01, before[1])
+    result = probe.result_for(probe.send(start, end), timeout)
+    assert result.status == PushResult.EXECUTED, result.reason
+    stamp = result.mask_stamp
+
+    def after_mask():
+        return next((m for m in probe.masks if m.header.stamp == stamp), None)
+    assert probe.spin_until(lambda: after_mask() is not None, 10.0), \
+        'no /push/mask with the stamp PushResult.mask_stamp'
+    moved = probe.object_xy(after_mask()) - before
+    assert moved[0] > 0.01, f'object moved {moved} m, expected > 1 cm along +x'
+
+
+def check_rejections(probe: DriverProbe, proc, timeout: float = 30.0) -> None:
+    """Malformed commands: one REJECTED result each, with a reason; the driver stays up."""
+    bad = {'NaN': ((float('nan'), 0.0), (0.1, 0.0)),
+           'zero length': ((0.3, 0.3), (0.3, 0.3)),
+           'outside the workspace': ((0.0, 0.3), (0.0, 0.9))}
+    ids = {probe.send(s, e): name for name, (s, e) in bad.items()}
+    for cmd_id, name in ids.items():
+        r = probe.result_for(cmd_id, timeout)
+        assert r.status == PushResult.REJECTED, f'{name}: status {r.status}'
+        assert r.reason.strip(), f'{name}: rejection without a reason'
+    probe.spin_until(lambda: False, 0.5)
+    for cmd_id in ids:
+        assert sum(r.id == cmd_id for r in probe.results) == 1, 'more than one result'
+    assert proc is None or proc.poll() is None, 'the driver died'
+
+
+def check_no_truth_under_push(probe: DriverProbe) -> None:
+    """Nothing under /push/ but the contract's driver topics is published by the driver."""
+    allowed = set(DRIVER_TOPICS) | {'/push/command'}
+    extra = []
+    for name, _ in probe.get_topic_names_and_types():
+        if name.startswith('/push/') and name not in allowed:
+            pubs = [p for p in probe.get_publishers_info_by_topic(name)
+                    if p.node_name != probe.get_name()]
+            if pubs:
+                extra.append(name)
+    assert not extra, f'the driver publishes non-contract topics under /push/: {extra}'

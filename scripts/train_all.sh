@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# make models: data generation and training of every model, then the model card's metrics.
+# SEQUENCES (default 57000, the paper's dataset size) and WORKERS set the data size and the
+# parallelism; shards already on disk are kept (an interrupted run resumes).
+set -euo pipefail
+SEQUENCES=${SEQUENCES:-57000}
+WORKERS=${WORKERS:-$(nproc)}
+DATA=${DATA:-data}
+MODELS=${MODELS:-models}
+log() { echo "[models] $(date +%T) $*"; }
+
+log "data: $SEQUENCES training sequences, 2000 held-out, 2000 on novel objects"
+ros2 run push_sim datagen --sequences "$SEQUENCES" --workers "$WORKERS" --seed 0 --out "$DATA/train"
+ros2 run push_sim datagen --sequences 2000 --workers "$WORKERS" --seed 1 --out "$DATA/heldout"
+ros2 run push_sim datagen --sequences 2000 --workers "$WORKERS" --seed 2 \
+  --objects "$(python -c 'from push_sim.objects import library_path; print(library_path("novel"))')" \
+  --out "$DATA/novel"
+
+log "training: encoder and PPE in parallel, then CAP and FDE"
+OMP_NUM_THREADS=1 ros2 run push_planner train_encoder --data-dir "$DATA/train" --out-dir "$MODELS" &
+encoder=$!
+OMP_NUM_THREADS=1 ros2 run push_planner train_ppe --data-dir "$DATA/train" --out-dir "$MODELS"
+wait "$encoder"
+ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS"
+ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" --encoder "$MODELS/encoder.pt"
+
+log "model card metrics"
+ros2 run push_planner model_metrics --models-dir "$MODELS" --heldout "$DATA/heldout" --novel "$DATA/novel"
+log "done"
