@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup test test-unit demo bench clean
+.PHONY: setup test test-unit demo bench models model-card eval results clean
 
 setup:
 	@bash scripts/setup.sh
@@ -15,7 +15,20 @@ test-unit: setup
 	@$(ENV) bash scripts/run_tests.sh -m "not ros" $(PYTEST_ARGS)
 
 demo: setup
-	@$(ENV) python scripts/demo.py
+	@$(ENV) ros2 run push_planner demo --quiet
+
+models: setup
+	@$(ENV) bash scripts/train_all.sh && python scripts/model_card.py
+
+model-card: setup
+	@$(ENV) python scripts/model_card.py
+
+EVAL_ARGS ?= --method all --trials 100 --workers 2
+eval: setup
+	@$(ENV) ros2 run push_planner evaluate $(EVAL_ARGS) && python scripts/results_doc.py
+
+results: setup
+	@$(ENV) python scripts/results_doc.py
 
 bench: setup
 	@$(ENV) python scripts/run_bench.py --out bench/results.json

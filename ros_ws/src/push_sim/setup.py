@@ -25,6 +25,7 @@ setup(
         'console_scripts': [
             'sim = push_sim.sim_node:main',
             'bench = push_sim.bench:main',
+            'datagen = push_sim.datagen:main',
         ],
     },
 )

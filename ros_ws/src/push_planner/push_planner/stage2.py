@@ -64,19 +64,24 @@ def cap_actions(cap, crop: np.ndarray, goal_crop: np.ndarray, vcom: np.ndarray, 
 
 
 def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndarray,
-                       forward: float = PUSH_FORWARD, clearance: float = 0.002,
+                       forward: float = PUSH_FORWARD, approach: float = 0.02,
                        workspace: float = DRIVER_WORKSPACE):
-    """(starts, ends, contact points, contact normals) of the candidates that survive re-projection."""
+    """(starts, ends, contact points, contact normals) of the candidates that survive re-projection.
+
+    Only a sample's line matters (the pusher moves freely until it touches): each sample becomes
+    the convention's push along its line, starting `approach` before the first contact (seen from
+    far behind, so a start sampled inside the object is moved out) and ending `forward` beyond it.
+    Lines that miss the object and pushes that leave the driver workspace are dropped.
+    """
     length = np.linalg.norm(directions, axis=1)
     ok = np.isfinite(length) & (length > 1e-6) & np.all(np.isfinite(starts), axis=1)
-    starts, directions = starts[ok], directions[ok] / length[ok, None]
-    ends = push_end(starts, directions, state.contour, state.normals, forward)
-    gap = np.sqrt(((starts[:, None, :] - state.contour[None]) ** 2).sum(-1).min(axis=1))
-    ok = (np.all(np.isfinite(ends), axis=1) & (gap >= PUSHER_RADIUS + clearance)
-          & np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1))
-    starts, ends = starts[ok], ends[ok]
-    c = first_contacts(state.contour, state.normals, starts, ends)
-    ok = c.touch & ~c.start_overlaps
+    starts, d = starts[ok], directions[ok] / length[ok, None]
+    reach = 2.0 * float(np.linalg.norm(state.contour - state.vcom, axis=1).max()) + approach
+    far = starts + ((state.vcom - starts) * d).sum(1, keepdims=True) * d - reach * d
+    c = first_contacts(state.contour, state.normals, far, far + 2 * reach * d)
+    travel = np.where(c.touch, c.travel, np.nan)[:, None]
+    starts, ends = far + (travel - approach) * d, far + (travel + forward) * d
+    ok = c.touch & np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1)
     return starts[ok], ends[ok], c.point[ok], c.normal[ok]
 
 

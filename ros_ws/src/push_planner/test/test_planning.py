@@ -198,22 +198,26 @@ def test_stage2_reprojects_cap_samples_and_drops_bad_ones(camera):
     mask = polygon_mask(camera, RECT)
     state = mask_state(mask, camera)
     actions = [[-0.08, 0.0, -0.07, 0.0],        # from -x toward +x, short: re-projected to 2.5 cm beyond contact
-               [0.0, 0.0, 0.05, 0.0],           # starts inside the object
-               [-0.08, 0.1, -0.07, 0.1],        # passes beside the object
-               [-0.5, 0.0, -0.4, 0.0],          # starts outside the driver workspace
+               [0.0, 0.0, 0.05, 0.0],           # starts inside the object: moved out along its line
+               [-0.08, 0.1, -0.07, 0.1],        # passes beside the object: dropped
+               [-0.5, 0.0, -0.4, 0.0],          # starts outside the driver workspace: moved in
                [0.0, -0.1, 0.0, -0.09]]         # from -y toward +y
     cap = FixedCap(actions)
     starts, ends, contacts, normals = project_candidates(
         state, state.vcom + cap.actions[:, :2], cap.actions[:, 2:] - cap.actions[:, :2])
-    assert len(starts) == 2
+    assert len(starts) == 4
     c = first_contacts(state.contour, state.normals, starts, ends)
+    assert np.all(c.touch & ~c.start_overlaps)
+    np.testing.assert_allclose(c.travel, 0.02, atol=1e-9)                  # starts 2 cm before contact
     np.testing.assert_allclose(np.linalg.norm(ends - starts, axis=1) - c.travel, 0.025, atol=1e-9)
-    assert np.all(np.linalg.norm(starts[:, None] - state.contour[None], axis=2).min(1) > PUSHER_RADIUS)
+    np.testing.assert_allclose(contacts, c.point, atol=1e-9)
+    directions = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)
+    np.testing.assert_allclose(directions, [[1, 0], [1, 0], [1, 0], [0, 1]], atol=1e-9)
     choice = choose_push(cap, RecordingFde(), camera, mask, state, mask, [0.01, 0, 0], state.vcom, n=5)
-    assert choice.valid == 2 and cap.seen[0].shape == (64, 64) and cap.seen[1].shape == (64, 64)
-    none = choose_push(FixedCap(actions[1:4]), RecordingFde(), camera, mask, state, mask,
-                       [0.01, 0, 0], state.vcom, n=3)
-    assert none.start is None and 'none of 3 cap candidates' in none.reason
+    assert choice.valid == 4 and cap.seen[0].shape == (64, 64) and cap.seen[1].shape == (64, 64)
+    none = choose_push(FixedCap(actions[2:3]), RecordingFde(), camera, mask, state, mask,
+                       [0.01, 0, 0], state.vcom, n=1)
+    assert none.start is None and 'none of 1 cap candidates' in none.reason
 
 
 def test_uniform_actions_aim_across_the_object(camera):

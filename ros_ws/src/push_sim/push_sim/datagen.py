@@ -178,8 +178,23 @@ def generate(cfg: GenConfig, out: pathlib.Path, workers: int) -> dict:
             pushes += steps
             bar.set_postfix(pushes=pushes)
     seconds = time.monotonic() - start
-    return {'shards_written': len(jobs), 'pushes': pushes, 'seconds': seconds,
-            'pushes_per_second': pushes / seconds if seconds > 0 else 0.0}
+    run = {'shards_written': len(jobs), 'pushes': pushes, 'seconds': seconds, 'workers': workers,
+           'pushes_per_second': pushes / seconds if seconds > 0 else 0.0}
+    record_run(out, run)
+    return run
+
+
+def record_run(out: pathlib.Path, run: dict) -> dict:
+    """Append `run` to out/stats.json and refresh the totals on disk (sequences, pushes)."""
+    path = out / 'stats.json'
+    stats = json.loads(path.read_text()) if path.exists() else {'runs': []}
+    stats['runs'].append(run)
+    lens = [np.load(f)['len'] for f in sorted(out.glob('shard_*[0-9].npz'))]
+    stats['sequences'] = int(sum(len(x) for x in lens))
+    stats['pushes'] = int(sum(int(x.sum()) for x in lens))
+    stats['generation_seconds'] = float(sum(r['seconds'] for r in stats['runs']))
+    path.write_text(json.dumps(stats, indent=2))
+    return stats
 
 
 def main(argv=None) -> None:

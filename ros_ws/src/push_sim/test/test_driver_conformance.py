@@ -16,7 +16,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
 @pytest.fixture(scope='module')
 def driver():
     custom = os.environ.get('DRIVER_CMD')
-    proc = dc.start_driver(custom or sim_command('mode:=fast', 'object:=z_block'), DOMAIN_ID,
+    proc = dc.start_driver(custom or sim_command('mode:=fast', 'object:=j_hook'), DOMAIN_ID,
                            env=None if custom else sim_env())
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN_ID)

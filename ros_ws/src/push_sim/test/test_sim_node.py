@@ -54,10 +54,10 @@ def _reset(probe, **fields):
 
 def test_reset_push_and_new_mask(sim):
     probe, _ = sim
-    r = _reset(probe, object_name='z_block', x=0.05, y=-0.02, yaw=0.4, use_pcom=True,
+    r = _reset(probe, object_name='j_hook', x=0.05, y=-0.02, yaw=0.4, use_pcom=True,
                pcom=[0.01, 0.0])
     assert r.success, r.message
-    assert r.object_name == 'z_block'
+    assert r.object_name == 'j_hook'
     assert r.pose.position.x == pytest.approx(0.05, abs=1e-3)
     yaw = 2 * math.atan2(r.pose.orientation.z, r.pose.orientation.w)
     assert yaw == pytest.approx(0.4, abs=0.01)
@@ -74,7 +74,7 @@ def test_reset_push_and_new_mask(sim):
     moved = probe.object_xy(mask) - before
     assert moved[0] > 0.01, moved
     gt = _call(probe, GetGroundTruth, '/sim/ground_truth', GetGroundTruth.Request())
-    assert gt.success and gt.object_name == 'z_block'
+    assert gt.success and gt.object_name == 'j_hook'
     assert gt.pose.position.x - r.pose.position.x == pytest.approx(moved[0], abs=0.005)
     assert np.hypot(gt.centroid.x - (before[0] + moved[0]),
                     gt.centroid.y - (before[1] + moved[1])) < 0.006
