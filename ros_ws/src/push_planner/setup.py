@@ -13,6 +13,8 @@ console_scripts = [
     'ppe = push_planner.ppe_node:main',
     'planner = push_planner.planner_node:main',
     'bench_planner = push_planner.bench_planner:main',
+    'evaluate = push_planner.evaluate:main',
+    'bench_eval = push_planner.bench_eval:main',
     'bringup = push_planner.bringup:main',
     'demo = push_planner.demo:main',
 ]

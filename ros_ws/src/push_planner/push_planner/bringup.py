@@ -43,7 +43,11 @@ def commands(args) -> list[list[str]]:
             if not (args.no_sim and name == 'sim')]
 
 
-def stop_all(procs: list[subprocess.Popen], timeout: float = 10.0) -> None:
+def stop_all(procs: list[subprocess.Popen], grace: float = 0.0, timeout: float = 10.0) -> None:
+    """SIGINT every node still running after `grace` s (a terminal's Ctrl-C reached them already), then kill."""
+    deadline = time.monotonic() + grace
+    while grace and time.monotonic() < deadline and any(p.poll() is None for p in procs):
+        time.sleep(0.05)
     for proc in procs:
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)
@@ -71,7 +75,7 @@ def main(argv=None) -> int:
     procs = [subprocess.Popen(cmd) for cmd in cmds]
     print(f'bringup: started {", ".join(os.path.basename(c[0]) for c in cmds)} '
           f'(pids {", ".join(str(p.pid) for p in procs)}); Ctrl-C stops them', flush=True)
-    code = 0
+    code, grace = 0, 0.0
     try:
         while all(p.poll() is None for p in procs):
             time.sleep(0.2)
@@ -80,9 +84,9 @@ def main(argv=None) -> int:
         print(f'bringup: {os.path.basename(ended.args[0])} exited with {code}; stopping the others',
               file=sys.stderr)
     except KeyboardInterrupt:
-        pass
+        grace = 3.0
     finally:
-        stop_all(procs)
+        stop_all(procs, grace)
     return code
 
 

@@ -89,8 +89,8 @@ class OracleModelPlanner:
         changes = simulated_changes(self.world, starts, ends)
         ok = np.all(np.isfinite(changes), axis=1)
         if not ok.any():
-            return dataclasses.replace(d, reason=f'{d.reason}; oracle: no simulated candidate, FDE choice kept',
-                                       planning_time=d.planning_time + time.perf_counter() - t0)
+            return dataclasses.replace(d, reason=f'{d.reason}; oracle: no simulated candidate, '
+                                                 'FDE choice kept', planning_time=d.planning_time + time.perf_counter() - t0)
         cost = np.where(ok, change_cost(np.nan_to_num(changes), sub.change, cfg.deg_per_cm), np.inf)
         best = int(np.argmin(cost))
         return dataclasses.replace(d, start=starts[best], end=ends[best], predicted=changes[best],

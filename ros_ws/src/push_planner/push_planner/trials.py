@@ -30,6 +30,8 @@ from push_planner.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE,
 from push_sim.objects import ObjectSpec, sample_pcom
 
 SEED_STRIDE = 1_000_003
+GOAL_RETRIES = 20
+NOT_READY = ('no camera model', 'no mask')    # planner rejections that a retry cures
 MAX_TARGET_DRAWS = 100
 
 
@@ -253,6 +255,19 @@ class RosTrialRunner:
         self._state_stamps.clear()
         initial = self._ground_truth()
         goal = planner_goal(trial, initial[2])
+        PS = self._msgs['PlannerStatus']
+        for _ in range(GOAL_RETRIES):
+            steps, done = self._follow(trial, goal, initial)
+            if not (done.outcome == PS.OUTCOME_REJECTED and done.reason.startswith(NOT_READY)):
+                break
+            self._spin_until(lambda: False, 0.5)      # the planner has not heard the camera yet
+        final = self._ground_truth()
+        record = TrialRecord(initial, trial.target, final, steps)
+        return TrialResult(record, goal, done.outcome == PS.OUTCOME_SUCCEEDED, done.reason,
+                           time.perf_counter() - t0)
+
+    def _follow(self, trial: TrialSpec, goal: Goal, initial: tuple) -> tuple[list, object]:
+        """Sends the goal and follows its episode: (step records, the final PlannerStatus)."""
         self._events.clear()
         self._send_goal(goal)
         goal_id = self._goals_sent
@@ -275,10 +290,7 @@ class RosTrialRunner:
                 after = self._ground_truth()
                 steps.append(StepRecord(pending, before, after))
                 before, pending = after, None
-        final = self._ground_truth()
-        record = TrialRecord(initial, trial.target, final, steps)
-        return TrialResult(record, goal, done.outcome == PS.OUTCOME_SUCCEEDED, done.reason,
-                           time.perf_counter() - t0)
+        return steps, done
 
     def _send_goal(self, goal: Goal) -> None:
         msg = self._msgs['PoseStamped']()

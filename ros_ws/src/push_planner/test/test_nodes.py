@@ -44,6 +44,7 @@ class Driver:
     """A minimal push driver and observer in one node, spun in a background thread."""
 
     def __init__(self, domain_id: int):
+        self.goals_sent = 0
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('fake_driver', context=self.context)
@@ -120,6 +121,7 @@ class Driver:
         msg.pose.position.x, msg.pose.position.y = x, y
         msg.pose.orientation.z, msg.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
         self.goal_pub.publish(msg)
+        self.goals_sent += 1
 
     def wait(self, predicate, timeout):
         deadline = time.monotonic() + timeout
@@ -180,6 +182,19 @@ def _dump(procs, nodes):
     return '\n'.join(f'--- {k}\n{output_of(p)[-3000:]}' for k, p in nodes.items())
 
 
+def _accepted_goal(driver, x, y, yaw, timeout=20.0) -> int:
+    """Send the goal until the planner has a frame to accept it (nodes may still be starting); its id."""
+    deadline = time.monotonic() + timeout
+    while True:
+        driver.send_goal(x, y, yaw)
+        goal_id = driver.goals_sent
+        status = driver.wait(lambda: driver.status_of(goal_id), 10.0)
+        if not (status and status.outcome == PlannerStatus.OUTCOME_REJECTED
+                and 'received yet' in status.reason) or time.monotonic() > deadline:
+            return goal_id
+        time.sleep(0.5)
+
+
 @pytest.mark.ros
 @pytest.mark.timeout(150)
 def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
@@ -204,16 +219,16 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert 'outside the object workspace' in reasons[4].reason
 
         driver.mode = 'reject'
-        driver.send_goal(0.1, 0.05, 0.5)                                  # 5: the driver refuses
-        end5 = driver.wait(lambda: driver.status_of(5, PlannerStatus.OUTCOME_FAILED), 20.0)
+        g5 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # the driver refuses
+        end5 = driver.wait(lambda: driver.status_of(g5, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end5 and 'rejected by the driver: test driver refuses' in end5.reason
-        running = driver.status_of(5)
+        running = driver.status_of(g5)
         assert running.stage == PlannerStatus.STAGE_TRANSLATE and running.outcome == PlannerStatus.OUTCOME_NONE
         assert running.position_error > 0.1 and end5.total_steps == 0
 
         driver.mode = 'hold'
-        driver.send_goal(0.1, 0.05, 0.5)                                  # 6: no result comes
-        end6 = driver.wait(lambda: driver.status_of(6, PlannerStatus.OUTCOME_FAILED), 20.0)
+        driver.send_goal(0.1, 0.05, 0.5)                                  # no result comes
+        end6 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
         assert all(p.poll() is None for p in nodes.values()), 'a node died'
     except AssertionError as err:
@@ -234,20 +249,21 @@ def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
         assert driver.wait(lambda: driver.valid_states > 0, 20.0)
         time.sleep(1.0)
         driver.mode = 'hold'
-        driver.send_goal(0.1, 0.05, 0.5)                                  # 1: its push is held
+        g1 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # its push is held
         assert driver.wait(lambda: driver.commands, 20.0), 'no command for goal 1'
         first_pcom = driver.wait(lambda: driver.pcoms, 10.0)
         assert first_pcom, 'the PPE published no initial PCOM'
         driver.mode = 'execute'
-        driver.send_goal(-0.1, 0.1, 0.0)                                  # 2 preempts 1
-        pre = driver.wait(lambda: driver.status_of(1, PlannerStatus.OUTCOME_PREEMPTED), 10.0)
-        assert pre and pre.reason == 'preempted by goal 2' and pre.stage == PlannerStatus.STAGE_DONE
+        driver.send_goal(-0.1, 0.1, 0.0)                                  # preempts g1
+        g2 = driver.goals_sent
+        pre = driver.wait(lambda: driver.status_of(g1, PlannerStatus.OUTCOME_PREEMPTED), 10.0)
+        assert pre and pre.reason == f'preempted by goal {g2}' and pre.stage == PlannerStatus.STAGE_DONE
         # Goal 2 runs: executed pushes, a PCOM per push stamped like the mask after it.
         assert driver.wait(lambda: len(driver.results) >= 2, 30.0), 'goal 2 made no pushes'
         stamps = [r.mask_stamp for r in driver.results[:2]]
         got = driver.wait(lambda: all(any(p.header.stamp == s for p in driver.pcoms) for s in stamps), 10.0)
         assert got, 'no PCOM estimate for the masks after the pushes'
-        progress = driver.wait(lambda: [s for s in driver.statuses if s.goal_id == 2 and s.total_steps >= 1], 10.0)
+        progress = driver.wait(lambda: [s for s in driver.statuses if s.goal_id == g2 and s.total_steps >= 1], 10.0)
         assert progress and progress[0].stage in (PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT)
         assert all(s.goal.x == pytest.approx(-0.1) for s in progress)
         assert driver.commands[1].id > driver.commands[0].id

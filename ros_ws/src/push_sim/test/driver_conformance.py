@@ -128,8 +128,12 @@ def check_topics(probe: DriverProbe, timeout: float = 10.0) -> None:
     assert any(s.topic_type == 'push_msgs/msg/PushCommand' for s in subs)
 
 
-def check_qos(probe: DriverProbe) -> None:
+def check_qos(probe: DriverProbe, timeout: float = 10.0) -> None:
     """Results and commands reliable; camera_pose TRANSIENT_LOCAL."""
+    probe.spin_until(lambda: all(probe.get_publishers_info_by_topic(t) for t in
+                                 ('/push/result', '/push/mask', '/push/camera_pose'))
+                     and any(s.node_name != probe.get_name()
+                             for s in probe.get_subscriptions_info_by_topic('/push/command')), timeout)
     for topic in ('/push/result', '/push/mask'):
         pubs = probe.get_publishers_info_by_topic(topic)
         assert pubs and all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE

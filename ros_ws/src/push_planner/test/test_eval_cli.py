@@ -1,0 +1,85 @@
+"""The evaluator end to end in-process: untrained models, one small object, fast path."""
+import json
+
+import pytest
+import torch
+
+pytest.importorskip('pybullet')
+from push_planner.cap import CAP  # noqa: E402
+from push_planner.evaluate import main  # noqa: E402
+from push_planner.fde import FDE  # noqa: E402
+from push_planner.ppe import PPE  # noqa: E402
+from push_planner.weights import save_model  # noqa: E402
+
+BOX = """objects:
+  - name: box
+    shape: polygon
+    vertices: [[0.0, 0.0], [0.08, 0.0], [0.08, 0.05], [0.0, 0.05]]
+    height: 0.04
+    mass: 0.3
+    friction: 0.5
+    pcom: random
+"""
+DESIGN_STATS = {'mean', 'std', 'max', 'min'}
+
+
+@pytest.fixture
+def setup(tmp_path):
+    torch.manual_seed(0)
+    for name, model in (('cap', CAP()), ('fde', FDE()), ('ppe', PPE())):
+        save_model(model, tmp_path / 'models' / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
+    (tmp_path / 'box.yaml').write_text(BOX)
+    return tmp_path
+
+
+def _run(tmp_path, *extra):
+    return main(['--objects', str(tmp_path / 'box.yaml'), '--models-dir', str(tmp_path / 'models'),
+                 '--candidates', '40', '--quiet', *extra])
+
+
+@pytest.mark.timeout(240)
+def test_evaluate_writes_results_in_the_design_shape(setup):
+    out = setup / 'eval'
+    assert _run(setup, '--trials', '2', '--out', str(out), '--method', 'full') == 0
+    res = json.loads((out / 'results.json').read_text())
+    assert res['method'] == 'full' and res['seed'] == 0 and res['models_trained'] is False
+    assert set(res['definitions']) >= {'rotation_effort', 'translation_effort'}
+    obj = res['objects']['box']
+    assert obj['trials'] == 2 and 0.0 <= obj['acc'] <= 1.0
+    for key in ('rotation_effort', 'translation_effort', 'stage2_steps'):
+        assert set(obj[key]) >= DESIGN_STATS
+    assert set(obj['effort_readings']) == {'removed', 'path'}
+    assert len(obj['success_vs_stage2_steps']) == 27
+    lines = [json.loads(line) for line in (out / 'trials.jsonl').read_text().splitlines()]
+    assert [t['trial'] for t in lines] == [0, 1]
+    for t in lines:
+        assert t['stage2_steps'] <= 26 and len(t['steps']) == t['stage1_steps'] + t['stage2_steps']
+        assert t['steps'][0]['before'] == t['initial'] and t['steps'][-1]['after'] == t['final']
+    assert obj['stage2_steps']['max'] == max(t['stage2_steps'] for t in lines)
+    assert '| box |' in (out / 'results.md').read_text()
+    # Reproducible: the same seed gives the same trials and outcomes.
+    again = setup / 'again'
+    assert _run(setup, '--trials', '1', '--out', str(again), '--method', 'full') == 0
+    first = json.loads((again / 'trials.jsonl').read_text().splitlines()[0])
+    assert first['final'] == lines[0]['final'] and first['goal'] == lines[0]['goal']
+
+
+@pytest.mark.timeout(240)
+def test_evaluate_all_methods_share_trials_and_write_a_summary(setup):
+    out = setup / 'all'
+    assert _run(setup, '--trials', '1', '--out', str(out), '--method', 'all',
+                '--oracle-candidates', '8') == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert set(summary) == {'full', 'random', 'no-ppe', 'oracle-pcom', 'oracle-model'}
+    goals = {m: json.loads((out / m / 'trials.jsonl').read_text())['goal'] for m in summary}
+    assert len({json.dumps(g) for g in goals.values()}) == 1          # identical trials
+    oracle = json.loads((out / 'oracle-model' / 'trials.jsonl').read_text())
+    assert oracle['pcom_error_mm'] is not None
+    assert '| oracle-model | box |' in (out / 'summary.md').read_text()
+
+
+def test_evaluate_refuses_missing_models_and_ros_only_methods(setup, capsys):
+    assert main(['--models-dir', str(setup / 'nowhere'), '--quiet']) == 1
+    assert 'cannot load weights' in capsys.readouterr().err
+    assert _run(setup, '--via-ros', '--method', 'oracle-model') == 1
+    assert 'cannot run through the node graph' in capsys.readouterr().err

@@ -1,0 +1,94 @@
+"""Evaluation metrics on hand-made episodes with known answers (no simulator)."""
+import math
+
+import pytest
+
+from push_planner import metrics
+from push_planner.metrics import StepRecord, TrialRecord
+
+DEG = math.radians(1.0)
+
+
+def _trial(initial, target, steps):
+    """A trial whose final pose is the last step's `after` (or the initial pose)."""
+    recs = [StepRecord(stage, before, after, 0.01 * stage) for stage, before, after in steps]
+    return TrialRecord(initial, target, recs[-1].after if recs else initial, recs)
+
+
+def _rotating_trial():
+    """Stage 1 moves 20 cm without turning; stage 2 turns 90 deg in 3 pushes and moves 1 cm."""
+    a, b = (0.0, 0.0, 0.0), (0.2, 0.0, 0.0)
+    c = (0.2, 0.01, 30 * DEG)
+    d = (0.2, 0.01, 60 * DEG)
+    e = (0.2, 0.01, 90 * DEG)
+    return _trial(a, (0.2, 0.0, 90 * DEG), [(1, a, b), (2, b, c), (2, c, d), (2, d, e)])
+
+
+def test_success_is_judged_on_the_true_pose_with_wrapping():
+    t = _rotating_trial()
+    assert metrics.succeeded(t)
+    t.final = (0.2, 0.049, 90 * DEG + 9.9 * DEG)
+    assert metrics.succeeded(t)
+    t.final = (0.2, 0.051, 90 * DEG)
+    assert not metrics.succeeded(t)
+    t.final = (0.2, 0.0, 100.5 * DEG)
+    assert not metrics.succeeded(t)
+    wrapped = TrialRecord((0, 0, 0), (0, 0, math.pi - 3 * DEG), (0, 0, -math.pi + 3 * DEG))
+    assert metrics.succeeded(wrapped)             # 6 deg apart across +-180
+
+
+def test_efforts_count_stage2_steps_per_unit_removed_and_travelled():
+    t = _rotating_trial()
+    assert metrics.stage2_steps(t) == 3
+    rot, trans = metrics.efforts(t, 'removed')
+    # 90 deg of yaw error removed by 3 stage-2 pushes: 3 / 9; 20 - 1 = 19 cm removed: 3 / 19.
+    assert rot == pytest.approx(3 / 9)
+    assert trans == pytest.approx(3 / 19)
+    rot, trans = metrics.efforts(t, 'path')
+    # Stage 2 travelled 90 deg and 1 cm (stage 1's 20 cm do not count).
+    assert rot == pytest.approx(3 / 9)
+    assert trans == pytest.approx(3 / 1)
+
+
+def test_path_sums_absolute_motion_across_the_wrap():
+    a, b = (0.0, 0.0, math.pi - 5 * DEG), (0.0, 0.0, -math.pi + 5 * DEG)   # +10 deg across 180
+    t = _trial((0.0, 0.0, math.pi - 25 * DEG), (0.0, 0.0, -math.pi + 5 * DEG),
+               [(2, a, b), (2, b, a)])                                         # there and back
+    rot, _ = metrics.stage2_path(t)
+    assert rot == pytest.approx(20 * DEG)
+    assert metrics.efforts(t, 'path')[0] == pytest.approx(2 / 2)
+    assert metrics.efforts(t, 'path')[1] is None                               # no translation
+
+
+def test_small_or_negative_denominators_and_no_stage2_are_excluded_and_counted():
+    stage1_only = _trial((0, 0, 0), (0.1, 0, 0), [(1, (0, 0, 0), (0.1, 0, 0))])
+    worse = _trial((0.1, 0, 0), (0.1, 0.0, 20 * DEG),                            # rotation grows
+                   [(2, (0.1, 0, 0), (0.1, 0.0005, -10 * DEG))])
+    good = _rotating_trial()
+    assert metrics.efforts(stage1_only, 'removed') == (None, None)
+    assert metrics.efforts(worse, 'removed') == (None, None)   # 20 -> 30 deg; 0 -> 0.5 mm
+    summary = metrics.effort_summary([stage1_only, worse, good], 'removed')
+    rot = summary['rotation_effort']
+    assert rot['n'] == 1 and rot['mean'] == pytest.approx(1 / 3)
+    assert rot['excluded_no_stage2'] == 1 and rot['excluded_small_denominator'] == 1
+    assert summary['translation_effort']['excluded_small_denominator'] == 1
+
+
+def test_stats_success_curve_and_object_summary():
+    s = metrics.stats([1.0, 3.0, None])
+    assert s == {'mean': 2.0, 'std': 1.0, 'max': 3.0, 'min': 1.0, 'n': 2}
+    assert math.isnan(metrics.stats([])['mean'])
+    good = _rotating_trial()                                                   # 3 stage-2 pushes
+    failed = _trial((0, 0, 0), (0.2, 0, 0), [(2, (0, 0, 0), (0.01, 0, 0))])
+    instant = _trial((0, 0, 0), (0.01, 0, 0), [])                              # in the region at once
+    curve = metrics.success_curve([good, failed, instant], 4)
+    assert curve == pytest.approx([1 / 3, 1 / 3, 1 / 3, 2 / 3, 2 / 3])
+    obj = metrics.object_summary([good, failed, instant], 26)
+    assert obj['trials'] == 3 and obj['acc'] == pytest.approx(2 / 3)
+    assert obj['rotation_effort'] == obj['effort_readings']['removed']['rotation_effort']
+    assert obj['stage2_steps']['max'] == 3 and obj['stage2_steps']['min'] == 0
+    times = obj['planning_time_ms']
+    assert times['stage1']['n'] == 1 and times['stage1']['median'] == pytest.approx(10.0)
+    assert times['stage2']['n'] == 4 and times['stage2']['max'] == pytest.approx(20.0)
+    with pytest.raises(ValueError):
+        metrics.efforts(good, 'steps')

@@ -1,0 +1,45 @@
+"""The evaluator's node-graph path (`--compare-paths`): sim, perception, PPE, planner over DDS."""
+import json
+import os
+import pathlib
+
+import pytest
+import torch
+
+pytest.importorskip('rclpy')
+pytest.importorskip('pybullet')
+from push_planner.cap import CAP  # noqa: E402
+from push_planner.evaluate import main  # noqa: E402
+from push_planner.fde import FDE  # noqa: E402
+from push_planner.ppe import PPE  # noqa: E402
+from push_planner.weights import save_model  # noqa: E402
+
+SRC = pathlib.Path(__file__).resolve().parents[3]
+BOX = """objects:
+  - {name: box, shape: polygon, vertices: [[0.0, 0.0], [0.08, 0.0], [0.08, 0.05], [0.0, 0.05]],
+     height: 0.04, mass: 0.3, friction: 0.5, pcom: random}
+"""
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(240)
+def test_compare_paths_runs_the_same_goal_through_both(tmp_path, monkeypatch):
+    torch.manual_seed(0)
+    for name, model in (('cap', CAP()), ('fde', FDE()), ('ppe', PPE())):
+        save_model(model, tmp_path / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
+    (tmp_path / 'box.yaml').write_text(BOX)
+    path = os.pathsep.join([str(SRC / p) for p in ('push_perception', 'push_planner', 'push_sim')]
+                           + [os.environ.get('PYTHONPATH', '')])
+    monkeypatch.setenv('PYTHONPATH', path)
+    out = tmp_path / 'cmp'
+    rc = main(['--objects', str(tmp_path / 'box.yaml'), '--models-dir', str(tmp_path),
+               '--trials', '1', '--candidates', '40', '--compare-paths', '1', '--domain-id', '71',
+               '--out', str(out), '--quiet'])
+    assert rc == 0
+    report = json.loads((out / 'compare.json').read_text())
+    assert report['n'] == 1 and report['agreement'] in (0.0, 1.0)
+    row = report['trials'][0]
+    assert row['goal_fast'] == pytest.approx(row['goal_ros'], abs=1e-6)      # same trial, same goal
+    for side in ('fast', 'ros'):
+        assert row[f'pushes_{side}'] > 0 and row[f'reason_{side}']
+        assert 0 <= row[f'stage2_steps_{side}'] <= 26

@@ -1,0 +1,101 @@
+"""End to end over DDS: the four nodes as separate processes push a novel object to a goal."""
+import math
+import sys
+
+import numpy as np
+import pytest
+from conftest import spin_until
+from geometry_msgs.msg import PointStamped, PoseStamped
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from support.processes import Processes, output_of
+
+DOMAIN = 13
+RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+pytestmark = [pytest.mark.ros, pytest.mark.domain(DOMAIN), pytest.mark.timeout(280)]
+
+
+def goal_msg(x, y, yaw, frame='table') -> PoseStamped:
+    msg = PoseStamped()
+    msg.header.frame_id = frame
+    msg.pose.position.x, msg.pose.position.y = x, y
+    msg.pose.orientation.z, msg.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return msg
+
+
+@pytest.fixture
+def graph():
+    with Processes(DOMAIN) as procs:
+        proc = procs.start([sys.executable, '-m', 'push_planner.bringup', '--sim-args', 'mode:=fast',
+                            'object:=arrow', 'initial_x:=-0.08', 'initial_y:=-0.05', 'initial_yaw:=0.3',
+                            'seed:=3'])
+        yield proc
+        procs.__exit__(None, None, None)
+        print(output_of(proc)[-4000:])
+
+
+def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
+    from push_msgs.msg import PlannerStatus
+    statuses, pcoms = [], []
+    ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
+    ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, RELIABLE)
+    goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
+    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2
+                      and ros_node.count_publishers('/push/object_state') >= 1, 90), 'graph did not come up'
+
+    def ended(goal_id):
+        return next((s for s in statuses if s.goal_id == goal_id and s.outcome != 0), None)
+
+    # The planner may still be waiting for its first mask: resend until the goal is accepted.
+    goal_id = 0
+    for _ in range(20):
+        goals.publish(goal_msg(0.06, 0.04, math.radians(90)))
+        goal_id += 1
+        spin_until(ros_node, lambda: any(s.goal_id == goal_id for s in statuses), 10)
+        end = ended(goal_id)
+        if not (end and end.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in end.reason):
+            break
+        spin_until(ros_node, lambda: False, 1.0)
+    assert spin_until(ros_node, lambda: ended(goal_id), 240), 'the episode did not end'
+    end = ended(goal_id)
+    mine = [s for s in statuses if s.goal_id == goal_id]
+    assert end.outcome == PlannerStatus.OUTCOME_SUCCEEDED, f'{end.reason} after {end.total_steps} pushes'
+    assert end.position_error <= 0.05 and abs(end.orientation_error) <= math.radians(10)
+    stages = {s.stage for s in mine}
+    assert {PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT} <= stages
+    assert max(s.step for s in mine if s.stage == PlannerStatus.STAGE_ORIENT) <= 26
+    # One PCOM estimate at the start and one per executed push, all finite and in `table`.
+    assert len(pcoms) >= end.total_steps + 1
+    assert all(p.header.frame_id == 'table' and np.isfinite([p.point.x, p.point.y]).all() for p in pcoms)
+
+
+def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
+    from push_msgs.msg import PlannerStatus
+    statuses = []
+    ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
+    goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
+    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2, 90)
+    for msg in (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map')):
+        goals.publish(msg)
+    assert spin_until(ros_node, lambda: len({s.goal_id for s in statuses}) >= 3, 20)
+    reasons = [s.reason for s in statuses]
+    assert all(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in statuses)
+    assert any('NaN' in r for r in reasons) and any('outside the object workspace' in r for r in reasons)
+    assert any("frame 'map'" in r for r in reasons)
+    # Two good goals in a row: the second preempts the first (once the planner has a mask).
+    first = None
+    for _ in range(20):
+        n = len({s.goal_id for s in statuses})
+        goals.publish(goal_msg(0.05, 0.0, 1.0))
+        spin_until(ros_node, lambda: len({s.goal_id for s in statuses}) > n, 10)
+        first = max(s.goal_id for s in statuses)
+        last = [s for s in statuses if s.goal_id == first][-1]
+        if not (last.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in last.reason):
+            break
+        spin_until(ros_node, lambda: False, 1.0)
+    goals.publish(goal_msg(-0.05, 0.05, 0.0))
+    assert spin_until(ros_node, lambda: any(s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED
+                                            for s in statuses), 30), \
+        [(s.goal_id, s.stage, s.outcome, s.reason) for s in statuses]
+    pre = next(s for s in statuses if s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED)
+    assert pre.reason == f'preempted by goal {first + 1}'
