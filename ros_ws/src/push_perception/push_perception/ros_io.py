@@ -60,3 +60,17 @@ def camera_model_from_msgs(info: CameraInfo, pose_stamped, plane_height: float =
     p, q = pose_stamped.pose.position, pose_stamped.pose.orientation
     return CameraModel(np.asarray(info.k, dtype=float).reshape(3, 3), info.width, info.height,
                        (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), plane_height=plane_height)
+
+
+def state_from_msg(msg):
+    """The geometry library's MaskState of an `ObjectState` message (invalid if it is malformed)."""
+    from push_perception.geometry import MaskState
+    if not msg.valid:
+        return MaskState(False, msg.reason or 'invalid object state', int(msg.blob_count))
+    contour = np.array([[p.x, p.y] for p in msg.contour], dtype=float).reshape(-1, 2)
+    normals = np.array([[n.x, n.y] for n in msg.normals], dtype=float).reshape(-1, 2)
+    if len(contour) < 3 or len(normals) != len(contour):
+        return MaskState(False, f'object state has {len(contour)} contour points and '
+                                f'{len(normals)} normals', int(msg.blob_count))
+    return MaskState(True, '', int(msg.blob_count), np.array([msg.vcom.x, msg.vcom.y]),
+                     np.array([msg.vcom_u, msg.vcom_v]), float(msg.area), contour, normals)

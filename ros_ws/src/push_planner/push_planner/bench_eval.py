@@ -18,7 +18,7 @@ import torch
 
 from push_planner.evaluate import models_trained, run_fast
 from push_planner.methods import METHODS
-from push_planner.ppe_node import models_dir
+from push_planner.ros_common import models_dir
 from push_planner.trials import make_trials
 from push_sim.objects import library_path, load_objects
 

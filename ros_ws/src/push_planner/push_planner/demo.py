@@ -26,16 +26,13 @@ from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from push_msgs.srv import GetGroundTruth
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
 from push_perception.geometry import mask_state
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask
 from push_planner.episode_render import DemoStep, write_gif, write_plot
 from push_planner.goal import Goal, goal_mask
-
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from push_planner.ros_common import LATCHED, RELIABLE
 STAGES = {0: 'idle', 1: 'stage 1', 2: 'stage 2', 3: 'done'}
 OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED'}
 

@@ -28,7 +28,7 @@ from tqdm import tqdm
 from push_planner import metrics
 from push_planner.methods import METHODS, Models, run_fast_trial
 from push_planner.oracle_model import DEFAULT_CANDIDATES
-from push_planner.ppe_node import models_dir as default_models_dir
+from push_planner.ros_common import models_dir as default_models_dir
 from push_planner.results_table import method_table, summary_table
 from push_planner.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
 from push_planner.weights import WeightsError, read_info

@@ -20,18 +20,15 @@ import time
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PointStamped, PoseStamped
-from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult
+from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from sensor_msgs.msg import CameraInfo, Image
 
-from push_perception.ros_io import camera_model_from_msgs, image_to_mask
 from push_planner.cap import load_cap
-from push_planner.episode import FrameBuffer
 from push_planner.fde import load_fde
 from push_planner.goal import Goal, validate_goal, yaw_from_quaternion
-from push_planner.ppe_node import (LATCHED, RELIABLE, default_model_path, param, stamp_ns,
-                                   state_from_msg)
+from push_planner.observations import Observations
+from push_planner.ros_common import RELIABLE, default_model_path, param, stamp_ns
 from push_planner.two_stage import PlannerConfig, TwoStagePlanner
 from push_planner.weights import WeightsError
 
@@ -75,14 +72,14 @@ class Planner(Node):
         self._pcom_timeout = float(param(self, 'pcom_timeout', 1.0,
                                          'wait this long for the PPE after a push, then use the VCOM (s)'))
         self._speed = float(param(self, 'push_speed', 0.0, "pusher speed (m/s); 0 = the driver's default"))
-        self._plane_height = float(param(self, 'plane_height', 0.02,
-                                         'table-plane height (m) of the camera model (as perception)'))
+        plane_height = float(param(self, 'plane_height', 0.02,
+                                   'table-plane height (m) of the camera model (as perception)'))
         self._cap, self._fde = load_cap(cap_path), load_fde(fde_path)
         self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
         self._cond = threading.Condition()
-        self._frames = FrameBuffer(int(param(self, 'frame_buffer', 16,
-                                             'masks and object states kept for matching')))
-        self._info = self._pose = self._camera = None
+        self._obs = Observations(self, plane_height, int(param(self, 'frame_buffer', 16,
+                                 'masks and object states kept for matching')), lock=self._cond)
+        self._frames = self._obs.frames
         self._results: dict[int, PushResult] = {}
         self._pcoms: dict[int, np.ndarray] = {}
         self._goal_count = 0
@@ -92,49 +89,12 @@ class Planner(Node):
         self._status_pub = self.create_publisher(PlannerStatus, '/push/status', RELIABLE)
         self._command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
         self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
-        self.create_subscription(Image, '/push/mask', self._on_mask, 10)
-        self.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
-        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, 10)
-        self.create_subscription(PoseStamped, '/push/camera_pose', self._on_camera_pose, LATCHED)
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
         self._worker = threading.Thread(target=self._work, name='planner_episodes', daemon=True)
         self._worker.start()
 
     # ---- callbacks (executor thread) --------------------------------------------------------
-    def _on_info(self, msg: CameraInfo) -> None:
-        self._info = msg
-        self._update_camera()
-
-    def _on_camera_pose(self, msg: PoseStamped) -> None:
-        self._pose = msg
-        self._update_camera()
-
-    def _update_camera(self) -> None:
-        if self._info is not None and self._pose is not None:
-            try:
-                camera = camera_model_from_msgs(self._info, self._pose, self._plane_height)
-            except ValueError as err:
-                self.get_logger().warning(f'camera info/pose rejected: {err}')
-                return
-            with self._cond:
-                self._camera = camera
-
-    def _on_mask(self, msg: Image) -> None:
-        try:
-            mask = image_to_mask(msg)
-        except ValueError as err:
-            self.get_logger().warning(f'mask ignored: {err}')
-            return
-        with self._cond:
-            self._frames.add_mask(stamp_ns(msg.header.stamp), mask)
-            self._cond.notify_all()
-
-    def _on_state(self, msg: ObjectState) -> None:
-        with self._cond:
-            self._frames.add_state(stamp_ns(msg.header.stamp), state_from_msg(msg))
-            self._cond.notify_all()
-
     def _on_result(self, msg: PushResult) -> None:
         with self._cond:
             self._results[msg.id] = (msg, self._frames.count)
@@ -161,7 +121,7 @@ class Planner(Node):
             goal_id = self._goal_count
             reason = validate_goal(goal.x, goal.y, goal.yaw, msg.header.frame_id)
             frame = self._frames.latest()
-            if not reason and self._camera is None:
+            if not reason and self._obs.camera is None:
                 reason = 'no camera model yet (camera_info and camera_pose)'
             elif not reason and frame is None:
                 reason = 'no mask with its object state received yet'
@@ -216,7 +176,7 @@ class Planner(Node):
 
     def _run(self, goal_id: int, goal: Goal) -> None:
         with self._cond:
-            frame, camera = self._frames.latest(), self._camera
+            frame, camera = self._frames.latest(), self._obs.camera
         planner = TwoStagePlanner(self._cap, self._fde, camera, dataclasses.replace(self._config))
         fail = PlannerStatus.OUTCOME_FAILED
         try:

@@ -12,64 +12,21 @@ if set, else the repository's models/ folder found from this package's source.
 """
 from __future__ import annotations
 
-import os
-import pathlib
 import sys
 import time
 
-import numpy as np
 import rclpy
 from geometry_msgs.msg import PointStamped, PoseStamped
-from push_msgs.msg import ObjectState, PushCommand, PushResult
-from rcl_interfaces.msg import ParameterDescriptor
+from push_msgs.msg import PushCommand, PushResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import CameraInfo, Image
 
-from push_perception.geometry import MaskState
-from push_perception.ros_io import camera_model_from_msgs, image_to_mask
-from push_planner.episode import FrameBuffer, update_tracker
+from push_planner.episode import update_tracker
 from push_planner.goal import validate_goal, yaw_from_quaternion
+from push_planner.observations import Observations
 from push_planner.ppe import PpeTracker, load_ppe
+from push_planner.ros_common import RELIABLE, default_model_path, param, stamp_ns
 from push_planner.weights import WeightsError
-
-LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                     reliability=ReliabilityPolicy.RELIABLE)
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-
-
-def models_dir() -> pathlib.Path:
-    """$PUSH_MODELS_DIR, else <repository>/models found from this file (source or symlink install)."""
-    env = os.environ.get('PUSH_MODELS_DIR')
-    if env:
-        return pathlib.Path(env)
-    return pathlib.Path(__file__).resolve().parents[4] / 'models'
-
-
-def default_model_path(name: str) -> str:
-    return str(models_dir() / name)
-
-
-def stamp_ns(stamp) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-def state_from_msg(msg: ObjectState) -> MaskState:
-    """The geometry library's MaskState of an ObjectState message."""
-    if not msg.valid:
-        return MaskState(False, msg.reason or 'invalid object state', int(msg.blob_count))
-    contour = np.array([[p.x, p.y] for p in msg.contour], dtype=float).reshape(-1, 2)
-    normals = np.array([[n.x, n.y] for n in msg.normals], dtype=float).reshape(-1, 2)
-    if len(contour) < 3 or len(normals) != len(contour):
-        return MaskState(False, f'object state has {len(contour)} contour points and '
-                                f'{len(normals)} normals', int(msg.blob_count))
-    return MaskState(True, '', int(msg.blob_count), np.array([msg.vcom.x, msg.vcom.y]),
-                     np.array([msg.vcom_u, msg.vcom_v]), float(msg.area), contour, normals)
-
-
-def param(node: Node, name: str, default, description: str):
-    return node.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
 
 class PcomEstimator(Node):
@@ -77,54 +34,24 @@ class PcomEstimator(Node):
         super().__init__('ppe')
         model_path = param(self, 'model_path', default_model_path('ppe.pt'),
                            'PPE weights (.pt with its .json beside it)')
-        self._plane_height = float(param(self, 'plane_height', 0.02,
-                                         'table-plane height (m) of the camera model (as perception)'))
+        plane_height = float(param(self, 'plane_height', 0.02,
+                                   'table-plane height (m) of the camera model (as perception)'))
         self._after_timeout = float(param(self, 'after_mask_timeout', 5.0,
                                           'give up on a push whose mask after it has not come (s)'))
         buffer_size = int(param(self, 'frame_buffer', 16, 'masks and object states kept for matching'))
         self._tracker = PpeTracker(load_ppe(model_path))
         self.get_logger().info(f'PPE loaded from {model_path}')
-        self._frames = FrameBuffer(buffer_size)
-        self._info = self._pose = self._camera = None
+        self._obs = Observations(self, plane_height, buffer_size, on_update=self._drain)
+        self._frames = self._obs.frames
+        self._episode_started = True  # False from a goal until its initial estimate is published
         self._before = {}            # command id -> frame at command time
         self._waiting = []           # (result, arrival count at result time, wall time)
         self._pub = self.create_publisher(PointStamped, '/push/pcom', RELIABLE)
-        self.create_subscription(Image, '/push/mask', self._on_mask, 10)
-        self.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
-        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, 10)
-        self.create_subscription(PoseStamped, '/push/camera_pose', self._on_camera_pose, LATCHED)
         self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
 
     # ---- inputs -----------------------------------------------------------------------------
-    def _on_info(self, msg: CameraInfo) -> None:
-        self._info = msg
-        self._update_camera()
-
-    def _on_camera_pose(self, msg: PoseStamped) -> None:
-        self._pose = msg
-        self._update_camera()
-
-    def _update_camera(self) -> None:
-        if self._info is not None and self._pose is not None:
-            try:
-                self._camera = camera_model_from_msgs(self._info, self._pose, self._plane_height)
-            except ValueError as err:
-                self.get_logger().warning(f'camera info/pose rejected: {err}')
-
-    def _on_mask(self, msg: Image) -> None:
-        try:
-            self._frames.add_mask(stamp_ns(msg.header.stamp), image_to_mask(msg))
-        except ValueError as err:
-            self.get_logger().warning(f'mask ignored: {err}')
-            return
-        self._drain()
-
-    def _on_state(self, msg: ObjectState) -> None:
-        self._frames.add_state(stamp_ns(msg.header.stamp), state_from_msg(msg))
-        self._drain()
-
     def _on_goal(self, msg: PoseStamped) -> None:
         q, p = msg.pose.orientation, msg.pose.position
         reason = validate_goal(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.header.frame_id)
@@ -134,10 +61,17 @@ class PcomEstimator(Node):
         self._tracker.reset()
         self._before.clear()
         self._waiting.clear()
+        self._episode_started = False
+        self._start_episode()
+
+    def _start_episode(self) -> None:
+        """Publish the episode's first estimate (the VCOM) once a valid frame is there."""
         frame = self._frames.latest()
         if frame is None or not frame.state.valid:
-            self.get_logger().warning('new episode, but no valid frame yet: no initial PCOM published')
+            self.get_logger().info('new episode: waiting for a valid frame for the initial PCOM',
+                                   throttle_duration_sec=5.0)
             return
+        self._episode_started = True
         self.get_logger().info(f'new episode: PCOM = VCOM ({frame.state.vcom[0]:.3f}, '
                                f'{frame.state.vcom[1]:.3f})')
         self._publish(frame.state.vcom, frame.stamp)
@@ -161,7 +95,9 @@ class PcomEstimator(Node):
 
     # ---- updates ----------------------------------------------------------------------------
     def _drain(self) -> None:
-        """Feed every executed push whose frames have arrived, in order."""
+        """Publish a pending initial estimate; feed every executed push whose frames have arrived, in order."""
+        if not self._episode_started:
+            self._start_episode()
         while self._waiting:
             result, count, since = self._waiting[0]
             stamp = stamp_ns(result.mask_stamp)
@@ -178,7 +114,7 @@ class PcomEstimator(Node):
 
     def _update(self, result: PushResult, after) -> None:
         before = self._before.pop(result.id, None)
-        if before is None or self._camera is None:
+        if before is None or self._obs.camera is None:
             why = 'its command was not seen' if before is None else 'no camera model yet'
             self.get_logger().warning(f'push {result.id} skipped: {why}')
             return
@@ -187,7 +123,7 @@ class PcomEstimator(Node):
                                       f'({after.state.reason})')
             return
         start, end = (result.start.x, result.start.y), (result.end.x, result.end.y)
-        pcom = update_tracker(self._tracker, self._camera, before, after, start, end)
+        pcom = update_tracker(self._tracker, self._obs.camera, before, after, start, end)
         rel = (pcom - after.state.vcom) * 1000
         self.get_logger().info(f'push {result.id}: PCOM ({pcom[0]:.3f}, {pcom[1]:.3f}), '
                                f'{rel[0]:+.1f}, {rel[1]:+.1f} mm from the VCOM, '
