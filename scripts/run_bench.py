@@ -14,6 +14,7 @@ import sys
 BENCHMARKS = [
     'push_perception.bench',
     'push_sim.bench',
+    'push_sim.bench_datagen',
     'push_planner.bench_models',
     'push_planner.bench_planner',
     'push_planner.bench_eval',

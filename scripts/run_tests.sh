@@ -1,10 +1,25 @@
 #!/usr/bin/env bash
-# The test command: pytest over tests/ and every package's test/; no test collected is a failure.
+# The test command: pytest over tests/ and every package's test/. No test collected is a failure,
+# and so is any process a test left running (found by a marker in its environment).
 set -uo pipefail
+marker="push-tests-$$-$RANDOM"
+export PUSH_TEST_RUN=$marker
 python -m pytest "$@"
 code=$?
 if [ "$code" -eq 5 ]; then
   echo "run_tests: pytest collected no tests: treating that as a failure" >&2
-  exit 1
+  code=1
+fi
+sleep 1
+left=()
+for proc in /proc/[0-9]*; do            # the list is taken before any grep below starts
+  pid=${proc#/proc/}
+  [ "$pid" = "$$" ] && continue
+  grep -qa "PUSH_TEST_RUN=$marker" "$proc/environ" 2>/dev/null && left+=("$pid")
+done
+if [ "${#left[@]}" -gt 0 ]; then
+  echo "run_tests: tests left ${#left[@]} processes behind:" >&2
+  for pid in "${left[@]}"; do ps -o pid=,args= -p "$pid" >&2 || true; kill -9 "$pid" 2>/dev/null || true; done
+  [ "$code" -eq 0 ] && code=1
 fi
 exit "$code"

@@ -97,17 +97,24 @@ def test_echo_field_and_truncation(procs, ros_node):
     assert lines[127:] == ['- 127', "- '...'", '---']
 
 
+def _until(procs, argv, predicate, timeout=30.0):
+    """Run `ros2 argv` until predicate(result) holds (discovery takes a moment); the last result."""
+    deadline = time.monotonic() + timeout
+    while True:
+        result = procs.run([ROS2, *argv])
+        if predicate(result) or time.monotonic() > deadline:
+            return result
+
+
 def test_list_and_info_show_peer_topics(procs, peer):
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        listing = procs.run([ROS2, 'topic', 'list', '-t'])
-        if '/rt/ObjectState [push_msgs/msg/ObjectState]' in listing.stdout:
-            break
+    listing = _until(procs, ['topic', 'list', '-t'],
+                     lambda r: '/rt/ObjectState [push_msgs/msg/ObjectState]' in r.stdout)
     assert '/rt/ObjectState [push_msgs/msg/ObjectState]' in listing.stdout
-    info = procs.run([ROS2, 'topic', 'info', '/rt/PlannerStatus'])
+    info = _until(procs, ['topic', 'info', '/rt/PlannerStatus'],
+                  lambda r: 'Publisher count: 1' in r.stdout)
     assert info.returncode == 0
     assert info.stdout.splitlines()[:2] == ['Type: push_msgs/msg/PlannerStatus', 'Publisher count: 1']
-    nodes = procs.run([ROS2, 'node', 'list'])
+    nodes = _until(procs, ['node', 'list'], lambda r: '/msg_peer' in r.stdout.splitlines())
     assert '/msg_peer' in nodes.stdout.splitlines()
 
 
