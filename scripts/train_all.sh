@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # make models: data generation and training of every model, then the model card's metrics.
 # SEQUENCES (default 57000, the paper's dataset size) and WORKERS set the data size and the
-# parallelism; shards already on disk are kept (an interrupted run resumes).
+# parallelism; shards already on disk are kept (an interrupted run resumes). The training budgets
+# below fit a 2-core CPU in about half an hour: the encoder sees a sample of the masks, the PPE
+# and CAP a subset of the sequences (each model's .json records what it used).
 set -euo pipefail
 SEQUENCES=${SEQUENCES:-57000}
 WORKERS=${WORKERS:-$(nproc)}
@@ -17,12 +19,17 @@ ros2 run push_sim datagen --sequences 2000 --workers "$WORKERS" --seed 2 \
   --out "$DATA/novel"
 
 log "training: encoder and PPE in parallel, then CAP and FDE"
-OMP_NUM_THREADS=1 ros2 run push_planner train_encoder --data-dir "$DATA/train" --out-dir "$MODELS" &
+OMP_NUM_THREADS=1 ros2 run push_planner train_encoder --data-dir "$DATA/train" --out-dir "$MODELS" \
+  --max-masks 40000 --epochs 5 &
 encoder=$!
-OMP_NUM_THREADS=1 ros2 run push_planner train_ppe --data-dir "$DATA/train" --out-dir "$MODELS"
+OMP_NUM_THREADS=1 ros2 run push_planner train_ppe --data-dir "$DATA/train" --out-dir "$MODELS" \
+  --max-sequences 24000 --epochs 15 &
+ppe=$!
 wait "$encoder"
-ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS"
-ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" --encoder "$MODELS/encoder.pt"
+OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS"
+OMP_NUM_THREADS=1 ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" \
+  --encoder "$MODELS/encoder.pt" --max-sequences 30000
+wait "$ppe"
 
 log "model card metrics"
 ros2 run push_planner model_metrics --models-dir "$MODELS" --heldout "$DATA/heldout" --novel "$DATA/novel"
