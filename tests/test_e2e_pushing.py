@@ -99,3 +99,29 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
         [(s.goal_id, s.stage, s.outcome, s.reason) for s in statuses]
     pre = next(s for s in statuses if s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED)
     assert pre.reason == f'preempted by goal {first + 1}'
+
+
+def test_readme_user_flow_with_ros2_commands(graph):
+    """The README's flow as a user types it: `ros2 topic echo /push/pcom`, then `ros2 topic pub` a goal."""
+    import shutil
+    import time
+    ros2 = shutil.which('ros2')
+    goal = ('{header: {frame_id: table}, pose: {position: {x: 0.05, y: 0.0}, '
+            'orientation: {z: 0.7071068, w: 0.7071068}}}')
+    with Processes(DOMAIN) as procs:
+        echo = procs.start([ros2, 'topic', 'echo', '--once', '/push/pcom', 'geometry_msgs/msg/PointStamped'])
+        deadline = time.monotonic() + 150
+        while echo.poll() is None and time.monotonic() < deadline:
+            # Until the graph is up a goal may be refused ("no mask yet"): publish again.
+            pub = procs.run([ros2, 'topic', 'pub', '--once', '-w', '2', '/push/goal',
+                             'geometry_msgs/msg/PoseStamped', goal], timeout=60)
+            assert pub.returncode == 0, pub.stderr
+            assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
+            for _ in range(50):
+                if echo.poll() is not None:
+                    break
+                time.sleep(0.1)
+        assert echo.poll() == 0, 'ros2 topic echo /push/pcom printed no estimate'
+        text = output_of(echo)
+        assert text.startswith('header:\n  stamp:\n') and '  frame_id: table\npoint:\n  x: ' in text
+        assert text.endswith('---\n')
