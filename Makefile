@@ -23,9 +23,8 @@ models: setup
 model-card: setup
 	@$(ENV) python scripts/model_card.py
 
-EVAL_ARGS ?= --method all --trials 100 --workers 2
 eval: setup
-	@$(ENV) ros2 run push_planner evaluate $(EVAL_ARGS) && python scripts/results_doc.py
+	@$(ENV) bash scripts/eval_all.sh
 
 results: setup
 	@$(ENV) python scripts/results_doc.py

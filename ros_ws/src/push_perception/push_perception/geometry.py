@@ -294,6 +294,31 @@ def push_end(start, direction, contour, normals, forward: float = PUSH_FORWARD,
     return end[0] if single else end
 
 
+def clear_starts(contour, starts, directions, clearance: float, step: float = 0.005,
+                 max_back: float = 0.10) -> np.ndarray:
+    """Starts moved back along -direction until each is `clearance` from every contour point.
+
+    A start just outside a mask can still be close to the real object where the mask cuts a thin
+    corner; backing off along the push line keeps the push the same. (N,2); NaN rows where
+    max_back is not enough.
+    """
+    P = np.asarray(contour, dtype=float)
+    out = np.atleast_2d(np.asarray(starts, dtype=float)).copy()
+    d = np.atleast_2d(np.asarray(directions, dtype=float))
+    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    close = np.ones(len(out), dtype=bool)
+    for _ in range(int(round(max_back / step)) + 1):
+        gap = np.sqrt(((out[close, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
+        idx = np.flatnonzero(close)[gap < clearance]
+        close[:] = False
+        close[idx] = True
+        if not close.any():
+            return out
+        out[close] -= step * d[close]
+    out[close] = np.nan
+    return out
+
+
 def table_crop(mask, camera: CameraModel, center_xy, size: int = 64, resolution: float = 0.003,
                interpolation: str = 'linear') -> np.ndarray:
     """(size, size) uint8 0/255 table-aligned crop centred at center_xy; row 0 is +y, columns grow with +x.

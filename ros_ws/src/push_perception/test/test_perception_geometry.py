@@ -6,7 +6,7 @@ import pytest
 
 from perception_synthetic import (L_SHAPE, RECT, SQUARE, TRIANGLE, camera, centroid, disk_mask,
                                   place, polygon_mask)
-from push_perception.geometry import (fde_features, first_contacts, mask_state, push_end,
+from push_perception.geometry import (clear_starts, fde_features, first_contacts, mask_state, push_end,
                                       relative_pose, table_crop, transform_mask)
 
 CAM = camera()
@@ -229,3 +229,19 @@ def test_fde_features_layout():
     assert f.dtype == np.float32 and f.shape == (1, 11)
     np.testing.assert_allclose(f[0], [0.5, 1.75, 2.5, 3.75, 0, 1, 0.5, 0.25, 0.25, 0.25, 0.01], rtol=1e-6)
     assert fde_features(np.zeros((7, 2)), np.zeros((7, 2)), np.zeros((7, 2)), [0, 0], [0, 0], 1.0).shape == (7, 11)
+
+
+def test_clear_starts_backs_off_along_the_push_line():
+    square = np.array([[-0.02, -0.02], [0.02, -0.02], [0.02, 0.02], [-0.02, 0.02]])
+    contour = np.concatenate([np.linspace(a, b, 20, endpoint=False)
+                              for a, b in zip(square, np.roll(square, -1, axis=0))])
+    starts = np.array([[-0.025, 0.0], [-0.06, 0.0], [-0.03, 0.021]])
+    dirs = np.array([[1.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    out = clear_starts(contour, starts, dirs, clearance=0.012, step=0.001)
+    gaps = np.sqrt(((out[:, None] - contour[None]) ** 2).sum(-1)).min(1)
+    assert np.all(gaps >= 0.012)
+    np.testing.assert_allclose(out[1], starts[1])                  # already clear: unchanged
+    np.testing.assert_allclose(out[:, 1], starts[:, 1])            # moved along the line only
+    assert out[0, 0] == pytest.approx(-0.032, abs=1e-9) and out[2, 0] < starts[2, 0]
+    stuck = clear_starts(contour, starts[:1], dirs[:1], clearance=0.012, step=0.001, max_back=0.002)
+    assert np.all(np.isnan(stuck))

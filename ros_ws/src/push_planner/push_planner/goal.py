@@ -77,10 +77,17 @@ class GoalErrors:
 
 def goal_errors(mask: np.ndarray, state: MaskState, goal_mask_: np.ndarray, goal: Goal,
                 camera: CameraModel) -> GoalErrors:
-    """Position error from the VCOM, orientation error from relative_pose(mask, goal mask)."""
+    """Position error from the VCOM, orientation error from relative_pose(mask, goal mask).
+
+    For a (near) symmetric shape the masks match at several rotations: the smaller turn is taken,
+    since either one reaches the goal mask.
+    """
     rel = relative_pose(mask, goal_mask_, camera)
     d = goal.position - state.vcom
-    return GoalErrors(float(d[0]), float(d[1]), float(rel.dyaw), bool(rel.ambiguous))
+    dyaw = rel.dyaw
+    if rel.ambiguous and abs(rel.second_dyaw) < abs(dyaw):
+        dyaw = rel.second_dyaw
+    return GoalErrors(float(d[0]), float(d[1]), float(dyaw), bool(rel.ambiguous))
 
 
 def in_goal_region(errors: GoalErrors, position_tolerance: float,

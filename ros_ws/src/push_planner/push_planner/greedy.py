@@ -12,9 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from push_perception.geometry import PUSH_FORWARD, MaskState, first_contacts, push_end
+from push_perception.geometry import PUSH_FORWARD, MaskState, clear_starts, first_contacts, push_end
 
 DRIVER_WORKSPACE = 0.35                                 # |x|, |y| limit of both push ends (m)
+START_CLEARANCE = 0.012       # starts keep this distance from the mask's contour (m): pusher + mask error
 FALLBACK_OFFSETS_DEG = (5.0, -5.0, 10.0, -10.0, 15.0, -15.0, 20.0, -20.0, 30.0, -30.0)
 
 
@@ -48,7 +49,8 @@ def _aimed(state: MaskState, through: np.ndarray, d: np.ndarray, forward: float,
         return None
     start = far + max(float(c.travel[0]) - approach, 0.0) * d
     end = push_end(start, d, state.contour, state.normals, forward)
-    if not np.all(np.isfinite(end)) or np.any(np.abs(np.concatenate([start, end])) > workspace):
+    start = clear_starts(state.contour, start, d, START_CLEARANCE)[0]
+    if not np.all(np.isfinite(np.concatenate([start, end]))) or np.any(np.abs(np.concatenate([start, end])) > workspace):
         return None
     return start, end
 

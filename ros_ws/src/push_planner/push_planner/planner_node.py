@@ -43,6 +43,8 @@ CONFIG_DOCS = {
     'stage2_max_steps': 'the episode fails after this many stage-2 pushes',
     'position_tolerance': 'goal region: position error (m)',
     'orientation_tolerance_deg': 'goal region: orientation error (deg)',
+    'stop_margin': 'the planner declares success this far inside the position tolerance (m)',
+    'stop_margin_deg': 'the planner declares success this far inside the orientation tolerance (deg)',
     'push_forward': "pushes end this far beyond the first contact (m; the paper's 0.025)",
     'stage1_long_forward': 'stage-1 forward distance when far from the goal (m)',
     'stage1_long_distance': 'stage 1 is "far" above this position error (m)',

@@ -18,15 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from push_perception.geometry import (PUSH_FORWARD, PUSHER_RADIUS, CameraModel, MaskState,
-                                      fde_features, first_contacts, push_end, table_crop)
-from push_planner.greedy import DRIVER_WORKSPACE
+from push_perception.geometry import (PUSH_FORWARD, CameraModel, MaskState, clear_starts,
+                                      fde_features, first_contacts, table_crop)
+from push_planner.greedy import DRIVER_WORKSPACE, START_CLEARANCE
 
 SOURCES = ('cap', 'uniform')
 CROP_SIZE = 64
 CROP_RESOLUTION = 0.003
 UNIFORM_CLEARANCE = 0.02        # uniform starts: this far outside the object's bounding circle
 UNIFORM_LATERAL = 0.9           # ... offset across the object within +-0.9 of its half width
+MIN_INCIDENCE = 0.5             # cos of the largest angle between a push and the contact normal
 
 
 @dataclass(frozen=True)
@@ -65,13 +66,16 @@ def cap_actions(cap, crop: np.ndarray, goal_crop: np.ndarray, vcom: np.ndarray, 
 
 def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndarray,
                        forward: float = PUSH_FORWARD, approach: float = 0.02,
-                       workspace: float = DRIVER_WORKSPACE):
+                       workspace: float = DRIVER_WORKSPACE, min_incidence: float = MIN_INCIDENCE):
     """(starts, ends, contact points, contact normals) of the candidates that survive re-projection.
 
     Only a sample's line matters (the pusher moves freely until it touches): each sample becomes
     the convention's push along its line, starting `approach` before the first contact (seen from
-    far behind, so a start sampled inside the object is moved out) and ending `forward` beyond it.
-    Lines that miss the object and pushes that leave the driver workspace are dropped.
+    far behind, so a start sampled inside the object is moved out; then backed off to
+    START_CLEARANCE from the contour) and ending `forward` beyond it. Dropped: lines that miss the
+    object, pushes that leave the driver workspace, and grazing pushes whose direction meets the
+    contact normal at cos < min_incidence: they barely move the object, and data generation kept
+    only pushes that move it, so the FDE has not learnt them.
     """
     length = np.linalg.norm(directions, axis=1)
     ok = np.isfinite(length) & (length > 1e-6) & np.all(np.isfinite(starts), axis=1)
@@ -81,7 +85,10 @@ def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndar
     c = first_contacts(state.contour, state.normals, far, far + 2 * reach * d)
     travel = np.where(c.touch, c.travel, np.nan)[:, None]
     starts, ends = far + (travel - approach) * d, far + (travel + forward) * d
-    ok = c.touch & np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1)
+    starts = clear_starts(state.contour, starts, d, START_CLEARANCE)
+    incidence = -(d * np.nan_to_num(c.normal)).sum(1)
+    ok = (c.touch & (incidence >= min_incidence) & np.all(np.isfinite(starts), axis=1)
+          & np.all(np.abs(np.nan_to_num(np.concatenate([starts, ends], axis=1), nan=1e9)) <= workspace, axis=1))
     return starts[ok], ends[ok], c.point[ok], c.normal[ok]
 
 

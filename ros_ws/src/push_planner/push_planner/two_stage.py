@@ -41,6 +41,8 @@ class PlannerConfig:
     stage2_max_steps: int = 26             # the paper's limit
     position_tolerance: float = 0.05       # goal region (m)
     orientation_tolerance_deg: float = 10.0
+    stop_margin: float = 0.01              # the planner stops this far inside the goal region (m) ...
+    stop_margin_deg: float = 2.0           # ... and (deg): a margin for its mask-based estimate
     push_forward: float = 0.025            # the paper's convention: end beyond first contact (m)
     stage1_long_forward: float = 0.025     # stage-1 forward when far from the goal (m)
     stage1_long_distance: float = 0.10     # "far": position error above this (m)
@@ -56,8 +58,10 @@ class PlannerConfig:
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, float) and not (math.isfinite(v) and v > 0):
-                raise ValueError(f'{f.name} must be positive and finite, got {v}')
+            if isinstance(v, float) and not (math.isfinite(v) and v >= 0):
+                raise ValueError(f'{f.name} must be non-negative and finite, got {v}')
+        if self.stop_margin >= self.position_tolerance or self.stop_margin_deg >= self.orientation_tolerance_deg:
+            raise ValueError('the stop margins must be smaller than the goal region')
 
 
 @dataclass(frozen=True)
@@ -124,7 +128,8 @@ class TwoStagePlanner:
             return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
         cfg = self.config
         err = self.errors(mask, state)
-        if in_goal_region(err, cfg.position_tolerance, math.radians(cfg.orientation_tolerance_deg)):
+        if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
+                          math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
             return self._end(err, OUTCOME_SUCCEEDED,
                              f'in the goal region after {self.total_steps} pushes', t0)
         note = ''

@@ -220,6 +220,40 @@ def test_stage2_reprojects_cap_samples_and_drops_bad_ones(camera):
     assert none.start is None and 'none of 1 cap candidates' in none.reason
 
 
+def test_stage2_drops_grazing_pushes_and_keeps_starts_clear(camera):
+    state = mask_state(polygon_mask(camera, RECT), camera)
+    top = RECT[:, 1].max()
+    # Onto the top face at 8 deg from it, clear of its corner (grazing: -d.n = 0.14), and straight
+    # down onto it.
+    graze = np.array([math.cos(math.radians(8)), -math.sin(math.radians(8))])
+    starts = np.array([[0.02, top] - 0.1 * graze, [0.0, top + 0.05]])
+    dirs = np.array([graze, [0.0, -1.0]])
+    kept = project_candidates(state, starts, dirs)
+    assert len(kept[0]) == 1
+    np.testing.assert_allclose((kept[1][0] - kept[0][0]) / np.linalg.norm(kept[1][0] - kept[0][0]), [0, -1],
+                               atol=1e-9)
+    gap = np.sqrt(((kept[0][:, None] - state.contour[None]) ** 2).sum(-1)).min()
+    assert gap >= 0.012
+
+
+def test_goal_errors_take_the_smaller_turn_of_a_symmetric_shape(camera):
+    mask = polygon_mask(camera, RECT)
+    state = mask_state(mask, camera)
+    goal = Goal(*state.vcom, math.radians(7))
+    err = goal_errors(mask, state, goal_mask(mask, state, camera, goal), goal, camera)
+    assert err.ambiguous and math.degrees(err.dyaw) == pytest.approx(7, abs=2)
+
+
+def test_planner_stops_inside_the_goal_region_by_its_margins(camera):
+    mask = polygon_mask(camera, RECT)
+    state = mask_state(mask, camera)
+    cfg = PlannerConfig(candidates=5, stop_margin=0.01, stop_margin_deg=2.0)
+    for yaw_deg, done in ((9.0, False), (7.0, True)):
+        planner = TwoStagePlanner(FixedCap([[-0.08, 0.0, -0.07, 0.0]]), RecordingFde(), camera, cfg)
+        planner.start(Goal(*state.vcom, math.radians(yaw_deg)), mask, state)
+        assert planner.decide(mask, state, state.vcom).done is done, yaw_deg
+
+
 def test_uniform_actions_aim_across_the_object(camera):
     state = mask_state(polygon_mask(camera, place(L_SHAPE, 0.05, 0.05, 1.0)), camera)
     starts, dirs = uniform_actions(state, 200, np.random.default_rng(1))
