@@ -38,9 +38,9 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     from push_msgs.msg import PlannerStatus
     statuses, pcoms = [], []
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
-    ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, RELIABLE)
+    pcom_sub = ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, RELIABLE)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2
+    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2 and pcom_sub.get_publisher_count() >= 1
                       and ros_node.count_publishers('/push/object_state') >= 1, 90), 'graph did not come up'
 
     def ended(goal_id):
@@ -64,8 +64,9 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     stages = {s.stage for s in mine}
     assert {PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT} <= stages
     assert max(s.step for s in mine if s.stage == PlannerStatus.STAGE_ORIENT) <= 26
-    # One PCOM estimate at the start and one per executed push, all finite and in `table`.
-    assert len(pcoms) >= end.total_steps + 1
+    # One PCOM estimate at the start and one per executed push (the last may still be on its way),
+    # all finite and in `table`.
+    assert spin_until(ros_node, lambda: len(pcoms) >= end.total_steps + 1, 10), (len(pcoms), end.total_steps)
     assert all(p.header.frame_id == 'table' and np.isfinite([p.point.x, p.point.y]).all() for p in pcoms)
 
 
