@@ -35,7 +35,15 @@ DIFFERENCES = """\
   goal region is checked before every push in both stages, so a trial can end in stage 1.
 - Success is judged on the simulator's ground truth (footprint centroid and yaw), not on the
   planner's mask-based estimate; the planner still decides when to stop from its own estimate.
-- The effort definitions are ours (the paper gives none); see above."""
+- The effort definitions are ours (the paper gives none); see above.
+- Stage-2 candidates are re-projected onto the convention's push along their line and pushes that
+  meet the contact normal at more than ~60 deg (cos < 0.5) are dropped: data generation keeps only
+  pushes that move the object, so the FDE never saw grazing pushes that do not. The threshold was
+  chosen on the non-symmetric training objects (seed 100), not on these novel objects.
+- The planner declares success 1 cm and 2 deg inside the goal region, a margin for its mask-based
+  estimate; success is still judged on the ground truth at +-5 cm and +-10 deg.
+- None of the four novel objects is rotationally symmetric: for a symmetric shape a mask-defined
+  goal has several true yaws, which the ground-truth yaw check above would count as failures."""
 
 
 def load_results(eval_dir: pathlib.Path) -> dict:
@@ -95,6 +103,36 @@ def timing_table(results: dict) -> list[str]:
     return lines
 
 
+def _claim(results: dict, a: str, b: str, what: str) -> str:
+    """One line comparing method a with baseline b on acc and both headline efforts."""
+    if a not in results or b not in results:
+        return f'- {what}: not measured (needs `{a}` and `{b}`).'
+    ra, rb = results[a]['overall'], results[b]['overall']
+    d_acc = ra['acc'] - rb['acc']
+    d_rot = ra['rotation_effort']['mean'] - rb['rotation_effort']['mean']
+    d_tr = ra['translation_effort']['mean'] - rb['translation_effort']['mean']
+    better = sum([d_acc > 0.02, d_rot < -0.1, d_tr < -0.1])
+    worse = sum([d_acc < -0.02, d_rot > 0.1, d_tr > 0.1])
+    verdict = ('confirmed' if better and not worse else 'refuted' if worse and not better
+               else 'not shown (differences within noise)' if not better and not worse else 'mixed')
+    na, nb = results[a]['trials_per_object'], results[b]['trials_per_object']
+    trials = (f'the same {na} trials per object' if na == nb else
+              f'{na} vs {nb} trials per object, the fewer being the first of the same seeded sequence')
+    return (f'- {what}: **{verdict}**. `{a}` against `{b}` ({trials}): acc {fmt(ra["acc"])} vs '
+            f'{fmt(rb["acc"])}, rotation effort {fmt(ra["rotation_effort"]["mean"])} vs '
+            f'{fmt(rb["rotation_effort"]["mean"])}, translation effort '
+            f'{fmt(ra["translation_effort"]["mean"])} vs {fmt(rb["translation_effort"]["mean"])} '
+            '(paper\'s reading; "confirmed" needs acc +0.02 or an effort -0.1 without the opposite).')
+
+
+def findings(results: dict) -> list[str]:
+    return ['## The paper\'s claims, by our numbers', '',
+            _claim(results, 'full', 'random', 'CAP samples better candidates than uniform sampling'),
+            _claim(results, 'full', 'no-ppe', 'The PPE\'s PCOM helps over PCOM = VCOM'),
+            _claim(results, 'oracle-pcom', 'full', 'A perfect PCOM would help further'),
+            _claim(results, 'oracle-model', 'full', 'A perfect forward model would help further'), '']
+
+
 def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
     reasoning = metrics.__doc__.split('\n\n', 1)[1].strip()
     lines = ['# Results', '',
@@ -103,7 +141,7 @@ def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
              '## Metrics', '', reasoning, '',
              'Tables: rotation effort in steps per 10 deg, translation effort in steps per cm, '
              '`(removed)` rows use the paper\'s reading, `(path)` rows the path reading; n: trials in '
-             'each effort statistic.', '', '## Per method, beside the paper', '']
+             'each effort statistic.', '', *findings(results), '## Per method, beside the paper', '']
     for method, res in results.items():
         lines += method_section(method, res, eval_dir)
     lines += ['## Success against the stage-2 step budget', '',
