@@ -22,6 +22,7 @@ planner:
     seed: 0                         # candidate sampling seed (reset for every goal)
     result_timeout: 30.0            # s: the episode fails if a PushResult takes longer
     frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
+    ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't
     pcom_timeout: 1.0               # s: wait this long for the PPE's estimate, then use the VCOM
     push_speed: 0.0                 # m/s: pusher speed in the commands; 0 = the driver's default
     plane_height: 0.02              # m: table-plane height of the camera model (same as perception)

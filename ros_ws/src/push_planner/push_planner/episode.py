@@ -75,6 +75,13 @@ class FrameBuffer:
                 return frame
         return None
 
+    def latest_before(self, stamp: int) -> Frame | None:
+        """The newest complete frame stamped before `stamp`."""
+        for s in sorted(self._masks, reverse=True):
+            if s < stamp and s in self._states:
+                return self.get(s)
+        return None
+
     def first_after(self, count: int) -> Frame | None:
         """The oldest complete frame whose mask arrived after arrival position `count`."""
         for stamp in self._masks:

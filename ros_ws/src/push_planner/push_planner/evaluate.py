@@ -88,6 +88,7 @@ def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, b
               'candidate_source': METHODS[method].candidate_source}
     if method == 'no-ppe':
         params['pcom_timeout'] = 0.0        # no PPE node: the planner falls back to the VCOM at once
+        params['ppe_start_timeout'] = 0.0
     return params, method != 'no-ppe'
 
 

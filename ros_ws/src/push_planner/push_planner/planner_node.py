@@ -13,24 +13,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import sys
 import threading
 import time
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from push_msgs.msg import PlannerStatus, PushCommand, PushResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from push_planner.cap import load_cap
 from push_planner.fde import load_fde
 from push_planner.goal import Goal, validate_goal, yaw_from_quaternion
 from push_planner.observations import Observations
-from push_planner.ros_common import RELIABLE, default_model_path, param, stamp_ns
+from push_planner.ros_common import RELIABLE, default_model_path, param, run_node, stamp_ns
 from push_planner.two_stage import PlannerConfig, TwoStagePlanner
-from push_planner.weights import WeightsError
 
 CONFIG_DOCS = {
     'candidates': 'stage-2 candidate pushes sampled per decision',
@@ -73,6 +69,9 @@ class Planner(Node):
                                           'an episode fails if the mask after a push takes longer (s)'))
         self._pcom_timeout = float(param(self, 'pcom_timeout', 1.0,
                                          'wait this long for the PPE after a push, then use the VCOM (s)'))
+        self._ppe_start_timeout = float(param(self, 'ppe_start_timeout', 5.0,
+                                              "wait this long for the PPE's first estimate of a new "
+                                              'episode before the first push (s); 0 = do not wait'))
         self._speed = float(param(self, 'push_speed', 0.0, "pusher speed (m/s); 0 = the driver's default"))
         plane_height = float(param(self, 'plane_height', 0.02,
                                    'table-plane height (m) of the camera model (as perception)'))
@@ -84,6 +83,8 @@ class Planner(Node):
         self._frames = self._obs.frames
         self._results: dict[int, PushResult] = {}
         self._pcoms: dict[int, np.ndarray] = {}
+        self._pcom_count = 0           # PCOM estimates received so far
+        self._goal_pcom_count = 0      # ... when the current goal was accepted
         self._goal_count = 0
         self._next: tuple[int, Goal] | None = None
         self._shutdown = False
@@ -111,6 +112,7 @@ class Planner(Node):
             return
         with self._cond:
             self._pcoms[stamp_ns(msg.header.stamp)] = np.array([msg.point.x, msg.point.y])
+            self._pcom_count += 1
             while len(self._pcoms) > 32:
                 self._pcoms.pop(next(iter(self._pcoms)))
             self._cond.notify_all()
@@ -141,6 +143,7 @@ class Planner(Node):
             self.get_logger().info(f'goal {goal_id}: ({goal.x:.3f}, {goal.y:.3f}) m, '
                                    f'{math.degrees(goal.yaw):.1f} deg')
             self._next = (goal_id, goal)
+            self._goal_pcom_count = self._pcom_count
             self._cond.notify_all()
 
     # ---- episodes (worker thread) -----------------------------------------------------------
@@ -187,6 +190,12 @@ class Planner(Node):
             self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_REJECTED, str(err))
             return
         pcom = frame.state.vcom
+        if self._ppe_start_timeout > 0:     # the PPE has the episode's frames once it has estimated
+            started = self._wait(lambda: True if self._pcom_count > self._goal_pcom_count else None,
+                                 self._ppe_start_timeout)
+            if started is None:
+                self.get_logger().warning(f'goal {goal_id}: no PCOM from the PPE within '
+                                          f'{self._ppe_start_timeout:.1f} s; starting without it')
         while True:
             if self._next is not None:
                 raise Preempted()
@@ -264,20 +273,7 @@ class Planner(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = Planner()
-    except (WeightsError, ValueError) as err:
-        print(f'[planner] cannot start: {err}', file=sys.stderr)
-        rclpy.try_shutdown()
-        sys.exit(1)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(Planner, 'planner', args)
 
 
 if __name__ == '__main__':

@@ -12,21 +12,17 @@ if set, else the repository's models/ folder found from this package's source.
 """
 from __future__ import annotations
 
-import sys
 import time
 
-import rclpy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from push_msgs.msg import PushCommand, PushResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from push_planner.episode import update_tracker
 from push_planner.goal import validate_goal, yaw_from_quaternion
 from push_planner.observations import Observations
 from push_planner.ppe import PpeTracker, load_ppe
-from push_planner.ros_common import RELIABLE, default_model_path, param, stamp_ns
-from push_planner.weights import WeightsError
+from push_planner.ros_common import RELIABLE, default_model_path, param, run_node, stamp_ns
 
 
 class PcomEstimator(Node):
@@ -79,8 +75,8 @@ class PcomEstimator(Node):
     def _on_command(self, msg: PushCommand) -> None:
         frame = self._frames.latest()
         if frame is None or not frame.state.valid:
-            self.get_logger().warning(f'command {msg.id}: no valid frame before it, the push will not '
-                                      'update the PCOM')
+            self.get_logger().info(f'command {msg.id}: no valid frame yet; the newest one before the '
+                                   'mask after the push will be used')
             return
         self._before[msg.id] = frame
         while len(self._before) > 32:
@@ -102,9 +98,10 @@ class PcomEstimator(Node):
             result, count, since = self._waiting[0]
             stamp = stamp_ns(result.mask_stamp)
             after = self._frames.get(stamp) if stamp else self._frames.first_after(count)
-            if after is None:
+            if after is None or self._obs.camera is None:      # wait for them (while starting up)
                 if time.monotonic() - since > self._after_timeout:
-                    self.get_logger().warning(f'push {result.id}: no mask after it within '
+                    what = 'mask after it' if after is None else 'camera model'
+                    self.get_logger().warning(f'push {result.id}: no {what} within '
                                               f'{self._after_timeout:.1f} s, skipped')
                     self._waiting.pop(0)
                     continue
@@ -114,9 +111,10 @@ class PcomEstimator(Node):
 
     def _update(self, result: PushResult, after) -> None:
         before = self._before.pop(result.id, None)
-        if before is None or self._obs.camera is None:
-            why = 'its command was not seen' if before is None else 'no camera model yet'
-            self.get_logger().warning(f'push {result.id} skipped: {why}')
+        if before is None:               # command seen before any frame: the newest frame before
+            before = self._frames.latest_before(after.stamp)
+        if before is None or not before.state.valid:
+            self.get_logger().warning(f'push {result.id} skipped: no valid frame before it')
             return
         if not after.state.valid:
             self.get_logger().warning(f'push {result.id} skipped: mask after it invalid '
@@ -139,20 +137,7 @@ class PcomEstimator(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = PcomEstimator()
-    except (WeightsError, ValueError) as err:
-        print(f'[ppe] cannot start: {err}', file=sys.stderr)
-        rclpy.try_shutdown()
-        sys.exit(1)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(PcomEstimator, 'ppe', args)
 
 
 if __name__ == '__main__':

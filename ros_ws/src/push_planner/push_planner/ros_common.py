@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+import sys
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
@@ -32,3 +33,26 @@ def stamp_ns(stamp) -> int:
 def param(node: Node, name: str, default, description: str):
     """Declare a parameter with its description and return its value."""
     return node.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+
+
+def run_node(make_node, name: str, args=None) -> None:
+    """A node's main(): init, construct (a bad model file or parameter ends it with exit code 1 and
+    the reason), spin until Ctrl-C or shutdown, then clean up."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    from push_planner.weights import WeightsError
+    rclpy.init(args=args)
+    try:
+        node = make_node()
+    except (WeightsError, ValueError) as err:
+        print(f'[{name}] cannot start: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(1)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

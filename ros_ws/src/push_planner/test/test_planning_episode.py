@@ -129,3 +129,4 @@ def test_frame_buffer_pairs_by_stamp_and_orders_by_arrival():
     buf.add_state(40, state)
     assert buf.first_after(count).stamp == 40 and buf.first_after(buf.count) is None
     assert buf.get(10) is None                                          # evicted (size 3)
+    assert buf.latest_before(40).stamp == 20 and buf.latest_before(20) is None
