@@ -30,12 +30,20 @@ def main_argv(argv: list[str]) -> int:
     except LookupError as error:
         print(f'ros2 run: error: {error}', file=sys.stderr)
         return 1
-    child = subprocess.Popen([str(path), *rest])
+    # Handlers first, so a Ctrl-C that comes while the child starts is not lost but forwarded.
+    pending: list[int] = []
+    child = None
 
     def forward(signum, _frame):
-        child.send_signal(signum)
+        if child is None:
+            pending.append(signum)
+        else:
+            child.send_signal(signum)
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, forward)
+    child = subprocess.Popen([str(path), *rest])
+    for signum in pending:
+        child.send_signal(signum)
     code = child.wait()
     return 128 - code if code < 0 else code
