@@ -81,6 +81,7 @@ def method_section(method: str, res: dict, eval_dir: pathlib.Path) -> list[str]:
     for reading in ('removed', 'path'):
         lines += [object_row(f'{name} ({reading})', obj, reading) for name, obj in res['objects'].items()]
         lines.append(object_row(f'**all** ({reading})', res['overall'], reading))
+    lines += wrong_way_line(eval_dir / method / 'trials.jsonl')
     cmp_path = eval_dir / method / 'compare.json'
     if cmp_path.exists():
         c = json.loads(cmp_path.read_text())
@@ -88,6 +89,25 @@ def method_section(method: str, res: dict, eval_dir: pathlib.Path) -> list[str]:
         lines += ['', f"Fast path vs node graph on {c['n']} trials: ground-truth outcome agrees in "
                       f"{fmt(100 * c['agreement'], 0)} % (models {models})."]
     return lines + ['']
+
+
+def wrong_way_line(trials_path: pathlib.Path) -> list[str]:
+    """Per object: the share of stage-2 pushes that left the true yaw farther from the target."""
+    if not trials_path.exists():
+        return []
+    counts: dict[str, list[int]] = {}
+    for line in trials_path.read_text().splitlines():
+        trial = json.loads(line)
+        target = trial['target'][2]
+        for step in trial['steps']:
+            if step['stage'] == 2:
+                before = abs(metrics.wrap(step['before'][2] - target))
+                after = abs(metrics.wrap(step['after'][2] - target))
+                counts.setdefault(trial['object'], [0, 0])[0] += int(after > before)
+                counts[trial['object']][1] += 1
+    parts = [f'{name} {fmt(wrong / total if total else None)} of {total}'
+             for name, (wrong, total) in counts.items()]
+    return ['', 'Stage-2 pushes that turned the object away from its target yaw: ' + ', '.join(parts) + '.']
 
 
 def timing_table(results: dict) -> list[str]:
