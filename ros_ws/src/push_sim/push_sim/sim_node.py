@@ -80,6 +80,8 @@ class SimNode(Node):
         self._episode_name = ''
         self._mask_msg = self._info_msg = None
         self._joints = self._pose = None
+        self._joint_period = 1.0 / p['joint_state_rate']
+        self._last_joints = 0.0            # monotonic time of the last /joint_states
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -140,11 +142,13 @@ class SimNode(Node):
 
     # ---- world access (worker thread or services, always under self._lock) -----------------
     def _observe(self) -> None:
-        """Called by the world while it steps: refresh the cached readings."""
+        """Called by the world while it steps: refresh the cached readings (and publish the joints
+        when due, so they keep coming during a push even if the executor thread is starved)."""
         names, q, qdot = self._world.joint_state()
         with self._cache_lock:
             self._joints = (names, q, qdot)
             self._pose = self._world.object_pose()
+        self._send_joints_if_due()
 
     def _reset_world(self, spec, pose, offset) -> None:
         self._world.reset(spec, pose, offset)
@@ -262,10 +266,15 @@ class SimNode(Node):
 
     def _publish_joints(self) -> None:
         self._idle_refresh()
+        self._send_joints_if_due()
+
+    def _send_joints_if_due(self) -> None:
         with self._cache_lock:
             joints = self._joints
-        if joints is None:
-            return
+            now = time.monotonic()
+            if joints is None or now - self._last_joints < 0.8 * self._joint_period:
+                return
+            self._last_joints = now
         msg = JointState()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.name = list(joints[0])
