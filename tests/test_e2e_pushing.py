@@ -76,8 +76,10 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
     assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2, 90)
+    sent = 0                                  # the planner numbers the goals it receives from 1
     for msg in (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map')):
         goals.publish(msg)
+        sent += 1
     assert spin_until(ros_node, lambda: len({s.goal_id for s in statuses}) >= 3, 20)
     reasons = [s.reason for s in statuses]
     assert all(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in statuses)
@@ -86,12 +88,12 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
     # Two good goals in a row: the second preempts the first (once the planner has a mask).
     first = None
     for _ in range(20):
-        n = len({s.goal_id for s in statuses})
         goals.publish(goal_msg(0.05, 0.0, 1.0))
-        spin_until(ros_node, lambda: len({s.goal_id for s in statuses}) > n, 10)
-        first = max(s.goal_id for s in statuses)
-        last = [s for s in statuses if s.goal_id == first][-1]
-        if not (last.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in last.reason):
+        sent += 1
+        first = sent
+        spin_until(ros_node, lambda: any(s.goal_id == first for s in statuses), 10)
+        mine = [s for s in statuses if s.goal_id == first]
+        if mine and not (mine[-1].outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in mine[-1].reason):
             break
         spin_until(ros_node, lambda: False, 1.0)
     goals.publish(goal_msg(-0.05, 0.05, 0.0))

@@ -15,6 +15,7 @@ import dataclasses
 import math
 import threading
 import time
+from types import SimpleNamespace
 
 import numpy as np
 from geometry_msgs.msg import PointStamped, PoseStamped
@@ -191,6 +192,11 @@ class Planner(Node):
             return
         pcom = frame.state.vcom
         if self._ppe_start_timeout > 0:     # the PPE has the episode's frames once it has estimated
+            err = planner.errors(frame.mask, frame.state)
+            self._status(goal_id, goal, PlannerStatus.STAGE_TRANSLATE, PlannerStatus.OUTCOME_NONE,
+                         "waiting for the PPE's first estimate",
+                         d=SimpleNamespace(position_error=err.position, orientation_error=err.orientation,
+                                           ambiguous=err.ambiguous))
             started = self._wait(lambda: True if self._pcom_count > self._goal_pcom_count else None,
                                  self._ppe_start_timeout)
             if started is None:
