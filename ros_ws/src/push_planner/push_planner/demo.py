@@ -140,6 +140,13 @@ def run(args) -> int:
             if time.monotonic() - t0 > args.timeout:
                 raise TimeoutError(f'demo: the episode did not end within {args.timeout:.0f} s')
             s = node.status
+            if s is not None and s.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in s.reason:
+                print(f'  goal refused ({s.reason}); sending it again', flush=True)
+                with node.lock:                   # the graph is still starting up
+                    node.status = None
+                time.sleep(1.0)
+                node.goal_pub.publish(goal_msg(goal))
+                continue
             if s is not None and (s.stage, s.step, s.outcome) != last:
                 last = (s.stage, s.step, s.outcome)
                 print(f'  {STAGES.get(s.stage, s.stage):8s} step {s.step:2d} (total {s.total_steps:2d}): '
@@ -167,7 +174,7 @@ def run(args) -> int:
         print(f"demo: {summary['outcome']} after {stage1} + {summary['stage2_pushes']} pushes "
               f"(stage 1 + stage 2) in {summary['wall_time_s']:.0f} s; final error "
               f"{final.position_error * 100:.1f} cm, {summary['final_orientation_error_deg']:.1f} deg; "
-              f"mean PCOM error {summary['mean_pcom_error_mm']:.1f} mm")
+              f"mean PCOM error {summary['mean_pcom_error_mm'] or float('nan'):.1f} mm")
         print(f'demo: wrote {out}/demo.gif ({frames} frames), {out}/demo.png, {out}/demo_summary.json')
         return 0 if final.outcome == PlannerStatus.OUTCOME_SUCCEEDED else 3
     finally:
