@@ -5,6 +5,7 @@ Reusable against a real-robot driver: start it with `start_driver(cmd, domain_id
 wrong). The checks need an object on the table in view; they only push it along +x by a few
 centimetres from where the mask shows it.
 """
+import contextlib
 import os
 import shlex
 import signal
@@ -113,6 +114,29 @@ class DriverProbe(Node):
         origin, direction = np.array([p.x, p.y, p.z]), rot @ ray
         t = (0.02 - origin[2]) / direction[2]
         return (origin + t * direction)[:2]
+
+
+@contextlib.contextmanager
+def probed_driver(cmd: str, domain_id: int, env: dict | None = None, setup=None):
+    """Start the driver, a DriverProbe on its domain (setup(probe) may add subscriptions), wait for
+    its topics; yields (probe, process) and stops both afterwards, printing the driver's last output."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    proc = start_driver(cmd, domain_id, env=env)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    executor = SingleThreadedExecutor(context=context)
+    probe = DriverProbe(executor, context=context)
+    if setup is not None:
+        setup(probe)
+    try:
+        check_topics(probe, timeout=30.0)
+        yield probe, proc
+    finally:
+        probe.destroy_node()
+        executor.shutdown()
+        rclpy.shutdown(context=context)
+        print(stop_driver(proc)[-3000:])
 
 
 def check_topics(probe: DriverProbe, timeout: float = 10.0) -> None:

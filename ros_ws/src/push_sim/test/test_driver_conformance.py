@@ -3,8 +3,7 @@ import os
 
 import pytest
 
-rclpy = pytest.importorskip('rclpy')
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+pytest.importorskip('rclpy')
 
 import driver_conformance as dc  # noqa: E402
 from ros_helpers import sim_command, sim_env  # noqa: E402
@@ -16,20 +15,9 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
 @pytest.fixture(scope='module')
 def driver():
     custom = os.environ.get('DRIVER_CMD')
-    proc = dc.start_driver(custom or sim_command('mode:=fast', 'object:=j_hook'), DOMAIN_ID,
-                           env=None if custom else sim_env())
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = SingleThreadedExecutor(context=context)
-    probe = dc.DriverProbe(executor, context=context)
-    try:
-        dc.check_topics(probe, timeout=30.0)
-        yield probe, proc
-    finally:
-        probe.destroy_node()
-        executor.shutdown()
-        rclpy.shutdown(context=context)
-        print(dc.stop_driver(proc)[-3000:])
+    with dc.probed_driver(custom or sim_command('mode:=fast', 'object:=j_hook'), DOMAIN_ID,
+                          env=None if custom else sim_env()) as probe_and_proc:
+        yield probe_and_proc
 
 
 def test_qos(driver):

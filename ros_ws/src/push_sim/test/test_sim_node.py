@@ -4,9 +4,8 @@ import math
 import numpy as np
 import pytest
 
-rclpy = pytest.importorskip('rclpy')
+pytest.importorskip('rclpy')
 from geometry_msgs.msg import PoseStamped  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 import driver_conformance as dc  # noqa: E402
 from push_msgs.msg import PushResult  # noqa: E402
@@ -19,22 +18,13 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
 
 @pytest.fixture(scope='module')
 def sim():
-    proc = dc.start_driver(sim_command('mode:=arm', 'seed:=3'), DOMAIN_ID, env=sim_env())
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = SingleThreadedExecutor(context=context)
-    probe = dc.DriverProbe(executor, context=context)
-    truth = []
-    probe.create_subscription(PoseStamped, '/sim/object_pose', truth.append, 10)
-    probe.truth = truth
-    try:
-        dc.check_topics(probe, timeout=30.0)
-        yield probe, proc
-    finally:
-        probe.destroy_node()
-        executor.shutdown()
-        rclpy.shutdown(context=context)
-        print(dc.stop_driver(proc)[-3000:])
+    def record_truth(probe):
+        probe.truth = []
+        probe.create_subscription(PoseStamped, '/sim/object_pose', probe.truth.append, 10)
+
+    with dc.probed_driver(sim_command('mode:=arm', 'seed:=3'), DOMAIN_ID, env=sim_env(),
+                          setup=record_truth) as probe_and_proc:
+        yield probe_and_proc
 
 
 def _call(probe, srv_type, name, request, timeout=20.0):
