@@ -10,7 +10,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
 from push_perception.geometry import MaskState, mask_state
-from push_perception.ros_io import camera_model_from_msgs, image_to_mask
+from push_perception.ros_io import CameraTracker, image_to_mask
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -36,14 +36,13 @@ class Perception(Node):
         def param(name, default, description):
             return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
-        self._plane_height = float(param('plane_height', 0.02, 'table-plane height (m) that pixel rays meet'))
+        self._cameras = CameraTracker(float(param('plane_height', 0.02,
+                                                  'table-plane height (m) that pixel rays meet')))
         self._min_blob = int(param('min_blob_area_px', 20, 'smaller components are noise (px)'))
         self._spacing = float(param('contour_spacing', 0.003, 'arc-length spacing of contour points (m)'))
         self._smoothing = float(param('normal_smoothing', 0.012, 'normals average tangents over +- this (m)'))
         self._blur = float(param('edge_blur_px', 0.5, 'Gaussian blur before tracing the outline (px)'))
         self._throttle = float(param('warn_throttle_s', 2.0, 'at most one rejection warning per period (s)'))
-        self._info = None
-        self._pose = None
         self._camera = None
         self._pub = self.create_publisher(ObjectState, '/push/object_state', 10)
         self.create_subscription(Image, '/push/mask', self._on_mask, 10)
@@ -51,25 +50,17 @@ class Perception(Node):
         self.create_subscription(PoseStamped, '/push/camera_pose', self._on_pose, LATCHED)
 
     def _on_info(self, msg: CameraInfo) -> None:
-        self._info = msg
-        self._update_camera()
+        self._camera_changed(self._cameras.update_info(msg))
 
     def _on_pose(self, msg: PoseStamped) -> None:
-        if msg.header.frame_id not in ('', 'table'):
-            self.get_logger().warning(f"camera pose in frame '{msg.header.frame_id}', expected 'table': ignored")
-            return
-        self._pose = msg
-        self._update_camera()
+        self._camera_changed(self._cameras.update_pose(msg))
 
-    def _update_camera(self) -> None:
-        if self._info is None or self._pose is None:
+    def _camera_changed(self, problem: str) -> None:
+        if problem:
+            self.get_logger().warning(problem, throttle_duration_sec=self._throttle)
             return
-        try:
-            camera = camera_model_from_msgs(self._info, self._pose, self._plane_height)
-        except ValueError as e:
-            self.get_logger().warning(f'camera info/pose rejected: {e}', throttle_duration_sec=self._throttle)
-            return
-        if self._camera is None:
+        camera = self._cameras.model
+        if camera is not None and self._camera is None:
             p = camera.position
             self.get_logger().info(f'camera model ready: {camera.width}x{camera.height} px at '
                                    f'({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m')
@@ -83,9 +74,7 @@ class Perception(Node):
 
     def _measure(self, msg: Image) -> MaskState:
         if self._camera is None:
-            missing = ' and '.join(n for n, m in (('camera_info', self._info), ('camera_pose', self._pose))
-                                   if m is None) or 'a valid camera model'
-            return MaskState(False, f'no {missing} received yet', 0)
+            return MaskState(False, f'no {self._cameras.missing()} received yet', 0)
         try:
             mask = image_to_mask(msg)
         except ValueError as e:

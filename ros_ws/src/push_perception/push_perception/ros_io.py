@@ -74,3 +74,42 @@ def state_from_msg(msg):
                                 f'{len(normals)} normals', int(msg.blob_count))
     return MaskState(True, '', int(msg.blob_count), np.array([msg.vcom.x, msg.vcom.y]),
                      np.array([msg.vcom_u, msg.vcom_v]), float(msg.area), contour, normals)
+
+
+class CameraTracker:
+    """The camera model from the latest CameraInfo and camera pose (frame `table`), for every node.
+
+    `update_info` / `update_pose` return a reason string when the message is refused or the model
+    cannot be built, else ''; `model` is the CameraModel once both have arrived (None before).
+    """
+
+    def __init__(self, plane_height: float = 0.02):
+        self.plane_height = plane_height
+        self.model = None
+        self._info = self._pose = None
+
+    def update_info(self, msg: CameraInfo) -> str:
+        self._info = msg
+        return self._rebuild()
+
+    def update_pose(self, pose_stamped) -> str:
+        if pose_stamped.header.frame_id not in ('', 'table'):
+            return f"camera pose in frame '{pose_stamped.header.frame_id}', expected 'table': ignored"
+        self._pose = pose_stamped
+        return self._rebuild()
+
+    def missing(self) -> str:
+        """What the model still waits for, e.g. 'camera_info and camera_pose' ('' once built)."""
+        if self.model is not None:
+            return ''
+        parts = [n for n, m in (('camera_info', self._info), ('camera_pose', self._pose)) if m is None]
+        return ' and '.join(parts) or 'a valid camera model'
+
+    def _rebuild(self) -> str:
+        if self._info is None or self._pose is None:
+            return ''
+        try:
+            self.model = camera_model_from_msgs(self._info, self._pose, self.plane_height)
+        except ValueError as err:
+            return f'camera info/pose rejected: {err}'
+        return ''

@@ -7,7 +7,8 @@ from geometry_msgs.msg import PoseStamped
 from perception_synthetic import K, L_SHAPE, camera, place, polygon_mask
 from push_perception.geometry import mask_state
 from push_perception.perception_node import state_to_msg
-from push_perception.ros_io import camera_info_msg, camera_model_from_msgs, image_to_mask, mask_to_image
+from push_perception.ros_io import (CameraTracker, camera_info_msg, camera_model_from_msgs, image_to_mask,
+                                    mask_to_image)
 
 
 def test_mask_round_trip_keeps_every_pixel():
@@ -61,3 +62,19 @@ def test_state_message_carries_the_geometry():
     assert (msg.vcom.x, msg.vcom.y) == pytest.approx(tuple(s.vcom))
     assert len(msg.contour) == len(msg.normals) == len(s.contour)
     assert msg.normals[0].x == pytest.approx(s.normals[0, 0])
+
+
+def test_camera_tracker_needs_both_messages_and_a_table_pose():
+    tracker = CameraTracker(plane_height=0.02)
+    assert tracker.missing() == 'camera_info and camera_pose' and tracker.model is None
+    assert tracker.update_info(camera_info_msg(K, 256, 256, Time())) == ''
+    assert tracker.missing() == 'camera_pose'
+    pose = PoseStamped()
+    pose.header.frame_id = 'map'
+    pose.pose.position.z, pose.pose.orientation.x, pose.pose.orientation.w = 1.5, 1.0, 0.0
+    assert "frame 'map'" in tracker.update_pose(pose) and tracker.model is None
+    pose.header.frame_id = 'table'
+    assert tracker.update_pose(pose) == '' and tracker.missing() == ''
+    assert tracker.model.table_to_pixels([[0.0, 0.0]])[0] == pytest.approx([127.5, 127.5])
+    pose.pose.position.z = 0.0                                     # below the table plane
+    assert 'rejected' in tracker.update_pose(pose)

@@ -14,7 +14,7 @@ from push_msgs.msg import ObjectState
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
-from push_perception.ros_io import camera_model_from_msgs, image_to_mask, state_from_msg
+from push_perception.ros_io import CameraTracker, image_to_mask, state_from_msg
 from push_planner.episode import FrameBuffer
 from push_planner.ros_common import LATCHED, RELIABLE, stamp_ns
 
@@ -22,34 +22,28 @@ from push_planner.ros_common import LATCHED, RELIABLE, stamp_ns
 class Observations:
     def __init__(self, node: Node, plane_height: float, buffer_size: int,
                  lock: threading.Condition | None = None, on_update: Callable[[], None] | None = None):
-        self._node, self._plane_height = node, plane_height
+        self._node = node
+        self._cameras = CameraTracker(plane_height)
         self.lock = lock or threading.Condition()
         self._on_update = on_update or (lambda: None)
         self.frames = FrameBuffer(buffer_size)
         self.camera = None
-        self._info = self._pose = None
         node.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
         node.create_subscription(ObjectState, '/push/object_state', self._on_state, RELIABLE)
         node.create_subscription(CameraInfo, '/push/camera_info', self._on_info, RELIABLE)
         node.create_subscription(PoseStamped, '/push/camera_pose', self._on_camera_pose, LATCHED)
 
     def _on_info(self, msg: CameraInfo) -> None:
-        self._info = msg
-        self._update_camera()
+        self._camera_changed(self._cameras.update_info(msg))
 
     def _on_camera_pose(self, msg: PoseStamped) -> None:
-        self._pose = msg
-        self._update_camera()
+        self._camera_changed(self._cameras.update_pose(msg))
 
-    def _update_camera(self) -> None:
-        if self._info is None or self._pose is None:
-            return
-        try:
-            camera = camera_model_from_msgs(self._info, self._pose, self._plane_height)
-        except ValueError as err:
-            self._node.get_logger().warning(f'camera info/pose rejected: {err}')
-            return
-        self._changed(lambda: setattr(self, 'camera', camera))
+    def _camera_changed(self, problem: str) -> None:
+        if problem:
+            self._node.get_logger().warning(problem)
+        elif self._cameras.model is not None:
+            self._changed(lambda: setattr(self, 'camera', self._cameras.model))
 
     def _on_mask(self, msg: Image) -> None:
         try:
