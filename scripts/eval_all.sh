@@ -15,6 +15,6 @@ for method in full random no-ppe oracle-pcom; do
 done
 ros2 run push_planner evaluate --method oracle-model --trials "$ORACLE_TRIALS" --workers "$WORKERS" \
   --seed "$SEED" --out "$OUT/oracle-model"
-ros2 run push_planner evaluate --method full --compare-paths "${COMPARE:-8}" --seed "$SEED" \
+ros2 run push_planner evaluate --method full --compare-paths "${COMPARE:-40}" --seed "$SEED" \
   --out "$OUT/full"
 python scripts/results_doc.py --eval-dir "$OUT"

@@ -1,7 +1,7 @@
 """Generates docs/RESULTS.md and docs/success_vs_steps.png from out/eval/*/results.json.
 
 Every number in the document comes from the results files (and compare.json where present);
-the paper's numbers come from push_planner.results_table.PAPER_TABLE.
+the paper's numbers come from push_planner.evaluation.results_table.PAPER_TABLE.
 `python scripts/results_doc.py [--eval-dir out/eval] [--out docs/RESULTS.md]`
 """
 from __future__ import annotations
@@ -18,8 +18,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'ros_ws' / 'src' / 'push_planner'))
-from push_planner import metrics  # noqa: E402
-from push_planner.results_table import HEADER, fmt, object_row, paper_rows  # noqa: E402
+from push_perception.transforms import wrap_angle  # noqa: E402
+from push_planner.evaluation import metrics  # noqa: E402
+from push_planner.evaluation.results_table import HEADER, fmt, object_row, paper_rows  # noqa: E402
 
 METHOD_ORDER = ('full', 'random', 'no-ppe', 'oracle-pcom', 'oracle-model')
 
@@ -86,8 +87,14 @@ def method_section(method: str, res: dict, eval_dir: pathlib.Path) -> list[str]:
     if cmp_path.exists():
         c = json.loads(cmp_path.read_text())
         models = 'trained' if c['models_trained'] else 'untrained'
-        lines += ['', f"Fast path vs node graph on {c['n']} trials: ground-truth outcome agrees in "
-                      f"{fmt(100 * c['agreement'], 0)} % (models {models})."]
+        lines += ['', f"Fast path vs node graph on {c['n']} trials (both run "
+                      "`planning.episode_loop.run_episode`): ground-truth outcome agrees in "
+                      f"{fmt(100 * c['agreement'], 0)} %, the number of pushes in "
+                      f"{fmt(100 * c['same_push_count'], 0)} %; over the pushes they have in common, "
+                      f"the object pose after a push differs by at most "
+                      f"{fmt(1000 * c['max_position_diff'], 2)} mm (median of the per-trial maxima "
+                      f"{fmt(1000 * c['median_position_diff'], 2)} mm) and "
+                      f"{fmt(c['max_yaw_diff_deg'], 2)} deg (models {models})."]
     return lines + ['']
 
 
@@ -101,8 +108,8 @@ def wrong_way_line(trials_path: pathlib.Path) -> list[str]:
         target = trial['target'][2]
         for step in trial['steps']:
             if step['stage'] == 2:
-                before = abs(metrics.wrap(step['before'][2] - target))
-                after = abs(metrics.wrap(step['after'][2] - target))
+                before = abs(wrap_angle(step['before'][2] - target))
+                after = abs(wrap_angle(step['after'][2] - target))
                 counts.setdefault(trial['object'], [0, 0])[0] += int(after > before)
                 counts[trial['object']][1] += 1
     parts = [f'{name} {fmt(wrong / total if total else None)} of {total}'

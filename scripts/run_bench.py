@@ -15,9 +15,9 @@ BENCHMARKS = [
     'push_perception.bench',
     'push_sim.bench',
     'push_sim.bench_datagen',
-    'push_planner.bench_models',
-    'push_planner.bench_planner',
-    'push_planner.bench_eval',
+    'push_planner.bench.bench_models',
+    'push_planner.bench.bench_planner',
+    'push_planner.bench.bench_eval',
 ]
 
 

@@ -26,7 +26,7 @@ def goal_msg(x, y, yaw, frame='table') -> PoseStamped:
 @pytest.fixture
 def graph():
     with Processes(DOMAIN) as procs:
-        proc = procs.start([sys.executable, '-m', 'push_planner.bringup', '--sim-args', 'mode:=fast',
+        proc = procs.start([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', 'mode:=fast',
                             'object:=arrow', 'initial_x:=-0.08', 'initial_y:=-0.05', 'initial_yaw:=0.3',
                             'seed:=3'])
         yield proc

@@ -1,11 +1,11 @@
 """A peer process for the round-trip tests: publishes every sample message on /rt/<Type> and
 serves /rt/reset (echoing the request into the response) and /rt/ground_truth."""
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
 from push_msgs.srv import GetGroundTruth, ResetEpisode
+from push_perception.spin import spin_until_shutdown
 from support.sample_messages import ground_truth_response, sample_messages
 
 
@@ -29,13 +29,7 @@ class MsgPeer(Node):
 def main():
     rclpy.init()
     node = MsgPeer()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node)
 
 
 if __name__ == '__main__':

@@ -4,19 +4,19 @@ package_name = 'push_planner'
 
 # One line per executable: 'name = push_planner.module:main'.
 console_scripts = [
-    'train_fde = push_planner.train_fde:main',
-    'train_ppe = push_planner.train_ppe:main',
-    'train_cap = push_planner.train_cap:main',
-    'train_encoder = push_planner.train_encoder:main',
-    'model_metrics = push_planner.model_metrics:main',
-    'bench_models = push_planner.bench_models:main',
-    'ppe = push_planner.ppe_node:main',
-    'planner = push_planner.planner_node:main',
-    'bench_planner = push_planner.bench_planner:main',
-    'evaluate = push_planner.evaluate:main',
-    'bench_eval = push_planner.bench_eval:main',
-    'bringup = push_planner.bringup:main',
-    'demo = push_planner.demo:main',
+    'train_fde = push_planner.training.train_fde:main',
+    'train_ppe = push_planner.training.train_ppe:main',
+    'train_cap = push_planner.training.train_cap:main',
+    'train_encoder = push_planner.training.train_encoder:main',
+    'model_metrics = push_planner.training.model_metrics:main',
+    'bench_models = push_planner.bench.bench_models:main',
+    'ppe = push_planner.nodes.ppe_node:main',
+    'planner = push_planner.nodes.planner_node:main',
+    'bench_planner = push_planner.bench.bench_planner:main',
+    'evaluate = push_planner.evaluation.evaluate:main',
+    'bench_eval = push_planner.bench.bench_eval:main',
+    'bringup = push_planner.nodes.bringup:main',
+    'demo = push_planner.demo.demo:main',
 ]
 
 setup(

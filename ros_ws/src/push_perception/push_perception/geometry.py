@@ -10,7 +10,10 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-PUSHER_RADIUS = 0.005
+from push_perception.contract import PUSHER_RADIUS
+from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
+from push_perception.transforms import wrap_angle
+
 PUSH_FORWARD = 0.025
 
 
@@ -319,7 +322,7 @@ def clear_starts(contour, starts, directions, clearance: float, step: float = 0.
     return out
 
 
-def table_crop(mask, camera: CameraModel, center_xy, size: int = 64, resolution: float = 0.003,
+def table_crop(mask, camera: CameraModel, center_xy, size: int = CROP_SIZE, resolution: float = CROP_RESOLUTION,
                interpolation: str = 'linear') -> np.ndarray:
     """(size, size) uint8 0/255 table-aligned crop centred at center_xy; row 0 is +y, columns grow with +x.
 
@@ -393,10 +396,6 @@ def _rotation_ious(crop_a: np.ndarray, crop_b: np.ndarray, resolution: float, an
     return hits / np.maximum(na + nb - hits, 1)
 
 
-def _wrap(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
 def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 2.0,
                   fine_step_deg: float = 0.25, ambiguity_sep_deg: float = 20.0,
                   ambiguity_margin: float = 0.04, min_blob_area_px: int = 20) -> RelPose:
@@ -430,7 +429,7 @@ def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 
     angles = np.deg2rad(np.arange(-180.0, 180.0, coarse_step_deg))
     iou = _rotation_ious(ca, cb, coarse_res, angles)
     best = int(np.argmax(iou))
-    far = np.abs(_wrap(angles - angles[best])) > np.deg2rad(ambiguity_sep_deg)
+    far = np.abs(wrap_angle(angles - angles[best])) > np.deg2rad(ambiguity_sep_deg)
     peaks = far & (iou >= np.roll(iou, 1)) & (iou >= np.roll(iou, -1))
     pool = peaks if peaks.any() else far
     second = int(np.flatnonzero(pool)[np.argmax(iou[pool])])
@@ -441,7 +440,7 @@ def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 
     def refine(a0):
         ious = _rotation_ious(fa, fb, pix / 2, a0 + offsets)
         k = int(np.argmax(ious))
-        return float(_wrap(a0 + offsets[k])), float(ious[k])
+        return float(wrap_angle(a0 + offsets[k])), float(ious[k])
 
     dyaw, overlap = refine(angles[best])
     dyaw2, overlap2 = refine(angles[second])

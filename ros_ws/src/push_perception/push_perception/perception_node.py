@@ -4,22 +4,21 @@ import rclpy
 from geometry_msgs.msg import Point, PoseStamped, Vector3
 from push_msgs.msg import ObjectState
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
+from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import MaskState, mask_state
+from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import CameraTracker, image_to_mask
-
-LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+from push_perception.spin import spin_until_shutdown
 
 
 def state_to_msg(state: MaskState, header) -> ObjectState:
     """An ObjectState in `table` with the stamp of the mask's header."""
     msg = ObjectState()
     msg.header.stamp = header.stamp
-    msg.header.frame_id = 'table'
+    msg.header.frame_id = TABLE_FRAME
     msg.valid, msg.reason, msg.blob_count = bool(state.valid), state.reason, int(state.blob_count)
     msg.vcom = Point(x=float(state.vcom[0]), y=float(state.vcom[1]), z=0.0)
     msg.vcom_u, msg.vcom_v = float(state.vcom_px[0]), float(state.vcom_px[1])
@@ -44,9 +43,9 @@ class Perception(Node):
         self._blur = float(param('edge_blur_px', 0.5, 'Gaussian blur before tracing the outline (px)'))
         self._throttle = float(param('warn_throttle_s', 2.0, 'at most one rejection warning per period (s)'))
         self._camera = None
-        self._pub = self.create_publisher(ObjectState, '/push/object_state', 10)
-        self.create_subscription(Image, '/push/mask', self._on_mask, 10)
-        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, 10)
+        self._pub = self.create_publisher(ObjectState, '/push/object_state', RELIABLE)
+        self.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
+        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, RELIABLE)
         self.create_subscription(PoseStamped, '/push/camera_pose', self._on_pose, LATCHED)
 
     def _on_info(self, msg: CameraInfo) -> None:
@@ -89,13 +88,7 @@ class Perception(Node):
 def main(args=None):
     rclpy.init(args=args)
     node = Perception()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node)
 
 
 if __name__ == '__main__':

@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from push_planner import metrics
-from push_planner.metrics import StepRecord, TrialRecord
+from push_planner.evaluation import metrics
+from push_planner.evaluation.metrics import StepRecord, TrialRecord
 
 DEG = math.radians(1.0)
 

@@ -8,11 +8,11 @@ import torch
 
 pytest.importorskip('rclpy')
 pytest.importorskip('pybullet')
-from push_planner.cap import CAP  # noqa: E402
-from push_planner.evaluate import main  # noqa: E402
-from push_planner.fde import FDE  # noqa: E402
-from push_planner.ppe import PPE  # noqa: E402
-from push_planner.weights import save_model  # noqa: E402
+from push_planner.models.cap import CAP  # noqa: E402
+from push_planner.evaluation.evaluate import main  # noqa: E402
+from push_planner.models.fde import FDE  # noqa: E402
+from push_planner.models.ppe import PPE  # noqa: E402
+from push_planner.models.weights import save_model  # noqa: E402
 
 SRC = pathlib.Path(__file__).resolve().parents[3]
 BOX = """objects:

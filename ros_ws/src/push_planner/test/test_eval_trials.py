@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from push_planner.metrics import pose_errors
-from push_planner.trials import (centroid_pose, footprint_radius, frame_pose, make_trials,
+from push_planner.evaluation.metrics import pose_errors
+from push_planner.evaluation.trials import (centroid_pose, footprint_radius, frame_pose, make_trials,
                                  planner_goal, sample_trial, trial_seed)
 from push_sim.objects import library_path, load_objects
 

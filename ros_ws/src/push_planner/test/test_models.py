@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import torch
 
-from push_planner.cap import CAP, uniform_nll
-from push_planner.encoder import MaskAutoencoder, MaskEncoder, tile_masks
-from push_planner.fde import FDE, delta_errors
-from push_planner.ppe import PPE, PpeTracker, sequence_weights, step_features, weighted_mse
+from push_planner.models.cap import CAP, uniform_nll
+from push_planner.models.encoder import MaskAutoencoder, MaskEncoder, tile_masks
+from push_planner.models.fde import FDE, delta_errors
+from push_planner.models.ppe import PPE, PpeTracker, sequence_weights, step_features, weighted_mse
 
 torch.set_num_threads(1)
 
@@ -32,15 +32,6 @@ def test_fde_maps_features_to_deltas_in_physical_units():
     out = model(torch.as_tensor(feats[:4]))
     np.testing.assert_allclose(out.detach().numpy(), np.tile(deltas.mean(0), (4, 1)), atol=1e-6)
     assert torch.isfinite(model.loss(torch.as_tensor(feats), torch.as_tensor(deltas).float()))
-
-
-def test_fde_change_error_wraps_yaw_and_scales_by_std():
-    model = FDE()
-    model.out_std.copy_(torch.tensor([0.01, 0.01, 0.1]))
-    pred = torch.tensor([[0.01, 0.0, math.pi - 0.05], [0.0, 0.0, 0.0]])
-    err = model.change_error(pred, torch.tensor([0.0, 0.0, -math.pi + 0.05]))
-    np.testing.assert_allclose(err.numpy(), [(1 + 1) / 3, (math.pi - 0.05) ** 2 / 0.01 / 3],
-                               rtol=1e-4)
 
 
 def test_delta_errors_units():

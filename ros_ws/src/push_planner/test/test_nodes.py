@@ -23,10 +23,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
 
 from push_perception.ros_io import camera_info_msg, mask_to_image  # noqa: E402
-from push_planner.cap import CAP  # noqa: E402
-from push_planner.fde import FDE  # noqa: E402
-from push_planner.ppe import PPE  # noqa: E402
-from push_planner.weights import save_model  # noqa: E402
+from push_planner.models.cap import CAP  # noqa: E402
+from push_planner.models.fde import FDE  # noqa: E402
+from push_planner.models.ppe import PPE  # noqa: E402
+from push_planner.models.weights import save_model  # noqa: E402
 from push_sim.objects import ObjectSpec  # noqa: E402
 from push_sim.world import PushWorld  # noqa: E402
 
@@ -161,8 +161,8 @@ def _graph(domain_id, models, monkeypatch, planner_params=()):
     monkeypatch.setenv('PUSH_MODELS_DIR', str(models))
     procs = Processes(domain_id)
     nodes = {'perception': procs.start([sys.executable, '-m', 'push_perception.perception_node']),
-             'ppe': procs.start([sys.executable, '-m', 'push_planner.ppe_node']),
-             'planner': procs.start([sys.executable, '-m', 'push_planner.planner_node', '--ros-args',
+             'ppe': procs.start([sys.executable, '-m', 'push_planner.nodes.ppe_node']),
+             'planner': procs.start([sys.executable, '-m', 'push_planner.nodes.planner_node', '--ros-args',
                                      '-p', 'candidates:=100', *planner_params])}
     return procs, nodes
 

@@ -7,12 +7,13 @@ import pytest
 import torch
 
 from push_perception.geometry import PUSHER_RADIUS, CameraModel, first_contacts, mask_state, relative_pose
-from push_planner.goal import (Goal, goal_errors, goal_mask, in_goal_region, validate_goal,
-                               yaw_from_quaternion)
-from push_planner.greedy import greedy_push
-from push_planner.stage2 import change_cost, choose_push, project_candidates, uniform_actions
-from push_planner.subgoal import bounded_change, make_subgoal
-from push_planner.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, OUTCOME_SUCCEEDED, STAGE_DONE,
+from push_perception.transforms import yaw_from_quaternion
+from push_planner.planning.goal import Goal, goal_errors, goal_mask, in_goal_region, validate_goal
+from push_planner.planning.greedy import greedy_push
+from push_planner.planning.costs import change_cost
+from push_planner.planning.stage2 import choose_push, project_candidates, uniform_actions
+from push_planner.planning.subgoal import bounded_change, make_subgoal
+from push_planner.planning.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, OUTCOME_SUCCEEDED, STAGE_DONE,
                                     STAGE_ORIENT, STAGE_TRANSLATE, PlannerConfig, TwoStagePlanner)
 
 torch.set_num_threads(1)

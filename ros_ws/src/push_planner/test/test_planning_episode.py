@@ -7,12 +7,13 @@ import torch
 
 pytest.importorskip('pybullet')
 from push_perception.geometry import CameraModel, MaskState, mask_state  # noqa: E402
-from push_planner.cap import CAP  # noqa: E402
-from push_planner.episode import Frame, FrameBuffer, run_episode, update_tracker  # noqa: E402
-from push_planner.fde import FDE  # noqa: E402
-from push_planner.goal import Goal  # noqa: E402
-from push_planner.ppe import PPE, PpeTracker  # noqa: E402
-from push_planner.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, STAGE_DONE, STAGE_ORIENT,  # noqa: E402
+from push_planner.models.cap import CAP  # noqa: E402
+from push_planner.evaluation.episode import run_episode  # noqa: E402
+from push_planner.planning.frames import Frame, FrameBuffer, update_tracker  # noqa: E402
+from push_planner.models.fde import FDE  # noqa: E402
+from push_planner.planning.goal import Goal  # noqa: E402
+from push_planner.models.ppe import PPE, PpeTracker  # noqa: E402
+from push_planner.planning.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, OUTCOME_REJECTED, STAGE_DONE, STAGE_ORIENT,  # noqa: E402
                                     STAGE_TRANSLATE, PlannerConfig, TwoStagePlanner)
 from push_sim.objects import ObjectSpec  # noqa: E402
 from push_sim.world import PushWorld  # noqa: E402
@@ -86,7 +87,7 @@ def test_episode_pcom_sources_and_bad_goals(world):
     assert log.outcome == OUTCOME_FAILED and 'step cap 1' in log.reason and log.pushes() == 1
     np.testing.assert_allclose(log.steps[0].pcom, log.steps[0].vcom)
     bad = run_episode(world, planner, None, Goal(0.4, 0.0, 0.0), 'vcom')
-    assert bad.outcome == OUTCOME_FAILED and 'outside the object workspace' in bad.reason and not bad.steps
+    assert bad.outcome == OUTCOME_REJECTED and 'outside the object workspace' in bad.reason and not bad.steps
     with pytest.raises(ValueError, match='tracker'):
         run_episode(world, planner, None, Goal(0.1, 0.0, 0.0), 'ppe')
 

@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 import torch
 
-from push_planner.cap import CAP, dataset_targets, encode_steps, load_cap
-from push_planner.dataset import PushDataset, split_by_sequence
-from push_planner.encoder import MaskAutoencoder, load_encoder, tile_masks
-from push_planner.fde import FDE, dataset_features, load_fde
-from push_planner.ppe import PPE, dataset_batch, load_ppe, weighted_mse
-from push_planner.synthetic_data import write_synthetic_dataset
-from push_planner import model_metrics, train_cap, train_encoder, train_fde, train_ppe
-from push_planner.weights import WeightsError, load_model, save_model
+from push_planner.models.cap import CAP, dataset_targets, encode_steps, load_cap
+from push_planner.training.dataset import PushDataset, split_by_sequence
+from push_planner.models.encoder import MaskAutoencoder, load_encoder, tile_masks
+from push_planner.models.fde import FDE, dataset_features, load_fde
+from push_planner.models.ppe import PPE, dataset_batch, load_ppe, weighted_mse
+from push_planner.training.synthetic_data import write_synthetic_dataset
+from push_planner.training import model_metrics, train_cap, train_encoder, train_fde, train_ppe
+from push_planner.models.weights import WeightsError, load_model, save_model
 
 torch.set_num_threads(1)
 

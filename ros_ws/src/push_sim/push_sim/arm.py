@@ -18,9 +18,10 @@ import tempfile
 import numpy as np
 import pybullet as pb
 
+from push_perception.contract import PUSHER_RADIUS
+
 JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
                'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
-PUSHER_RADIUS = 0.005
 PUSHER_LENGTH = 0.20
 PUSHER_MASS = 0.1
 # Folded over the base, upper arm up and forearm back: the whole arm lies outside the camera's

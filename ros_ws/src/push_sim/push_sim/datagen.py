@@ -20,14 +20,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from push_perception import geometry
+from push_perception.contract import PUSH_WORKSPACE
+from push_perception.dataset_schema import CROP_SIZE, T_MAX
+from push_perception.transforms import wrap_angle
 from push_sim.objects import library_path, load_objects, randomize
 
-T_MAX = 8
-CROP = 64
 MIN_MOVE_M = 0.0005          # a push "changes the pose" if the object moves 0.5 mm ...
 MIN_TURN_RAD = np.deg2rad(0.5)   # ... or turns 0.5 degrees
 START_CLEARANCE = 0.02       # the pusher starts this far outside the object's bounding circle
-WORKSPACE = 0.35             # driver push workspace half-width (m)
 POSE_RANGE = 0.12            # initial VCOM positions in [-POSE_RANGE, POSE_RANGE]^2
 VIEW_LIMIT = 0.30            # a sequence ends when the VCOM leaves this square
 
@@ -45,10 +45,6 @@ class GenConfig:
     mode: str = 'fast'
 
 
-def wrap(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
 def sample_push(state: geometry.MaskState, rng: np.random.Generator, tries: int = 50):
     """A random push (start, end) aimed across the object, per the 2.5 cm convention; None if none fits."""
     rel = state.contour - state.vcom
@@ -60,7 +56,7 @@ def sample_push(state: geometry.MaskState, rng: np.random.Generator, tries: int 
         half_width = float(np.abs(rel @ perp).max())
         start = state.vcom + perp * rng.uniform(-0.9, 0.9) * half_width - d * (radius + START_CLEARANCE)
         end = geometry.push_end(start, d, state.contour, state.normals)
-        if np.all(np.isfinite(end)) and np.all(np.abs(np.concatenate([start, end])) <= WORKSPACE):
+        if np.all(np.isfinite(end)) and np.all(np.abs(np.concatenate([start, end])) <= PUSH_WORKSPACE):
             return start, end
     return None
 
@@ -73,7 +69,7 @@ def _empty_sequence() -> dict:
         'pose': np.zeros((T_MAX, 3), np.float32), 'pose_next': np.zeros((T_MAX, 3), np.float32),
         'contact': np.zeros((T_MAX, 2), np.float32), 'normal': np.zeros((T_MAX, 2), np.float32),
         'area': np.zeros(T_MAX, np.float32), 'delta': np.zeros((T_MAX, 3), np.float32),
-        'crop': np.zeros((T_MAX, CROP, CROP), bool), 'crop_next': np.zeros((T_MAX, CROP, CROP), bool),
+        'crop': np.zeros((T_MAX, CROP_SIZE, CROP_SIZE), bool), 'crop_next': np.zeros((T_MAX, CROP_SIZE, CROP_SIZE), bool),
     }
 
 
@@ -103,7 +99,7 @@ def record_sequence(world, camera, spec, rng: np.random.Generator, length: int):
         pose_next = np.asarray(world.object_pose())
         mask_next = world.render_mask()
         state_next = geometry.mask_state(mask_next, camera)
-        turn = wrap(pose_next[2] - pose[2])
+        turn = wrap_angle(pose_next[2] - pose[2])
         if np.linalg.norm(pose_next[:2] - pose[:2]) < MIN_MOVE_M and abs(turn) < MIN_TURN_RAD:
             continue                                   # the push did not change the pose
         if not state_next.valid:
@@ -115,8 +111,8 @@ def record_sequence(world, camera, spec, rng: np.random.Generator, length: int):
         seq['contact'][t], seq['normal'][t] = contact.point[0], contact.normal[0]
         seq['area'][t] = state.area
         seq['delta'][t] = [*(state_next.vcom - state.vcom), turn]
-        seq['crop'][t] = geometry.table_crop(mask, camera, state.vcom, CROP) > 0
-        seq['crop_next'][t] = geometry.table_crop(mask_next, camera, state.vcom, CROP) > 0
+        seq['crop'][t] = geometry.table_crop(mask, camera, state.vcom) > 0
+        seq['crop_next'][t] = geometry.table_crop(mask_next, camera, state.vcom) > 0
         t += 1
         mask, state = mask_next, state_next
         if np.any(np.abs(state.vcom) > VIEW_LIMIT):

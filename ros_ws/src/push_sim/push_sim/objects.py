@@ -1,4 +1,4 @@
-"""Object specifications: the YAML of DESIGN.md, validation, seeded randomisation, the library.
+"""Object specifications: the YAML of docs/INTERFACES.md, validation, seeded randomisation, the library.
 
 An `ObjectSpec` is pure data. Its footprint lives in the object's own frame (the frame of the
 YAML vertices; for a circle, its centre). `pcom` is either 'random' or an offset [dx, dy] of the
@@ -25,7 +25,7 @@ CIRCLE_SEGMENTS = 32
 
 @dataclasses.dataclass(frozen=True)
 class ObjectSpec:
-    """One object of the library (see DESIGN.md, 'Object specification')."""
+    """One object of the library (docs/INTERFACES.md, 'Object specification')."""
 
     name: str
     shape: str

@@ -1,4 +1,4 @@
-"""The `sim` node: PushWorld behind the driver contract of DESIGN.md, plus the /sim/ services.
+"""The `sim` node: PushWorld behind the driver contract of docs/INTERFACES.md, plus the /sim/ services.
 
 Commands are queued and executed in order by one worker thread (the only thread that steps the
 physics, under a lock shared with the services); timers republish the last mask, the joint
@@ -15,28 +15,22 @@ from geometry_msgs.msg import Point, Pose, PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import GetGroundTruth, ResetEpisode
+from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
+from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import camera_info_msg, mask_to_image
+from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
 from push_sim.world import PushWorld
-
-OBJECT_WORKSPACE = 0.25     # |x|, |y| of initial poses (docs/ARCHITECTURE.md)
-
-
-def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation by `yaw` about z."""
-    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
-
 
 def pose_msg(x: float, y: float, yaw: float) -> Pose:
     """A planar pose as geometry_msgs/Pose on the table (z = 0)."""
     msg = Pose()
     msg.position.x, msg.position.y = float(x), float(y)
-    q = yaw_quaternion(yaw)
+    q = quaternion_from_yaw(yaw)
     msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = q
     return msg
 
@@ -83,20 +77,17 @@ class SimNode(Node):
         self._joint_period = 1.0 / p['joint_state_rate']
         self._last_joints = 0.0            # monotonic time of the last /joint_states
 
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self._mask_pub = self.create_publisher(Image, '/push/mask', reliable)
-        self._info_pub = self.create_publisher(CameraInfo, '/push/camera_info', reliable)
-        self._camera_pose_pub = self.create_publisher(PoseStamped, '/push/camera_pose', latched)
-        self._result_pub = self.create_publisher(PushResult, '/push/result', reliable)
-        self._joint_pub = self.create_publisher(JointState, '/joint_states', 10)
-        self._truth_pub = self.create_publisher(PoseStamped, '/sim/object_pose', 10)
+        self._mask_pub = self.create_publisher(Image, '/push/mask', RELIABLE)
+        self._info_pub = self.create_publisher(CameraInfo, '/push/camera_info', RELIABLE)
+        self._camera_pose_pub = self.create_publisher(PoseStamped, '/push/camera_pose', LATCHED)
+        self._result_pub = self.create_publisher(PushResult, '/push/result', RELIABLE)
+        self._joint_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
+        self._truth_pub = self.create_publisher(PoseStamped, '/sim/object_pose', RELIABLE)
 
         services = MutuallyExclusiveCallbackGroup()
         timers = ReentrantCallbackGroup()
         self._commands: queue.Queue = queue.Queue()
-        self.create_subscription(PushCommand, '/push/command', self._on_command, reliable,
+        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
                                  callback_group=timers)
         self.create_service(ResetEpisode, '/sim/reset', self._on_reset, callback_group=services)
         self.create_service(GetGroundTruth, '/sim/ground_truth', self._on_ground_truth,
@@ -178,7 +169,7 @@ class SimNode(Node):
 
     def _execute(self, msg: PushCommand) -> PushResult:
         result = PushResult(id=msg.id, start=msg.start, end=msg.end)
-        result.header.frame_id = 'table'
+        result.header.frame_id = TABLE_FRAME
         t0 = time.monotonic()
         start, end = (msg.start.x, msg.start.y), (msg.end.x, msg.end.y)
         speed = None if msg.speed == 0.0 else msg.speed
@@ -245,7 +236,7 @@ class SimNode(Node):
         info = self._world.camera_info()
         msg = PoseStamped()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = 'table'
+        msg.header.frame_id = TABLE_FRAME
         msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = info['position']
         o = msg.pose.orientation
         o.x, o.y, o.z, o.w = info['quaternion']
@@ -289,7 +280,7 @@ class SimNode(Node):
             return
         msg = PoseStamped()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = 'table'
+        msg.header.frame_id = TABLE_FRAME
         msg.pose = pose_msg(*pose)
         self._truth_pub.publish(msg)
 

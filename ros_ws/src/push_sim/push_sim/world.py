@@ -34,6 +34,7 @@ import time
 import numpy as np
 import pybullet as pb
 
+from push_perception.contract import PUSH_WORKSPACE
 from push_sim import shapes
 from push_sim.arm import HOME, JOINT_NAMES, PUSHER_LENGTH, PUSHER_RADIUS, UR10
 from push_sim.camera import Camera
@@ -49,7 +50,6 @@ MAX_PUSH_SPEED = 0.2              # m/s: above this pushes are no longer quasi-s
 MOVE_SPEED = 0.1                  # arm: descent and lift speed of the tip (m/s)
 JOINT_SPEED = 1.0                 # arm: joint speed of free moves (rad/s)
 CLEARANCE = 0.06                  # arm: tip height above the object's top when moving over it
-WORKSPACE = 0.35                  # |x|, |y| limit of both segment ends (m)
 MIN_LENGTH = 0.001                # shorter segments are rejected as zero length (m)
 SETTLE_MAX_STEPS = 60
 SETTLE_MIN_STEPS = 5
@@ -344,9 +344,9 @@ class PushWorld:
         if length < MIN_LENGTH:
             return f'zero length segment ({length * 1e3:.2f} mm < {MIN_LENGTH * 1e3:.0f} mm)'
         for name, p in (('start', start), ('end', end)):
-            if np.any(np.abs(p) > WORKSPACE):
+            if np.any(np.abs(p) > PUSH_WORKSPACE):
                 return (f'{name} ({p[0]:.3f}, {p[1]:.3f}) outside the workspace '
-                        f'|x|, |y| <= {WORKSPACE} m')
+                        f'|x|, |y| <= {PUSH_WORKSPACE} m')
         if self.body is not None:
             poly = self.footprint()
             gap = shapes.distance_to_boundary(poly, start)

@@ -1,4 +1,4 @@
-"""Driver conformance: checks that any node claiming DESIGN.md's driver contract honours it.
+"""Driver conformance: checks that any node claiming the driver contract (docs/INTERFACES.md) honours it.
 
 Reusable against a real-robot driver: start it with `start_driver(cmd, domain_id)`, make a
 `DriverProbe`, and call the `check_*` functions (each raises AssertionError with what is

@@ -1,0 +1,313 @@
+"""`ros2 run push_planner evaluate`: the paper's evaluation protocol (sec. III) for one or all methods.
+
+Per object (default: push_sim's novel library) `--trials` seeded trials (trials.py) with random
+initial and target poses; stage 1 until the position region, then at most 26 stage-2 pushes; goal
+region +-5 cm, +-10 deg, judged on the simulator's ground truth (metrics.py). Fast path (default):
+run_episode in `--workers` spawned processes, one PushWorld (fast mode) each. `--via-ros`: the
+node graph over DDS (trials.RosTrialRunner). `--compare-paths N`: N trials through both paths,
+agreement of outcome in compare.json.
+
+Writes to --out (default out/eval/<method>): results.json (docs/INTERFACES.md "Evaluation output" plus
+more keys), trials.jsonl (one record per trial) and results.md; with `--method all`, one folder
+per method under --out (default out/eval) and summary.json + summary.md there.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import multiprocessing
+import pathlib
+import sys
+import time
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from push_perception.transforms import wrap_angle
+from push_planner.evaluation import metrics
+from push_planner.evaluation.methods import METHODS, Models, run_fast_trial
+from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES
+from push_planner.evaluation.results_table import method_table, summary_table
+from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
+from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
+from push_sim.objects import library_path, load_objects
+
+ROS_METHODS = ('full', 'random', 'no-ppe')
+DEFAULT_DOMAIN_ID = 77
+
+_worker: dict = {}
+
+
+def _init_worker(models_dir: str, specs: list) -> None:
+    """Pool initializer: one PushWorld and one set of models per worker process."""
+    from push_sim.world import PushWorld
+    torch.set_num_threads(1)
+    _worker.update(world=PushWorld('fast'), models=Models.load(models_dir),
+                   specs={s.name: s for s in specs})
+
+
+def _run_in_worker(job) -> tuple[int, TrialResult]:
+    position, method, trial, candidates, seed, oracle_candidates = job
+    w = _worker
+    return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial,
+                                    w['specs'][trial.object_name], candidates, seed, oracle_candidates)
+
+
+def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
+             seed: int, oracle_candidates: int, workers: int = 1, progress: bool = True) -> list:
+    """TrialResults of the trials (in order) through run_episode, in `workers` processes."""
+    jobs = [(i, method, t, candidates, seed, oracle_candidates) for i, t in enumerate(trials)]
+    out: list = [None] * len(jobs)
+    bar = tqdm(total=len(jobs), desc=method, disable=not progress, file=sys.stderr)
+    if workers <= 1:
+        _init_worker(str(models_dir), specs)
+        try:
+            for job in jobs:
+                i, res = _run_in_worker(job)
+                out[i] = res
+                bar.update()
+        finally:
+            _worker.pop('world').close()
+    else:
+        ctx = multiprocessing.get_context('spawn')
+        with ctx.Pool(workers, _init_worker, (str(models_dir), specs)) as pool:
+            for i, res in pool.imap_unordered(_run_in_worker, jobs):
+                out[i] = res
+                bar.update()
+    bar.close()
+    return out
+
+
+def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, bool]:
+    """(planner node parameters, whether the PPE node runs) for a method over the node graph."""
+    if method not in ROS_METHODS:
+        raise ValueError(f"method '{method}' cannot run --via-ros (only {', '.join(ROS_METHODS)})")
+    params = {'candidates': candidates, 'seed': seed,
+              'candidate_source': METHODS[method].candidate_source}
+    if method == 'no-ppe':
+        params['pcom_timeout'] = 0.0        # no PPE node: the planner falls back to the VCOM at once
+        params['ppe_start_timeout'] = 0.0
+    return params, method != 'no-ppe'
+
+
+def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
+            seed: int, domain_id: int, progress: bool = True) -> list:
+    """TrialResults of the trials (in order) through the node graph."""
+    params, use_ppe = ros_planner_params(method, candidates, seed)
+    out = []
+    with RosTrialRunner(specs, domain_id, models_dir, params, use_ppe) as runner:
+        for t in tqdm(trials, desc=f'{method} (ros)', disable=not progress, file=sys.stderr):
+            out.append(runner.run(t))
+    return out
+
+
+def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
+    """One line of trials.jsonl."""
+    r = result.record
+    pos, yaw = metrics.pose_errors(r.final, r.target)
+    return {'object': trial.object_name, 'trial': trial.index, 'seed': trial.seed,
+            'initial_frame_pose': list(trial.initial), 'pcom_offset': list(trial.pcom_offset),
+            'goal': dataclasses.asdict(result.goal),
+            'initial': list(r.initial), 'target': list(r.target), 'final': list(r.final),
+            'success': metrics.succeeded(r), 'planner_succeeded': result.planner_succeeded,
+            'reason': result.reason, 'final_position_error': pos, 'final_orientation_error': yaw,
+            'stage1_steps': sum(1 for s in r.steps if s.stage == 1),
+            'stage2_steps': metrics.stage2_steps(r),
+            'efforts': {k: list(metrics.efforts(r, k)) for k in metrics.READINGS},
+            'pcom_error_mm': None if result.pcom_error is None else 1000 * result.pcom_error,
+            'seconds': result.seconds,
+            'steps': [dataclasses.asdict(s) for s in r.steps]}
+
+
+def display_path(path) -> str:
+    """A path as documents show it: relative to the working directory when inside it (no machine paths)."""
+    path = pathlib.Path(path).resolve()
+    try:
+        return str(path.relative_to(pathlib.Path.cwd().resolve()))
+    except ValueError:
+        return path.name
+
+
+def models_trained(models_dir) -> bool:
+    """Whether all three weight files record training metrics (untrained test weights do not)."""
+    try:
+        return all(read_info(pathlib.Path(models_dir) / f'{m}.pt').get('metrics')
+                   for m in ('cap', 'fde', 'ppe'))
+    except WeightsError:
+        return False
+
+
+def summarize(method: str, trials: list[TrialSpec], results: list, args, path: str,
+              seconds: float) -> dict:
+    """results.json of one method."""
+    by_object: dict[str, list] = {}
+    for t, r in zip(trials, results):
+        by_object.setdefault(t.object_name, []).append(r.record)
+    records = [r.record for r in results]
+    planner_claims = sum(1 for r in results if r.planner_succeeded)
+    return {'method': method, 'description': METHODS[method].description, 'seed': args.seed,
+            'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
+            'trials_per_object': args.trials, 'candidates': args.candidates,
+            'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
+            'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
+            'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': metrics.POSITION_TOLERANCE,
+                         'orientation_tolerance_deg': metrics.ORIENTATION_TOLERANCE_DEG,
+                         'judged_on': 'simulator ground truth'},
+            'objects': {name: metrics.object_summary(recs) for name, recs in by_object.items()},
+            'overall': metrics.object_summary(records),
+            'planner_claimed_success': planner_claims,
+            'wall_time_s': seconds}
+
+
+def finite(value):
+    """value with every NaN or infinity replaced by None (strict JSON)."""
+    if isinstance(value, dict):
+        return {k: finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def dumps(value, **kwargs) -> str:
+    return json.dumps(finite(value), allow_nan=False, **kwargs)
+
+
+def write_method(out_dir: pathlib.Path, trials: list, results: list, summary: dict) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / 'results.json').write_text(dumps(summary, indent=2))
+    with open(out_dir / 'trials.jsonl', 'w') as f:
+        for t, r in zip(trials, results):
+            f.write(dumps(trial_json(t, r)) + '\n')
+    (out_dir / 'results.md').write_text(method_table(summary))
+
+
+def compare_paths(method: str, trials: list, specs: list, args, out_dir: pathlib.Path) -> dict:
+    """The same trials through the fast path and the node graph: agreement of the ground-truth
+    outcome and of the object pose after every push the two have in common."""
+    fast = run_fast(method, trials, specs, args.models_dir, args.candidates, args.seed,
+                    args.oracle_candidates, 1, not args.quiet)
+    ros = run_ros(method, trials, specs, args.models_dir, args.candidates, args.seed,
+                  args.domain_id, not args.quiet)
+    rows = [{'object': t.object_name, 'trial': t.index,
+             'goal_fast': dataclasses.asdict(f.goal), 'goal_ros': dataclasses.asdict(r.goal),
+             'success_fast': metrics.succeeded(f.record), 'success_ros': metrics.succeeded(r.record),
+             'stage2_steps_fast': metrics.stage2_steps(f.record),
+             'stage2_steps_ros': metrics.stage2_steps(r.record),
+             'pushes_fast': len(f.record.steps), 'pushes_ros': len(r.record.steps),
+             'reason_fast': f.reason, 'reason_ros': r.reason, **pose_agreement(f.record, r.record)}
+            for t, f, r in zip(trials, fast, ros)]
+    agree = sum(1 for row in rows if row['success_fast'] == row['success_ros'])
+    same_pushes = sum(1 for row in rows if row['pushes_fast'] == row['pushes_ros'])
+    pos = [row['max_position_diff'] for row in rows if row['common_pushes']]
+    yaw = [row['max_yaw_diff_deg'] for row in rows if row['common_pushes']]
+    report = {'method': method, 'seed': args.seed, 'n': len(rows),
+              'agreement': agree / len(rows) if rows else float('nan'),
+              'same_push_count': same_pushes / len(rows) if rows else float('nan'),
+              'max_position_diff': max(pos, default=float('nan')),
+              'median_position_diff': float(np.median(pos)) if pos else float('nan'),
+              'max_yaw_diff_deg': max(yaw, default=float('nan')),
+              'models_trained': models_trained(args.models_dir), 'trials': rows}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / 'compare.json').write_text(dumps(report, indent=2))
+    return report
+
+
+def pose_agreement(fast, ros) -> dict:
+    """Per-push ground-truth poses of two records of one trial: how far apart they get (m, deg)."""
+    n = min(len(fast.steps), len(ros.steps))
+    pos = [float(np.hypot(*(np.subtract(a.after[:2], b.after[:2])))) for a, b in
+           zip(fast.steps[:n], ros.steps[:n])]
+    yaw = [abs(math.degrees(wrap_angle(a.after[2] - b.after[2]))) for a, b in
+           zip(fast.steps[:n], ros.steps[:n])]
+    return {'common_pushes': n, 'max_position_diff': max(pos, default=0.0),
+            'max_yaw_diff_deg': max(yaw, default=0.0)}
+
+
+def round_robin(trials: list[TrialSpec], n: int) -> list[TrialSpec]:
+    """The first n trials taken in turn from each object (trial 0 of every object first)."""
+    return sorted(trials, key=lambda t: (t.index, t.object_index))[:n]
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog='evaluate', description=__doc__.splitlines()[0])
+    p.add_argument('--objects', default=None, help='object YAML (default: the novel library)')
+    p.add_argument('--trials', type=int, default=100, help='trials per object')
+    p.add_argument('--seed', type=int, default=0, help='base seed of the trials and the planner')
+    p.add_argument('--workers', type=int, default=1, help='processes for the fast path')
+    p.add_argument('--out', default=None, help='output folder (default out/eval/<method>, '
+                                               'or out/eval for --method all)')
+    p.add_argument('--method', default='full', choices=[*METHODS, 'all'])
+    p.add_argument('--models-dir', default=None, help='cap.pt, fde.pt, ppe.pt (default: '
+                                                      '$PUSH_MODELS_DIR or <repo>/models)')
+    p.add_argument('--candidates', type=int, default=500, help='stage-2 candidates per decision')
+    p.add_argument('--oracle-candidates', type=int, default=DEFAULT_CANDIDATES,
+                   help='oracle-model: CAP candidates simulated per decision')
+    p.add_argument('--via-ros', action='store_true', help='run the trials through the node graph')
+    p.add_argument('--compare-paths', type=int, default=0, metavar='N',
+                   help='run N trials through both paths and report their agreement')
+    p.add_argument('--domain-id', type=int, default=DEFAULT_DOMAIN_ID,
+                   help='ROS_DOMAIN_ID of the node graph (--via-ros, --compare-paths)')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    args = p.parse_args(argv)
+    if args.trials < 1 or args.workers < 1 or args.candidates < 1:
+        p.error('--trials, --workers and --candidates must be positive')
+    args.models_dir = pathlib.Path(args.models_dir or default_models_dir())
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    torch.set_num_threads(1)
+    specs = load_objects(args.objects or library_path('novel'))
+    try:
+        Models.load(args.models_dir)
+    except WeightsError as err:
+        print(f'evaluate: {err}', file=sys.stderr)
+        return 1
+    trials = make_trials(specs, args.trials, args.seed)
+    methods = list(METHODS) if args.method == 'all' else [args.method]
+    if args.via_ros or args.compare_paths:
+        if args.method != 'all' and args.method not in ROS_METHODS:
+            print(f"evaluate: method '{args.method}' cannot run through the node graph "
+                  f"(only {', '.join(ROS_METHODS)})", file=sys.stderr)
+            return 1
+        methods = [m for m in methods if m in ROS_METHODS]
+    base = pathlib.Path(args.out or 'out/eval')
+    out_of = (lambda m: base / m) if (args.method == 'all' or args.out is None) else (lambda m: base)
+    if args.compare_paths:
+        for m in methods:
+            report = compare_paths(m, round_robin(trials, args.compare_paths), specs, args, out_of(m))
+            print(f"{m}: fast and ROS paths agree on {report['agreement'] * 100:.0f} % of "
+                  f"{report['n']} trials -> {out_of(m) / 'compare.json'}")
+        return 0
+    all_results = {}
+    for m in methods:
+        t0 = time.perf_counter()
+        if args.via_ros:
+            results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
+                              args.domain_id, not args.quiet)
+        else:
+            results = run_fast(m, trials, specs, args.models_dir, args.candidates, args.seed,
+                               args.oracle_candidates, args.workers, not args.quiet)
+        summary = summarize(m, trials, results, args, 'ros' if args.via_ros else 'fast',
+                            time.perf_counter() - t0)
+        write_method(out_of(m), trials, results, summary)
+        all_results[m] = summary
+        print(f"{m}: acc {summary['overall']['acc']:.2f}, rotation effort "
+              f"{summary['overall']['rotation_effort']['mean']:.2f} steps/10 deg, translation effort "
+              f"{summary['overall']['translation_effort']['mean']:.2f} steps/cm "
+              f"({summary['wall_time_s']:.0f} s) -> {out_of(m)}")
+    if args.method == 'all':
+        base.mkdir(parents=True, exist_ok=True)
+        (base / 'summary.json').write_text(dumps(all_results, indent=2))
+        (base / 'summary.md').write_text(summary_table(all_results))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""The evaluated methods and the in-process trial runner (`run_episode`, no DDS).
+
+Every method runs through the same harness, on the same trials:
+- `full`: stage-2 candidates from CAP, scored by FDE, PCOM from the PPE (the paper's method);
+- `random`: stage-2 candidates uniform in the action space, same FDE, same count;
+- `no-ppe`: the PCOM taken as the VCOM (no PPE);
+- `oracle-pcom`: the simulator's true PCOM in place of the PPE's estimate;
+- `oracle-model`: the simulator as the stage-2 forward model (oracle_model.py), PCOM from the PPE.
+"""
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from push_perception.geometry import CameraModel
+from push_planner.models.cap import load_cap
+from push_planner.evaluation.episode import run_episode
+from push_planner.models.fde import load_fde
+from push_planner.evaluation.metrics import StepRecord, TrialRecord
+from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES, OracleModelPlanner
+from push_planner.models.ppe import PpeTracker, load_ppe
+from push_planner.evaluation.trials import TrialResult, TrialSpec, centroid_pose, planner_goal
+from push_planner.planning.two_stage import PlannerConfig, TwoStagePlanner
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    candidate_source: str        # stage2 source: 'cap' or 'uniform'
+    pcom_source: str             # run_episode pcom_source: 'ppe', 'vcom' or 'oracle'
+    oracle_model: bool
+    description: str
+
+
+METHODS = {m.name: m for m in (
+    Method('full', 'cap', 'ppe', False, 'greedy + CAP/FDE, PCOM from PPE'),
+    Method('random', 'uniform', 'ppe', False, 'uniform stage-2 candidates, FDE, PCOM from PPE'),
+    Method('no-ppe', 'cap', 'vcom', False, 'greedy + CAP/FDE, PCOM = VCOM'),
+    Method('oracle-pcom', 'cap', 'oracle', False, 'greedy + CAP/FDE, true PCOM'),
+    Method('oracle-model', 'cap', 'ppe', True, 'greedy + CAP, simulator as forward model, PPE'),
+)}
+
+
+@dataclass
+class Models:
+    cap: object
+    fde: object
+    ppe: object
+
+    @classmethod
+    def load(cls, models_dir) -> 'Models':
+        """cap.pt, fde.pt and ppe.pt (+ .json) from models_dir; WeightsError names what is wrong."""
+        d = pathlib.Path(models_dir)
+        return cls(load_cap(d / 'cap.pt'), load_fde(d / 'fde.pt'), load_ppe(d / 'ppe.pt'))
+
+
+def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
+                   candidates: int = 500, planner_seed: int = 0,
+                   oracle_candidates: int = DEFAULT_CANDIDATES) -> TrialResult:
+    """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth."""
+    world.reset(spec, trial.initial, np.asarray(trial.pcom_offset))
+    camera = CameraModel.from_dict(world.camera_info())
+    initial = centroid_pose(spec, world.object_pose())
+    goal = planner_goal(trial, initial[2])
+    config = PlannerConfig(candidates=candidates, candidate_source=method.candidate_source,
+                           seed=planner_seed)
+    planner = TwoStagePlanner(models.cap, models.fde, camera, config)
+    if method.oracle_model:
+        planner = OracleModelPlanner(planner, world, oracle_candidates)
+    tracker = PpeTracker(models.ppe) if method.pcom_source == 'ppe' else None
+    log = run_episode(world, planner, tracker, goal, method.pcom_source)
+    steps = [StepRecord(s.stage, centroid_pose(spec, s.pose), centroid_pose(spec, s.pose_after),
+                        s.planning_time) for s in log.steps if s.push_ok]
+    record = TrialRecord(initial, trial.target, centroid_pose(spec, log.final_pose), steps)
+    pcom_error = (float(np.mean([np.linalg.norm(s.pcom_estimate - s.true_pcom) for s in log.steps]))
+                  if tracker is not None else None)
+    return TrialResult(record, goal, log.succeeded, log.reason, log.seconds, pcom_error)

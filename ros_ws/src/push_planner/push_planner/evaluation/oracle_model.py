@@ -1,0 +1,99 @@
+"""The `oracle-model` baseline: the simulator itself as the stage-2 forward model.
+
+`OracleModelPlanner` wraps a TwoStagePlanner through its public API. Stage 1 is unchanged. For a
+stage-2 decision it draws the same CAP candidates the planner drew (a generator seeded like the
+planner's, advanced in step with it), keeps the first `candidates` that survive re-projection,
+tries each on a copy of the physics state (save_state, push, measure, restore_state) and executes
+the one whose true change (centroid displacement, yaw change) is closest to the required change
+in the planner's own cost (`costs.change_cost`). Its planning time includes the planner's own
+FDE decision, computed and discarded (a `scorer` hook in stage2.choose_push would avoid it).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+import torch
+
+from push_perception.geometry import table_crop
+from push_perception.transforms import wrap_angle
+from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
+from push_planner.planning.costs import change_cost
+from push_planner.planning.stage2 import cap_actions, project_candidates
+from push_planner.planning.subgoal import make_subgoal
+from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
+
+DEFAULT_CANDIDATES = 48
+
+
+def simulated_changes(world, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """(N, 3) true (dx, dy, dyaw) of the centroid for each push, each from the current state,
+    which is restored afterwards (NaN rows for pushes the world rejects)."""
+    state = world.save_state()
+    try:
+        c0, yaw0 = world.centroid(), world.object_pose()[2]
+        out = np.full((len(starts), 3), np.nan)
+        for i, (s, e) in enumerate(zip(starts, ends)):
+            if world.push(s, e).ok:
+                out[i, :2] = world.centroid() - c0
+                out[i, 2] = wrap_angle(world.object_pose()[2] - yaw0)
+            world.restore_state(state)
+        return out
+    finally:
+        world.discard_state(state)
+
+
+class OracleModelPlanner:
+    """A TwoStagePlanner whose stage-2 pushes are chosen by simulating candidates in `world`."""
+
+    def __init__(self, planner: TwoStagePlanner, world, candidates: int = DEFAULT_CANDIDATES):
+        if candidates < 1:
+            raise ValueError(f'oracle candidates must be positive, got {candidates}')
+        self.planner, self.world, self.candidates = planner, world, int(candidates)
+        self._generator = torch.Generator().manual_seed(planner.config.seed)
+
+    @property
+    def config(self):
+        return self.planner.config
+
+    @property
+    def camera(self):
+        return self.planner.camera
+
+    @property
+    def goal_mask(self):
+        return self.planner.goal_mask
+
+    def start(self, goal, mask, state=None) -> None:
+        self.planner.start(goal, mask, state)
+
+    def stop(self) -> None:
+        self.planner.stop()
+
+    def decide(self, mask, state, pcom):
+        d = self.planner.decide(mask, state, pcom)
+        if d.done or d.stage != STAGE_ORIENT or self.planner.config.candidate_source != 'cap':
+            return d
+        t0 = time.perf_counter()
+        cfg, camera, vcom = self.config, self.camera, np.asarray(state.vcom, float)
+        dx, dy = self.planner.goal.position - vcom
+        sub = make_subgoal(mask, camera, dx, dy, d.dyaw, cfg.subgoal_max_translation,
+                           math.radians(cfg.subgoal_max_rotation_deg))
+        crop = table_crop(mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        goal_crop = table_crop(sub.mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        starts, dirs = cap_actions(self.planner.cap, crop, goal_crop, vcom, pcom, cfg.candidates,
+                                   self._generator)
+        starts, ends, _, _ = project_candidates(state, starts, dirs, cfg.push_forward)
+        starts, ends = starts[:self.candidates], ends[:self.candidates]
+        changes = simulated_changes(self.world, starts, ends)
+        ok = np.all(np.isfinite(changes), axis=1)
+        if not ok.any():
+            return dataclasses.replace(d, reason=f'{d.reason}; oracle: no simulated candidate, '
+                                                 'FDE choice kept', planning_time=d.planning_time + time.perf_counter() - t0)
+        cost = np.where(ok, change_cost(np.nan_to_num(changes), sub.change, cfg.deg_per_cm), np.inf)
+        best = int(np.argmin(cost))
+        return dataclasses.replace(d, start=starts[best], end=ends[best], predicted=changes[best],
+                                   reason=f'oracle: best of {int(ok.sum())} simulated candidates',
+                                   planning_time=d.planning_time + time.perf_counter() - t0)

@@ -1,0 +1,322 @@
+"""Evaluation trials: seeded initial and target poses, and the node-graph runner (`--via-ros`).
+
+Trial i of object k is drawn from its own seed `trial_seed(seed, k, i)`, so every method sees the
+same initial pose, target pose and PCOM. Both poses put the footprint centroid uniformly in the
+object workspace |x|, |y| <= 0.25 m shrunk by the footprint's radius about its centroid (the whole
+object stays inside), with a uniform yaw; a target whose goal region already holds the initial
+pose is drawn again. The planner's goal (ARCHITECTURE.md) is the target centroid and the target
+yaw minus the true yaw when the goal is sent.
+
+`RosTrialRunner` runs trials through the real node graph: sim (fast mode), perception, PPE and
+planner as subprocesses on their own ROS domain; per trial it resets the sim over /sim/reset,
+sends /push/goal, follows /push/status to the end, and reads the truth from /sim/ground_truth.
+"""
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+
+from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
+from push_perception.transforms import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
+from push_planner.evaluation.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE, StepRecord,
+                                             TrialRecord, pose_errors)
+from push_planner.planning.goal import Goal
+from push_sim.objects import ObjectSpec, sample_pcom
+
+SEED_STRIDE = 1_000_003
+GOAL_RETRIES = 20
+NOT_READY = ('no camera model', 'no mask')    # planner rejections that a retry cures
+MAX_TARGET_DRAWS = 100
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial: the object, the initial pose of its frame, the target (cx, cy, yaw), the PCOM."""
+
+    object_index: int
+    object_name: str
+    index: int
+    seed: int
+    initial: tuple          # (x, y, yaw) of the object's own frame in `table`
+    target: tuple           # (cx, cy, yaw): footprint centroid and yaw of the frame
+    pcom_offset: tuple      # (dx, dy) from the centroid, object frame
+
+
+def trial_seed(seed: int, object_index: int, trial_index: int) -> int:
+    """The seed of trial i of object k (distinct per (k, i) for k, i < 1e6, stable across runs)."""
+    return int(np.random.SeedSequence([seed, object_index * SEED_STRIDE + trial_index])
+               .generate_state(1)[0])
+
+
+def footprint_radius(spec: ObjectSpec) -> float:
+    """Largest distance from the footprint's centroid to its boundary (m)."""
+    return float(np.linalg.norm(spec.footprint() - spec.centroid(), axis=1).max())
+
+
+def rotate(xy, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([c * xy[0] - s * xy[1], s * xy[0] + c * xy[1]])
+
+
+def centroid_pose(spec: ObjectSpec, frame_pose) -> tuple:
+    """(cx, cy, yaw) of the footprint centroid for a pose (x, y, yaw) of the object's frame."""
+    c = np.asarray(frame_pose[:2], float) + rotate(spec.centroid(), frame_pose[2])
+    return float(c[0]), float(c[1]), float(frame_pose[2])
+
+
+def frame_pose(spec: ObjectSpec, centroid_pose_) -> tuple:
+    """(x, y, yaw) of the object's frame whose footprint centroid is at (cx, cy) with that yaw."""
+    p = np.asarray(centroid_pose_[:2], float) - rotate(spec.centroid(), centroid_pose_[2])
+    return float(p[0]), float(p[1]), float(centroid_pose_[2])
+
+
+def sample_trial(spec: ObjectSpec, object_index: int, trial_index: int, seed: int,
+                 workspace: float = OBJECT_WORKSPACE) -> TrialSpec:
+    """The trial's poses and PCOM, drawn from trial_seed(seed, object_index, trial_index)."""
+    s = trial_seed(seed, object_index, trial_index)
+    rng = np.random.default_rng(s)
+    limit = workspace - footprint_radius(spec)
+    if limit <= 0:
+        raise ValueError(f"object '{spec.name}' does not fit the workspace |x|, |y| <= {workspace} m")
+
+    def draw():
+        return (*rng.uniform(-limit, limit, 2), rng.uniform(-math.pi, math.pi))
+
+    start = draw()
+    for _ in range(MAX_TARGET_DRAWS):
+        target = draw()
+        pos, yaw = pose_errors(start, target)
+        if pos > POSITION_TOLERANCE or yaw > math.radians(ORIENTATION_TOLERANCE_DEG):
+            break
+    offset = spec.pcom_offset()
+    offset = sample_pcom(spec, rng) if offset is None else offset
+    return TrialSpec(object_index, spec.name, trial_index, s, frame_pose(spec, start),
+                     tuple(float(v) for v in target), (float(offset[0]), float(offset[1])))
+
+
+def make_trials(specs: list, trials: int, seed: int) -> list[TrialSpec]:
+    """trials per object, object by object."""
+    return [sample_trial(spec, k, i, seed) for k, spec in enumerate(specs) for i in range(trials)]
+
+
+def planner_goal(trial: TrialSpec, true_yaw: float) -> Goal:
+    """The planner's goal: the target centroid, and the target yaw relative to the yaw now."""
+    return Goal(trial.target[0], trial.target[1], wrap_angle(trial.target[2] - true_yaw))
+
+
+@dataclass
+class TrialResult:
+    """What a runner returns: the metric record and what the planner reported."""
+
+    record: TrialRecord
+    goal: Goal
+    planner_succeeded: bool
+    reason: str
+    seconds: float
+    pcom_error: float | None = None     # mean |PPE estimate - true PCOM| over decisions (m)
+
+
+class RosTrialRunner:
+    """Runs trials through the node graph on an isolated ROS domain (see the module docstring)."""
+
+    NODES = {'sim': 'push_sim.sim_node', 'perception': 'push_perception.perception_node',
+             'ppe': 'push_planner.nodes.ppe_node', 'planner': 'push_planner.nodes.planner_node'}
+
+    def __init__(self, specs: list, domain_id: int, models_dir, planner_params: dict,
+                 use_ppe: bool = True, trial_timeout: float = 300.0, start_timeout: float = 90.0):
+        import rclpy
+        from geometry_msgs.msg import PoseStamped
+        from push_msgs.msg import ObjectState, PlannerStatus, PushResult
+        from push_msgs.srv import GetGroundTruth, ResetEpisode
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        self._msgs = {'PoseStamped': PoseStamped, 'PlannerStatus': PlannerStatus,
+                      'PushResult': PushResult, 'GetGroundTruth': GetGroundTruth,
+                      'ResetEpisode': ResetEpisode}
+        self.specs = {s.name: s for s in specs}
+        self.trial_timeout = trial_timeout
+        self._procs: dict[str, subprocess.Popen] = {}
+        self._env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
+                         ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PUSH_MODELS_DIR=str(models_dir),
+                         OMP_NUM_THREADS='1')   # one torch thread, as the fast path: the same floats
+        self._env.pop('ROS_LOCALHOST_ONLY', None)
+        self._log_dir = None
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('evaluator', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        self._events, self._state_stamps = [], []      # statuses and results in arrival order
+        n = self.node
+        self._goal_pub = n.create_publisher(PoseStamped, '/push/goal', reliable)
+        n.create_subscription(PlannerStatus, '/push/status', self._events.append, reliable)
+        n.create_subscription(PushResult, '/push/result', self._events.append, reliable)
+        n.create_subscription(ObjectState, '/push/object_state',
+                              lambda m: self._state_stamps.append(m.header.stamp), 10)
+        self._reset = n.create_client(ResetEpisode, '/sim/reset')
+        self._truth = n.create_client(GetGroundTruth, '/sim/ground_truth')
+        self._goals_sent = 0
+        try:
+            self._start_nodes(planner_params, use_ppe, start_timeout)
+        except Exception:
+            self.close()
+            raise
+
+    # ---- processes ----------------------------------------------------------------------
+    def _start_nodes(self, planner_params: dict, use_ppe: bool, timeout: float) -> None:
+        args = {'sim': {'mode': 'fast', 'push_speed': 0.0, 'mask_rate': 5.0},
+                'perception': {}, 'ppe': {}, 'planner': planner_params}
+        for name, module in self.NODES.items():
+            if name == 'ppe' and not use_ppe:
+                continue
+            cmd = [sys.executable, '-m', module, '--ros-args']
+            for key, value in args[name].items():
+                cmd += ['-p', f'{key}:={value}']
+            self._procs[name] = subprocess.Popen(cmd, env=self._env, stdout=subprocess.PIPE,
+                                                 stderr=subprocess.STDOUT, text=True,
+                                                 start_new_session=True)
+        n = self.node
+        ready = self._spin_until(lambda: self._reset.service_is_ready() and self._truth.service_is_ready()
+                                 and n.count_subscribers('/push/goal') >= (2 if use_ppe else 1)
+                                 and n.count_publishers('/push/status') >= 1
+                                 and n.count_publishers('/push/object_state') >= 1, timeout)
+        if not ready:
+            raise RuntimeError('node graph did not come up within '
+                               f'{timeout:.0f} s:\n{self.node_output()}')
+
+    def node_output(self, tail: int = 2000) -> str:
+        """The last output of every node that has exited (for error messages)."""
+        return '\n'.join(f'--- {name} exited with {p.returncode}:\n{p.stdout.read()[-tail:]}'
+                         for name, p in self._procs.items() if p.poll() is not None)
+
+    def close(self) -> None:
+        """Stop the nodes (SIGINT, then SIGKILL) and shut down this runner's context."""
+        for proc in self._procs.values():
+            _stop(proc)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.context.try_shutdown()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *_exc):
+        self.close()
+
+    # ---- ROS helpers ---------------------------------------------------------------------
+    def _spin_until(self, predicate, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            if any(p.poll() is not None for p in self._procs.values()):
+                raise RuntimeError(f'a node exited:\n{self.node_output()}')
+            self.executor.spin_once(timeout_sec=0.05)
+        return bool(predicate())
+
+    def _call(self, client, request, timeout: float = 30.0):
+        future = client.call_async(request)
+        if not self._spin_until(future.done, timeout):
+            raise RuntimeError(f'{client.srv_name} did not answer within {timeout:.0f} s')
+        return future.result()
+
+    def _ground_truth(self) -> tuple:
+        r = self._call(self._truth, self._msgs['GetGroundTruth'].Request())
+        q = r.pose.orientation
+        yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+        return float(r.centroid.x), float(r.centroid.y), yaw
+
+    # ---- one trial -------------------------------------------------------------------------
+    def run(self, trial: TrialSpec) -> TrialResult:
+        """Reset the sim to the trial, send its goal, follow the episode, return its record."""
+        t0 = time.perf_counter()
+        spec = self.specs[trial.object_name]
+        req = self._msgs['ResetEpisode'].Request()
+        req.object_yaml = yaml.safe_dump({'objects': [spec.to_dict()]})
+        req.x, req.y, req.yaw = trial.initial
+        req.use_pcom, req.pcom = True, list(trial.pcom_offset)
+        requested = self.node.get_clock().now().nanoseconds
+        resp = self._call(self._reset, req)
+        if not resp.success:
+            raise RuntimeError(f'/sim/reset refused trial {trial.index} of {trial.object_name}: '
+                               f'{resp.message}')
+        # The planner takes the latest mask + object state when the goal arrives: wait for the
+        # state of a mask published after the reset, then a little for the planner to have it.
+        if not self._spin_until(lambda: any(s.sec * 10**9 + s.nanosec > requested
+                                            for s in self._state_stamps), 10.0):
+            raise RuntimeError('no object state after /sim/reset within 10 s')
+        self._spin_until(lambda: False, 0.5)
+        self._state_stamps.clear()
+        initial = self._ground_truth()
+        goal = planner_goal(trial, initial[2])
+        PS = self._msgs['PlannerStatus']
+        for _ in range(GOAL_RETRIES):
+            steps, done = self._follow(trial, goal, initial)
+            if not (done.outcome == PS.OUTCOME_REJECTED and done.reason.startswith(NOT_READY)):
+                break
+            self._spin_until(lambda: False, 0.5)      # the planner has not heard the camera yet
+        final = self._ground_truth()
+        record = TrialRecord(initial, trial.target, final, steps)
+        return TrialResult(record, goal, done.outcome == PS.OUTCOME_SUCCEEDED, done.reason,
+                           time.perf_counter() - t0)
+
+    def _follow(self, trial: TrialSpec, goal: Goal, initial: tuple) -> tuple[list, object]:
+        """Sends the goal and follows its episode: (step records, the final PlannerStatus)."""
+        self._events.clear()
+        self._send_goal(goal)
+        goal_id = self._goals_sent
+        steps, pending, before, done = [], None, initial, None
+        PS, PR = self._msgs['PlannerStatus'], self._msgs['PushResult']
+        deadline = time.monotonic() + self.trial_timeout
+        while done is None:
+            if not self._spin_until(lambda: self._events, max(0.0, deadline - time.monotonic())):
+                raise RuntimeError(f'trial {trial.index} of {trial.object_name} did not end within '
+                                   f'{self.trial_timeout:.0f} s')
+            msg = self._events.pop(0)
+            if isinstance(msg, PS) and msg.goal_id == goal_id:
+                if msg.stage == PS.STAGE_DONE:
+                    done = msg
+                else:
+                    pending = int(msg.stage)          # the push this status announces
+            elif isinstance(msg, PR) and msg.status == PR.EXECUTED and pending is not None:
+                # The next push needs the planner's mask -> state -> PCOM -> decision round trip,
+                # so the truth read now is the pose after this push.
+                after = self._ground_truth()
+                steps.append(StepRecord(pending, before, after))
+                before, pending = after, None
+        return steps, done
+
+    def _send_goal(self, goal: Goal) -> None:
+        msg = self._msgs['PoseStamped']()
+        msg.header.frame_id = TABLE_FRAME
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = quaternion_from_yaw(goal.yaw)
+        self._goal_pub.publish(msg)
+        self._goals_sent += 1
+
+
+def _stop(proc: subprocess.Popen, timeout: float = 5.0) -> None:
+    """SIGINT the process group, then SIGKILL it if it is still running after timeout s."""
+    if proc.poll() is not None:
+        return
+    for sig in (signal.SIGINT, signal.SIGKILL):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout)
+            return
+        except subprocess.TimeoutExpired:
+            continue

@@ -1,0 +1,33 @@
+"""What the planner package's nodes share: parameters, stamps and the node main()."""
+from __future__ import annotations
+
+import sys
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+
+
+def stamp_ns(stamp) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def param(node: Node, name: str, default, description: str):
+    """Declare a parameter with its description and return its value."""
+    return node.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+
+
+def run_node(make_node, name: str, args=None) -> None:
+    """A node's main(): init, construct (a bad model file or parameter ends it with exit code 1 and
+    the reason), spin until Ctrl-C or shutdown, then clean up."""
+    import rclpy
+
+    from push_perception.spin import spin_until_shutdown
+    from push_planner.models.weights import WeightsError
+    rclpy.init(args=args)
+    try:
+        node = make_node()
+    except (WeightsError, ValueError) as err:
+        print(f'[{name}] cannot start: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(1)
+    spin_until_shutdown(node)

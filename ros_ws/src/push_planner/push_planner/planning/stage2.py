@@ -1,0 +1,121 @@
+"""Stage 2: one CAP + FDE decision (seed paper, sec. I and Fig. 2).
+
+Candidates (start, direction) come from CAP given the crops of the current and the sub-goal mask
+(both centred at the current VCOM) and the PCOM, or, as a baseline, uniformly from the action
+space the training data were drawn from. Each is re-projected to the paper's convention (the end
+`forward` beyond the first contact); candidates that miss the object, start on or too close to it,
+or leave the driver workspace are dropped. FDE predicts the change of each; the chosen push is
+the one whose prediction is closest to the required change by `costs.change_cost`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from push_perception.contract import PUSH_WORKSPACE
+from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
+from push_perception.geometry import (PUSH_FORWARD, CameraModel, MaskState, clear_starts,
+                                      fde_features, first_contacts, table_crop)
+from push_planner.planning.costs import change_cost
+from push_planner.planning.greedy import START_CLEARANCE
+
+SOURCES = ('cap', 'uniform')
+UNIFORM_CLEARANCE = 0.02        # uniform starts: this far outside the object's bounding circle
+UNIFORM_LATERAL = 0.9           # ... offset across the object within +-0.9 of its half width
+MIN_INCIDENCE = 0.5             # cos of the largest angle between a push and the contact normal
+
+
+@dataclass(frozen=True)
+class Stage2Choice:
+    """The chosen push, its predicted change, and how many candidates there were."""
+
+    start: np.ndarray | None           # None when no candidate survived
+    end: np.ndarray | None
+    predicted: np.ndarray | None       # FDE's (dx, dy, dyaw) for the chosen push
+    cost: float
+    sampled: int
+    valid: int
+    reason: str                        # '' or why nothing was chosen
+
+
+def uniform_actions(state: MaskState, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(starts (n,2), directions (n,2)): random directions, each aimed across the object."""
+    rel = state.contour - state.vcom
+    radius = float(np.linalg.norm(rel, axis=1).max())
+    theta = rng.uniform(-np.pi, np.pi, n)
+    d = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    perp = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    half_width = np.abs(perp @ rel.T).max(axis=1)
+    lateral = rng.uniform(-UNIFORM_LATERAL, UNIFORM_LATERAL, n) * half_width
+    starts = state.vcom + perp * lateral[:, None] - d * (radius + UNIFORM_CLEARANCE)
+    return starts, d
+
+
+def cap_actions(cap, crop: np.ndarray, goal_crop: np.ndarray, vcom: np.ndarray, pcom: np.ndarray,
+                n: int, generator: torch.Generator | None) -> tuple[np.ndarray, np.ndarray]:
+    """(starts (n,2), directions (n,2), unnormalised) from CAP samples relative to the VCOM."""
+    rel = cap.sample(crop, goal_crop, np.asarray(pcom, float) - vcom, n, generator)
+    starts = vcom + rel[:, :2].astype(float)
+    return starts, rel[:, 2:] - rel[:, :2]
+
+
+def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndarray,
+                       forward: float = PUSH_FORWARD, approach: float = 0.02,
+                       workspace: float = PUSH_WORKSPACE, min_incidence: float = MIN_INCIDENCE):
+    """(starts, ends, contact points, contact normals) of the candidates that survive re-projection.
+
+    Only a sample's line matters (the pusher moves freely until it touches): each sample becomes
+    the convention's push along its line, starting `approach` before the first contact (seen from
+    far behind, so a start sampled inside the object is moved out; then backed off to
+    START_CLEARANCE from the contour) and ending `forward` beyond it. Dropped: lines that miss the
+    object, pushes that leave the driver workspace, and grazing pushes whose direction meets the
+    contact normal at cos < min_incidence: they barely move the object, and data generation kept
+    only pushes that move it, so the FDE has not learnt them.
+    """
+    length = np.linalg.norm(directions, axis=1)
+    ok = np.isfinite(length) & (length > 1e-6) & np.all(np.isfinite(starts), axis=1)
+    starts, d = starts[ok], directions[ok] / length[ok, None]
+    reach = 2.0 * float(np.linalg.norm(state.contour - state.vcom, axis=1).max()) + approach
+    far = starts + ((state.vcom - starts) * d).sum(1, keepdims=True) * d - reach * d
+    c = first_contacts(state.contour, state.normals, far, far + 2 * reach * d)
+    travel = np.where(c.touch, c.travel, np.nan)[:, None]
+    starts, ends = far + (travel - approach) * d, far + (travel + forward) * d
+    starts = clear_starts(state.contour, starts, d, START_CLEARANCE)
+    incidence = -(d * np.nan_to_num(c.normal)).sum(1)
+    ok = (c.touch & (incidence >= min_incidence) & np.all(np.isfinite(starts), axis=1)
+          & np.all(np.abs(np.nan_to_num(np.concatenate([starts, ends], axis=1), nan=1e9)) <= workspace, axis=1))
+    return starts[ok], ends[ok], c.point[ok], c.normal[ok]
+
+
+@torch.no_grad()
+def predict_changes(fde, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
+    """(N,3) FDE predictions (dx, dy, dyaw) of the pushes."""
+    feats = fde_features(ends, contacts, normals, vcom, pcom, area)
+    return fde(torch.from_numpy(feats)).double().numpy()
+
+
+def choose_push(cap, fde, camera: CameraModel, mask: np.ndarray, state: MaskState,
+                subgoal_mask: np.ndarray, required, pcom, n: int = 500, source: str = 'cap',
+                deg_per_cm: float = 10.0, forward: float = PUSH_FORWARD,
+                rng: np.random.Generator | None = None,
+                generator: torch.Generator | None = None) -> Stage2Choice:
+    """One stage-2 decision toward the required change (dx, dy, dyaw) of the sub-goal."""
+    if source not in SOURCES:
+        raise ValueError(f'candidate source must be one of {SOURCES}, got {source!r}')
+    vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
+    if source == 'cap':
+        crop = table_crop(mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        goal_crop = table_crop(subgoal_mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        starts, dirs = cap_actions(cap, crop, goal_crop, vcom, pcom, n, generator)
+    else:
+        starts, dirs = uniform_actions(state, n, rng if rng is not None else np.random.default_rng())
+    starts, ends, contacts, normals = project_candidates(state, starts, dirs, forward)
+    if len(starts) == 0:
+        return Stage2Choice(None, None, None, float('inf'), n, 0,
+                            f'none of {n} {source} candidates touches the object inside the workspace')
+    predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
+    cost = change_cost(predicted, required, deg_per_cm)
+    best = int(np.argmin(cost))
+    return Stage2Choice(starts[best], ends[best], predicted[best], float(cost[best]), n, len(starts), '')

@@ -1,0 +1,187 @@
+"""The hybrid 2-stage planner (docs/ARCHITECTURE.md, "Where each concept of the paper lives"): greedy translation, then CAP + FDE pushes.
+
+`TwoStagePlanner.start(goal, mask)` fixes the goal mask; each `decide(mask, state, pcom)` looks at
+the current mask and returns the next push or the end of the episode. Stage 1 runs until the
+position error is within `stage1_tolerance` (or `stage1_max_steps` pushes); stage 2 runs at most
+`stage2_max_steps` pushes. Success is judged at every decision on the goal region
+(`position_tolerance`, `orientation_tolerance_deg`). Stage and outcome numbers are those of
+push_msgs/PlannerStatus.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from push_perception.geometry import CameraModel, MaskState, mask_state
+from push_planner.planning.costs import DEG_PER_CM
+from push_planner.planning.goal import Goal, GoalErrors, goal_errors, goal_mask, in_goal_region
+from push_planner.planning.greedy import greedy_push
+from push_planner.planning.stage2 import SOURCES, choose_push
+from push_planner.planning.subgoal import make_subgoal
+
+STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
+OUTCOME_NONE, OUTCOME_SUCCEEDED, OUTCOME_FAILED, OUTCOME_REJECTED = 0, 1, 2, 3
+
+
+@dataclass
+class PlannerConfig:
+    """Every tunable of the planner (the planner node declares one parameter per field)."""
+
+    candidates: int = 500                  # stage-2 candidates per decision
+    candidate_source: str = 'cap'          # 'cap' or 'uniform' (baseline)
+    subgoal_max_translation: float = 0.02  # m per sub-goal
+    subgoal_max_rotation_deg: float = 15.0
+    deg_per_cm: float = DEG_PER_CM               # stage-2 cost: this many degrees weigh as 1 cm
+    stage1_tolerance: float = 0.02         # m: stage 1 hands over to stage 2 below this
+    stage1_max_steps: int = 30
+    stage2_max_steps: int = 26             # the paper's limit
+    position_tolerance: float = 0.05       # goal region (m)
+    orientation_tolerance_deg: float = 10.0
+    stop_margin: float = 0.01              # the planner stops this far inside the goal region (m) ...
+    stop_margin_deg: float = 2.0           # ... and (deg): a margin for its mask-based estimate
+    push_forward: float = 0.025            # the paper's convention: end beyond first contact (m)
+    stage1_long_forward: float = 0.025     # stage-1 forward when far from the goal (m)
+    stage1_long_distance: float = 0.10     # "far": position error above this (m)
+    stage1_approach: float = 0.02          # stage-1 start before the first contact (m)
+    seed: int = 0
+
+    def check(self) -> None:
+        """ValueError naming the first bad field."""
+        if self.candidate_source not in SOURCES:
+            raise ValueError(f'candidate_source must be one of {SOURCES}, got {self.candidate_source!r}')
+        for name in ('candidates', 'stage1_max_steps', 'stage2_max_steps'):
+            if int(getattr(self, name)) < (1 if name == 'candidates' else 0):
+                raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, float) and not (math.isfinite(v) and v >= 0):
+                raise ValueError(f'{f.name} must be non-negative and finite, got {v}')
+        if self.stop_margin >= self.position_tolerance or self.stop_margin_deg >= self.orientation_tolerance_deg:
+            raise ValueError('the stop margins must be smaller than the goal region')
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What to do next. start/end are None when done."""
+
+    stage: int                 # STAGE_* of this push (STAGE_DONE when done)
+    step: int                  # pushes of this stage including this one (when done: in the last stage)
+    start: np.ndarray | None
+    end: np.ndarray | None
+    position_error: float      # m
+    orientation_error: float   # |rad|
+    ambiguous: bool
+    done: bool
+    outcome: int               # OUTCOME_*
+    reason: str                # why the episode ended, or a note on how the push was chosen
+    dyaw: float = 0.0          # signed orientation error (rad)
+    subgoal: np.ndarray | None = None     # stage 2: the required change (dx, dy, dyaw)
+    predicted: np.ndarray | None = None   # stage 2: FDE's prediction for the chosen push
+    planning_time: float = 0.0            # s spent in decide()
+
+
+class TwoStagePlanner:
+    """Plans one episode at a time with the given models (CAP, FDE in eval mode)."""
+
+    def __init__(self, cap, fde, camera: CameraModel, config: PlannerConfig | None = None):
+        self.config = config or PlannerConfig()
+        self.config.check()
+        self.cap, self.fde, self.camera = cap, fde, camera
+        self.goal: Goal | None = None
+        self.goal_mask: np.ndarray | None = None
+        self._rng = np.random.default_rng(self.config.seed)
+        self._generator = torch.Generator().manual_seed(self.config.seed)
+        self.stage = STAGE_DONE
+        self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
+
+    def start(self, goal: Goal, mask: np.ndarray, state: MaskState | None = None) -> None:
+        """Begin an episode toward `goal` from `mask`; ValueError if the mask shows no object."""
+        state = state if state is not None else mask_state(mask, self.camera)
+        if not state.valid:
+            raise ValueError(f'no object in the mask at goal time: {state.reason}')
+        self.goal = goal
+        self.goal_mask = goal_mask(mask, state, self.camera, goal)
+        self.stage = STAGE_TRANSLATE
+        self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
+
+    def stop(self) -> None:
+        """End the episode from outside (a rejected push, a lost mask, a newer goal)."""
+        self.stage = STAGE_DONE
+
+    @property
+    def total_steps(self) -> int:
+        return self.steps[STAGE_TRANSLATE] + self.steps[STAGE_ORIENT]
+
+    def errors(self, mask: np.ndarray, state: MaskState) -> GoalErrors:
+        return goal_errors(mask, state, self.goal_mask, self.goal, self.camera)
+
+    def decide(self, mask: np.ndarray, state: MaskState, pcom) -> Decision:
+        """The next push from the current mask, its state and the PCOM estimate, or the end."""
+        if self.goal is None or self.stage == STAGE_DONE:
+            raise RuntimeError('decide() needs start() first')
+        t0 = time.perf_counter()
+        if not state.valid:
+            return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
+        cfg = self.config
+        err = self.errors(mask, state)
+        if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
+                          math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
+            return self._end(err, OUTCOME_SUCCEEDED,
+                             f'in the goal region after {self.total_steps} pushes', t0)
+        note = ''
+        if self.stage == STAGE_TRANSLATE:
+            if err.position <= cfg.stage1_tolerance:
+                self.stage = STAGE_ORIENT
+            elif self.steps[STAGE_TRANSLATE] >= cfg.stage1_max_steps:
+                self.stage = STAGE_ORIENT
+                note = (f'stage 1 step limit {cfg.stage1_max_steps} reached at '
+                        f'{err.position * 100:.1f} cm; ')
+            else:
+                return self._translate(state, err, pcom, t0)
+        if self.steps[STAGE_ORIENT] >= cfg.stage2_max_steps:
+            return self._end(err, OUTCOME_FAILED,
+                             f'stage 2 step limit {cfg.stage2_max_steps} reached: position error '
+                             f'{err.position * 100:.1f} cm, orientation error '
+                             f'{math.degrees(err.orientation):.1f} deg', t0)
+        return self._orient(mask, state, err, pcom, note, t0)
+
+    def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
+        cfg = self.config
+        forward = cfg.stage1_long_forward if err.position > cfg.stage1_long_distance else cfg.push_forward
+        push = greedy_push(state, self.goal.position, pcom, forward, cfg.stage1_approach)
+        if push is None:
+            return self._end(err, OUTCOME_FAILED, 'stage 1: no push toward the goal fits the workspace', t0)
+        self.steps[STAGE_TRANSLATE] += 1
+        return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0)
+
+    def _orient(self, mask, state, err: GoalErrors, pcom, note: str, t0) -> Decision:
+        cfg = self.config
+        sub = make_subgoal(mask, self.camera, err.dx, err.dy, err.dyaw, cfg.subgoal_max_translation,
+                           math.radians(cfg.subgoal_max_rotation_deg))
+        choice = choose_push(self.cap, self.fde, self.camera, mask, state, sub.mask, sub.change, pcom,
+                             cfg.candidates, cfg.candidate_source, cfg.deg_per_cm, cfg.push_forward,
+                             self._rng, self._generator)
+        if choice.start is None:
+            return self._end(err, OUTCOME_FAILED, f'stage 2: {note}{choice.reason}', t0)
+        self.steps[STAGE_ORIENT] += 1
+        return self._push(STAGE_ORIENT, choice.start, choice.end, err,
+                          f'{note}{choice.valid}/{choice.sampled} candidates valid', t0,
+                          sub.change, choice.predicted)
+
+    def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None):
+        return Decision(stage, self.steps[stage], np.asarray(start, float), np.asarray(end, float),
+                        err.position, err.orientation, err.ambiguous, False, OUTCOME_NONE, reason,
+                        err.dyaw, subgoal, predicted, time.perf_counter() - t0)
+
+    def _end(self, err: GoalErrors | None, outcome: int, reason: str, t0) -> Decision:
+        last = self.stage
+        self.stage = STAGE_DONE
+        pos, ori = (err.position, err.orientation) if err else (float('nan'), float('nan'))
+        return Decision(STAGE_DONE, self.steps.get(last, 0), None, None, pos, ori,
+                        bool(err.ambiguous) if err else False, True, outcome, reason,
+                        err.dyaw if err else float('nan'), planning_time=time.perf_counter() - t0)
