@@ -1,29 +1,31 @@
 # Parameters of the planner node (push_planner/planner_node.py); defaults shown.
 planner:
   ros__parameters:
+    planner: full                   # full (this project's planner) | paper (the seed paper's method)
+    # The fields below override single fields of the preset; uncommented, a value applies to both.
     # cap_path: <models>/cap.pt    # CAP weights (.pt + .json); <models> = $PUSH_MODELS_DIR or the repo's models/
     # fde_path: <models>/fde.pt    # FDE weights (.pt + .json)
-    candidates: 500                 # stage-2 candidate pushes sampled per decision
-    candidate_source: cap           # cap | uniform (baseline: random pushes across the object)
-    subgoal_max_translation: 0.02   # m: largest translation of one sub-goal
-    subgoal_max_rotation_deg: 15.0  # deg: largest rotation of one sub-goal
-    deg_per_cm: 10.0                # stage-2 cost: this many degrees of yaw error weigh as 1 cm
-    stage1_tolerance: 0.02          # m: stage 1 hands over to stage 2 below this position error
-    stage1_max_steps: 30            # stage 1 hands over to stage 2 after this many pushes
-    stage2_max_steps: 26            # the episode fails after this many stage-2 pushes (the paper's limit)
-    position_tolerance: 0.05        # m: goal region (the paper's +-5 cm)
-    orientation_tolerance_deg: 10.0 # deg: goal region (the paper's +-10 deg)
-    stop_margin: 0.01               # m: success is declared this far inside the goal region ...
-    stop_margin_deg: 2.0            # deg: ... a margin for the error of the mask-based estimate
-    push_forward: 0.025             # m: pushes end this far beyond the first contact (the paper's convention)
-    stage1_long_forward: 0.025      # m: stage-1 forward when far from the goal (= push_forward: off)
-    stage1_long_distance: 0.10      # m: "far" for stage 1
-    stage1_approach: 0.02           # m: stage-1 pushes start this far before the first contact
-    seed: 0                         # candidate sampling seed (reset for every goal)
-    result_timeout: 30.0            # s: the episode fails if a PushResult takes longer
-    frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
-    ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't
-    pcom_timeout: 1.0               # s: wait this long for the PPE's estimate, then use the VCOM
-    push_speed: 0.0                 # m/s: pusher speed in the commands; 0 = the driver's default
-    plane_height: 0.02              # m: table-plane height of the camera model (same as perception)
-    frame_buffer: 16                # masks and object states kept for matching by stamp
+    # candidates: 500                 # stage-2 candidate pushes sampled per decision
+    # candidate_source: cap           # cap | uniform (baseline: random pushes across the object)
+    # subgoal_max_translation: 0.02   # m: largest translation of one sub-goal
+    # subgoal_max_rotation_deg: 15.0  # deg: largest rotation of one sub-goal
+    # deg_per_cm: 10.0                # stage-2 cost: this many degrees of yaw error weigh as 1 cm
+    # stage1_tolerance: 0.02          # m: stage 1 hands over to stage 2 below this position error
+    # stage1_max_steps: 30            # stage 1 hands over to stage 2 after this many pushes
+    # stage2_max_steps: 26            # the episode fails after this many stage-2 pushes (the paper's limit)
+    # position_tolerance: 0.05        # m: goal region (the paper's +-5 cm)
+    # orientation_tolerance_deg: 10.0 # deg: goal region (the paper's +-10 deg)
+    # stop_margin: 0.01               # m: success is declared this far inside the goal region ...
+    # stop_margin_deg: 2.0            # deg: ... a margin for the error of the mask-based estimate
+    # push_forward: 0.025             # m: pushes end this far beyond the first contact (the paper's convention)
+    # stage1_long_forward: 0.025      # m: stage-1 forward when far from the goal (= push_forward: off)
+    # stage1_long_distance: 0.10      # m: "far" for stage 1
+    # stage1_approach: 0.02           # m: stage-1 pushes start this far before the first contact
+    # seed: 0                         # candidate sampling seed (reset for every goal)
+    # result_timeout: 30.0            # s: the episode fails if a PushResult takes longer
+    # frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
+    # ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't
+    # pcom_timeout: 1.0               # s: wait this long for the PPE's estimate, then use the VCOM
+    # push_speed: 0.0                 # m/s: pusher speed in the commands; 0 = the driver's default
+    # plane_height: 0.02              # m: table-plane height of the camera model (same as perception)
+    # frame_buffer: 16                # masks and object states kept for matching by stamp

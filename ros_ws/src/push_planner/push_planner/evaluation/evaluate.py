@@ -35,7 +35,7 @@ from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpe
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
 from push_sim.objects import library_path, load_objects
 
-ROS_METHODS = ('full', 'random', 'no-ppe')
+ROS_METHODS = ('full', 'random', 'no-ppe', 'paper', 'paper-random', 'paper-no-ppe')
 DEFAULT_DOMAIN_ID = 77
 
 _worker: dict = {}
@@ -85,12 +85,12 @@ def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, b
     """(planner node parameters, whether the PPE node runs) for a method over the node graph."""
     if method not in ROS_METHODS:
         raise ValueError(f"method '{method}' cannot run --via-ros (only {', '.join(ROS_METHODS)})")
-    params = {'candidates': candidates, 'seed': seed,
+    params = {'planner': METHODS[method].planner, 'candidates': candidates, 'seed': seed,
               'candidate_source': METHODS[method].candidate_source}
-    if method == 'no-ppe':
+    if METHODS[method].pcom_source == 'vcom':
         params['pcom_timeout'] = 0.0        # no PPE node: the planner falls back to the VCOM at once
         params['ppe_start_timeout'] = 0.0
-    return params, method != 'no-ppe'
+    return params, METHODS[method].pcom_source != 'vcom'
 
 
 def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,

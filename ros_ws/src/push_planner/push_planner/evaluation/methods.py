@@ -1,11 +1,13 @@
 """The evaluated methods and the in-process trial runner (`run_episode`, no DDS).
 
-Every method runs through the same harness, on the same trials:
-- `full`: stage-2 candidates from CAP, scored by FDE, PCOM from the PPE (the paper's method);
-- `random`: stage-2 candidates uniform in the action space, same FDE, same count;
-- `no-ppe`: the PCOM taken as the VCOM (no PPE);
-- `oracle-pcom`: the simulator's true PCOM in place of the PPE's estimate;
-- `oracle-model`: the simulator as the stage-2 forward model (oracle_model.py), PCOM from the PPE.
+Every method runs through the same harness, on the same trials, with one of the two planners of
+`planning.presets` (`paper`: the seed paper's method; `full`: this project's planner):
+- `paper` / `full`: stage-2 candidates from CAP, scored by FDE, PCOM from the PPE;
+- `paper-random` / `random`: stage-2 candidates uniform in the action space, same FDE, same count;
+- `paper-no-ppe` / `no-ppe`: the PCOM taken as the VCOM (no PPE);
+- `paper-oracle-pcom` / `oracle-pcom`: the simulator's true PCOM in place of the PPE's estimate;
+- `paper-oracle-model` / `oracle-model`: the simulator as the stage-2 forward model
+  (oracle_model.py), PCOM from the PPE: the ceiling of better learned models.
 """
 from __future__ import annotations
 
@@ -22,25 +24,37 @@ from push_planner.evaluation.metrics import StepRecord, TrialRecord
 from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES, OracleModelPlanner
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.evaluation.trials import TrialResult, TrialSpec, centroid_pose, planner_goal
-from push_planner.planning.two_stage import PlannerConfig, TwoStagePlanner
+from push_planner.planning.presets import preset_config
+from push_planner.planning.two_stage import TwoStagePlanner
 
 
 @dataclass(frozen=True)
 class Method:
     name: str
+    planner: str                 # planning.presets name: 'paper' or 'full'
     candidate_source: str        # stage2 source: 'cap' or 'uniform'
     pcom_source: str             # run_episode pcom_source: 'ppe', 'vcom' or 'oracle'
     oracle_model: bool
     description: str
 
 
+_VARIANTS = (('', 'cap', 'ppe', False, 'CAP/FDE, PCOM from PPE'),
+             ('random', 'uniform', 'ppe', False, 'uniform stage-2 candidates, FDE, PCOM from PPE'),
+             ('no-ppe', 'cap', 'vcom', False, 'CAP/FDE, PCOM = VCOM'),
+             ('oracle-pcom', 'cap', 'oracle', False, 'CAP/FDE, true PCOM'),
+             ('oracle-model', 'cap', 'ppe', True, 'CAP, simulator as forward model, PPE'))
+_PLANNERS = {'paper': "the paper's 2-stage method", 'full': 'the full planner'}
+
+
+def _method_name(planner: str, variant: str) -> str:
+    if planner == 'full':
+        return variant or 'full'
+    return f'paper-{variant}' if variant else 'paper'
+
+
 METHODS = {m.name: m for m in (
-    Method('full', 'cap', 'ppe', False, 'greedy + CAP/FDE, PCOM from PPE'),
-    Method('random', 'uniform', 'ppe', False, 'uniform stage-2 candidates, FDE, PCOM from PPE'),
-    Method('no-ppe', 'cap', 'vcom', False, 'greedy + CAP/FDE, PCOM = VCOM'),
-    Method('oracle-pcom', 'cap', 'oracle', False, 'greedy + CAP/FDE, true PCOM'),
-    Method('oracle-model', 'cap', 'ppe', True, 'greedy + CAP, simulator as forward model, PPE'),
-)}
+    Method(_method_name(p, v), p, src, pcom, oracle, f'{_PLANNERS[p]}: {desc}')
+    for p in _PLANNERS for v, src, pcom, oracle, desc in _VARIANTS)}
 
 
 @dataclass
@@ -64,8 +78,8 @@ def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec
     camera = CameraModel.from_dict(world.camera_info())
     initial = centroid_pose(spec, world.object_pose())
     goal = planner_goal(trial, initial[2])
-    config = PlannerConfig(candidates=candidates, candidate_source=method.candidate_source,
-                           seed=planner_seed)
+    config = preset_config(method.planner, candidates=candidates,
+                           candidate_source=method.candidate_source, seed=planner_seed)
     planner = TwoStagePlanner(models.cap, models.fde, camera, config)
     if method.oracle_model:
         planner = OracleModelPlanner(planner, world, oracle_candidates)

@@ -33,6 +33,7 @@ from push_planner.nodes.observations import Observations
 from push_planner.models.weights import default_model_path
 from push_planner.nodes.ros_common import param, run_node, stamp_ns
 from push_planner.planning.episode_loop import EpisodeListener, run_episode
+from push_planner.planning.presets import DEFAULT_PLANNER, PRESETS, preset_config
 from push_planner.planning.two_stage import OUTCOME_REJECTED, PlannerConfig, TwoStagePlanner
 
 CONFIG_DOCS = {
@@ -59,7 +60,10 @@ CONFIG_DOCS = {
 class Planner(Node):
     def __init__(self):
         super().__init__('planner')
-        defaults = PlannerConfig()
+        planner = str(param(self, 'planner', DEFAULT_PLANNER,
+                            f"planner preset: {' or '.join(PRESETS)} (the paper's method); the "
+                            'parameters below override single fields of it'))
+        defaults = preset_config(planner)
         values = {f.name: param(self, f.name, getattr(defaults, f.name), CONFIG_DOCS[f.name])
                   for f in dataclasses.fields(PlannerConfig)}
         self._config = PlannerConfig(**values)

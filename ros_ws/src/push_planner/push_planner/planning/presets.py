@@ -1,0 +1,27 @@
+"""The two planners, as PlannerConfig presets: the paper's method and this project's `full`.
+
+`paper`: the seed paper's hybrid 2-stage method (greedy stage 1, one-step CAP + FDE stage 2 toward
+a bounded sub-goal). `full`: the same stage 1, then the look-ahead stage 2 and the tracked,
+symmetry-aware orientation of docs/ARCHITECTURE.md ("The full planner"). The planner node runs
+the preset named by its `planner` parameter; other parameters override single fields.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from push_planner.planning.two_stage import PlannerConfig
+
+PRESETS: dict[str, dict] = {
+    'paper': {},
+    'full': {},
+}
+DEFAULT_PLANNER = 'full'
+
+
+def preset_config(name: str, **overrides) -> PlannerConfig:
+    """The PlannerConfig of a preset with some fields overridden; ValueError for an unknown name."""
+    if name not in PRESETS:
+        raise ValueError(f"planner must be one of {', '.join(PRESETS)}, got {name!r}")
+    config = dataclasses.replace(PlannerConfig(), **PRESETS[name], **overrides)
+    config.check()
+    return config
