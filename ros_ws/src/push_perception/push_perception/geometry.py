@@ -396,6 +396,49 @@ def _rotation_ious(crop_a: np.ndarray, crop_b: np.ndarray, resolution: float, an
     return hits / np.maximum(na + nb - hits, 1)
 
 
+class _CentredPair:
+    """Two single-blob masks and their VCOM-centred table crops (ValueError if a mask is not one blob)."""
+
+    def __init__(self, mask_a, mask_b, camera: CameraModel, min_blob_area_px: int = 20):
+        blobs = []
+        for name, m in (('a', mask_a), ('b', mask_b)):
+            blob, _, reason = _single_blob(m, min_blob_area_px)
+            if blob is None:
+                raise ValueError(f'mask {name}: {reason}')
+            v, u = np.nonzero(blob)
+            corners = np.array([[u.min() - 1, v.min() - 1], [u.max() + 1, v.min() - 1],
+                                [u.min() - 1, v.max() + 1], [u.max() + 1, v.max() + 1]], dtype=float)
+            vcom, area = _vcom_area(blob, camera)
+            reach = np.linalg.norm(camera.pixels_to_table(corners) - vcom, axis=1).max()
+            blobs.append((blob, vcom, reach, np.sqrt(area / len(v))))
+        (self.blob_a, self.vcom_a, ra, self.pixel), (self.blob_b, self.vcom_b, rb, _) = blobs
+        self.reach = max(ra, rb)
+        self.camera = camera
+
+    def crops(self, res: float):
+        size = int(np.ceil(2 * self.reach / res)) + 3
+        return (table_crop(self.blob_a, self.camera, self.vcom_a, size, res),
+                table_crop(self.blob_b, self.camera, self.vcom_b, size, res))
+
+
+def rotation_ious(mask_a, mask_b, camera: CameraModel, angles) -> np.ndarray:
+    """IoU of mask b with mask a rotated by each angle (rad, CCW) about a's VCOM, VCOMs aligned,
+    on half-pixel crops. ValueError when either mask is not a single blob."""
+    pair = _CentredPair(mask_a, mask_b, camera)
+    fa, fb = pair.crops(pair.pixel / 2)
+    return _rotation_ious(fa, fb, pair.pixel / 2, np.asarray(angles, float))
+
+
+def register_near(mask_a, mask_b, camera: CameraModel, expected: float, window_deg: float = 40.0,
+                  step_deg: float = 0.5) -> tuple[float, float]:
+    """(dyaw, IoU): the rotation of mask b relative to mask a that fits best within +-window_deg of
+    `expected` (rad). Unambiguous for shapes whose other matches lie farther away (tracking)."""
+    offsets = np.deg2rad(np.arange(-window_deg, window_deg + 1e-9, step_deg))
+    ious = rotation_ious(mask_a, mask_b, camera, expected + offsets)
+    k = int(np.argmax(ious))
+    return float(wrap_angle(expected + offsets[k])), float(ious[k])
+
+
 def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 2.0,
                   fine_step_deg: float = 0.25, ambiguity_sep_deg: float = 20.0,
                   ambiguity_margin: float = 0.04, min_blob_area_px: int = 20) -> RelPose:
@@ -406,23 +449,9 @@ def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 
     peak at least ambiguity_sep_deg away; ambiguous when that one's IoU is within ambiguity_margin.
     Raises ValueError (with the reason) when either mask is not a single blob.
     """
-    blobs = []
-    for name, m in (('a', mask_a), ('b', mask_b)):
-        blob, _, reason = _single_blob(m, min_blob_area_px)
-        if blob is None:
-            raise ValueError(f'mask {name}: {reason}')
-        v, u = np.nonzero(blob)
-        corners = np.array([[u.min() - 1, v.min() - 1], [u.max() + 1, v.min() - 1],
-                            [u.min() - 1, v.max() + 1], [u.max() + 1, v.max() + 1]], dtype=float)
-        vcom, area = _vcom_area(blob, camera)
-        reach = np.linalg.norm(camera.pixels_to_table(corners) - vcom, axis=1).max()
-        blobs.append((blob, vcom, reach, np.sqrt(area / len(v))))
-    (blob_a, va, ra, pix), (blob_b, vb, rb, _) = blobs
-    reach = max(ra, rb)
-
-    def crops(res):
-        size = int(np.ceil(2 * reach / res)) + 3
-        return table_crop(blob_a, camera, va, size, res), table_crop(blob_b, camera, vb, size, res)
+    pair = _CentredPair(mask_a, mask_b, camera, min_blob_area_px)
+    pix, reach, crops = pair.pixel, pair.reach, pair.crops
+    va, vb = pair.vcom_a, pair.vcom_b
 
     coarse_res = max(pix, 2 * reach / 40)
     ca, cb = crops(coarse_res)

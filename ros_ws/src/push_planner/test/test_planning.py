@@ -10,6 +10,7 @@ from push_perception.geometry import PUSHER_RADIUS, CameraModel, first_contacts,
 from push_perception.transforms import yaw_from_quaternion
 from push_planner.planning.goal import Goal, goal_errors, goal_mask, in_goal_region, validate_goal
 from push_planner.planning.greedy import greedy_push
+from push_planner.planning.limits import start_clearance
 from push_planner.planning.costs import change_cost
 from push_planner.planning.stage2 import choose_push, project_candidates, uniform_actions
 from push_planner.planning.subgoal import bounded_change, make_subgoal
@@ -20,6 +21,7 @@ torch.set_num_threads(1)
 K = np.array([[500.0, 0, 127.5], [0, 500.0, 127.5], [0, 0, 1]])
 L_SHAPE = np.array([[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]])
 RECT = np.array([[-0.04, -0.025], [0.04, -0.025], [0.04, 0.025], [-0.04, 0.025]])
+CLEARANCE = start_clearance(CameraModel(K, 256, 256, (0.0, 0.0, 1.5), (1.0, 0.0, 0.0, 0.0)))
 
 
 @pytest.fixture(scope='module')
@@ -88,7 +90,7 @@ def test_greedy_push_is_aimed_through_the_pcom(camera, seed):
     state = mask_state(polygon_mask(camera, poly), camera)
     pcom = state.vcom + rng.uniform(-0.01, 0.01, 2)
     goal = rng.uniform(-0.2, 0.2, 2)
-    push = greedy_push(state, goal, pcom)
+    push = greedy_push(state, goal, pcom, clearance=CLEARANCE)
     assert push is not None and push.reason == '' and push.offset_deg == 0
     assert line_distance(pcom, push.start, push.end) < 0.001
     d = (push.end - push.start) / np.linalg.norm(push.end - push.start)
@@ -102,16 +104,16 @@ def test_greedy_push_is_aimed_through_the_pcom(camera, seed):
 def test_greedy_push_falls_back_when_the_pcom_line_misses(camera):
     state = mask_state(polygon_mask(camera, RECT), camera)
     # A PCOM estimate far off the object: the line through it along +x misses the rectangle.
-    push = greedy_push(state, (0.2, 0.0), (0.0, 0.05))
+    push = greedy_push(state, (0.2, 0.0), (0.0, 0.05), clearance=CLEARANCE)
     assert push is not None and push.reason != ''
     c = first_contacts(state.contour, state.normals, push.start[None], push.end[None])
     assert c.touch[0] and push.end[0] > push.start[0]
-    assert greedy_push(state, (0.2, 0.0), (0.0, 0.05), workspace=0.01) is None
+    assert greedy_push(state, (0.2, 0.0), (0.0, 0.05), workspace=0.01, clearance=CLEARANCE) is None
 
 
 def test_greedy_push_stays_in_the_workspace(camera):
     state = mask_state(polygon_mask(camera, place(RECT, 0.24, 0.0, 0.0)), camera)
-    push = greedy_push(state, (-0.2, 0.0), state.vcom)               # pushes from the +x side
+    push = greedy_push(state, (-0.2, 0.0), state.vcom, clearance=CLEARANCE)               # pushes from the +x side
     assert push is not None
     assert np.all(np.abs(np.concatenate([push.start, push.end])) <= 0.35)
 
@@ -183,7 +185,7 @@ def test_stage2_picks_the_candidate_closest_to_the_required_change(camera):
     required = np.array([0.01, -0.005, 0.2])
     pcom = state.vcom + (0.004, -0.002)
     choice = choose_push(None, fde, camera, mask, state, mask, required, pcom, n=300,
-                         source='uniform', rng=np.random.default_rng(0))
+                         source='uniform', rng=np.random.default_rng(0), clearance=CLEARANCE)
     feats, pred = fde.calls[-1]
     assert choice.valid == len(feats) > 100 and choice.sampled == 300
     cost = ((pred[:, :2] - torch.tensor(required[:2])) ** 2).sum(1) \
@@ -205,7 +207,7 @@ def test_stage2_reprojects_cap_samples_and_drops_bad_ones(camera):
                [0.0, -0.1, 0.0, -0.09]]         # from -y toward +y
     cap = FixedCap(actions)
     starts, ends, contacts, normals = project_candidates(
-        state, state.vcom + cap.actions[:, :2], cap.actions[:, 2:] - cap.actions[:, :2])
+        state, state.vcom + cap.actions[:, :2], cap.actions[:, 2:] - cap.actions[:, :2], clearance=CLEARANCE)
     assert len(starts) == 4
     c = first_contacts(state.contour, state.normals, starts, ends)
     assert np.all(c.touch & ~c.start_overlaps)
@@ -214,10 +216,10 @@ def test_stage2_reprojects_cap_samples_and_drops_bad_ones(camera):
     np.testing.assert_allclose(contacts, c.point, atol=1e-9)
     directions = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)
     np.testing.assert_allclose(directions, [[1, 0], [1, 0], [1, 0], [0, 1]], atol=1e-9)
-    choice = choose_push(cap, RecordingFde(), camera, mask, state, mask, [0.01, 0, 0], state.vcom, n=5)
+    choice = choose_push(cap, RecordingFde(), camera, mask, state, mask, [0.01, 0, 0], state.vcom, n=5, clearance=CLEARANCE)
     assert choice.valid == 4 and cap.seen[0].shape == (64, 64) and cap.seen[1].shape == (64, 64)
     none = choose_push(FixedCap(actions[2:3]), RecordingFde(), camera, mask, state, mask,
-                       [0.01, 0, 0], state.vcom, n=1)
+                       [0.01, 0, 0], state.vcom, n=1, clearance=CLEARANCE)
     assert none.start is None and 'none of 1 cap candidates' in none.reason
 
 
@@ -229,7 +231,7 @@ def test_stage2_drops_grazing_pushes_and_keeps_starts_clear(camera):
     graze = np.array([math.cos(math.radians(8)), -math.sin(math.radians(8))])
     starts = np.array([[0.02, top] - 0.1 * graze, [0.0, top + 0.05]])
     dirs = np.array([graze, [0.0, -1.0]])
-    kept = project_candidates(state, starts, dirs)
+    kept = project_candidates(state, starts, dirs, clearance=CLEARANCE)
     assert len(kept[0]) == 1
     np.testing.assert_allclose((kept[1][0] - kept[0][0]) / np.linalg.norm(kept[1][0] - kept[0][0]), [0, -1],
                                atol=1e-9)
@@ -258,7 +260,7 @@ def test_planner_stops_inside_the_goal_region_by_its_margins(camera):
 def test_uniform_actions_aim_across_the_object(camera):
     state = mask_state(polygon_mask(camera, place(L_SHAPE, 0.05, 0.05, 1.0)), camera)
     starts, dirs = uniform_actions(state, 200, np.random.default_rng(1))
-    kept = project_candidates(state, starts, dirs)[0]
+    kept = project_candidates(state, starts, dirs, clearance=CLEARANCE)[0]
     assert len(kept) > 150
 
 

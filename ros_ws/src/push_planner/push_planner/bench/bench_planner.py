@@ -21,6 +21,7 @@ from push_planner.planning.frames import Frame, update_tracker
 from push_planner.models.fde import FDE
 from push_planner.planning.goal import Goal, goal_errors, goal_mask
 from push_planner.planning.greedy import greedy_push
+from push_planner.planning.limits import start_clearance
 from push_planner.models.ppe import PPE, PpeTracker
 from push_planner.planning.stage2 import choose_push
 from push_planner.planning.subgoal import make_subgoal
@@ -53,7 +54,7 @@ def _scene():
         camera = CameraModel.from_dict(world.camera_info())
         mask = world.render_mask()
         state = mask_state(mask, camera)
-        push = greedy_push(state, (0.1, 0.0), state.vcom)
+        push = greedy_push(state, (0.1, 0.0), state.vcom, clearance=start_clearance(camera))
         world.push(push.start, push.end)
         return camera, mask, world.render_mask(), push.start, push.end
     finally:
@@ -71,6 +72,7 @@ def main(argv=None) -> None:
     camera, mask, mask_after, start, end = _scene()
     state, state_after = mask_state(mask, camera), mask_state(mask_after, camera)
     cap, fde = CAP().eval(), FDE().eval()
+    clearance = start_clearance(camera)
     goal = Goal(0.1, 0.05, 0.6)
     gmask = goal_mask(mask, state, camera, goal)
     err = goal_errors(mask, state, gmask, goal, camera)
@@ -80,13 +82,14 @@ def main(argv=None) -> None:
     n = args.candidates
     for source in ('cap', 'uniform'):
         ms = _median_ms(lambda: choose_push(cap, fde, camera, mask, state, sub.mask, sub.change,
-                                            state.vcom, n, source, rng=rng, generator=gen), args.repeats)
+                                            state.vcom, n, source, rng=rng, generator=gen,
+                                            clearance=clearance), args.repeats)
         _emit(f'stage2_decision_{source}_{n}_candidates', ms, 'ms')
     _emit('subgoal_mask', _median_ms(lambda: make_subgoal(mask, camera, err.dx, err.dy, err.dyaw),
                                      args.repeats), 'ms')
     _emit('goal_errors_relative_pose', _median_ms(lambda: goal_errors(mask, state, gmask, goal, camera),
                                                   args.repeats), 'ms')
-    _emit('stage1_greedy_push', _median_ms(lambda: greedy_push(state, goal.position, state.vcom),
+    _emit('stage1_greedy_push', _median_ms(lambda: greedy_push(state, goal.position, state.vcom, clearance=clearance),
                                            args.repeats), 'ms')
     tracker = PpeTracker(PPE())
     before, after = Frame(mask, state), Frame(mask_after, state_after)

@@ -90,6 +90,9 @@ def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, b
     if METHODS[method].pcom_source == 'vcom':
         params['pcom_timeout'] = 0.0        # no PPE node: the planner falls back to the VCOM at once
         params['ppe_start_timeout'] = 0.0
+    else:                                   # the PPE's estimate of every frame, however loaded the
+        params['pcom_timeout'] = 30.0       # machine: the same inputs as the fast path
+        params['ppe_start_timeout'] = 30.0
     return params, METHODS[method].pcom_source != 'vcom'
 
 

@@ -85,7 +85,8 @@ class OracleModelPlanner:
         goal_crop = table_crop(sub.mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
         starts, dirs = cap_actions(self.planner.cap, crop, goal_crop, vcom, pcom, cfg.candidates,
                                    self._generator)
-        starts, ends, _, _ = project_candidates(state, starts, dirs, cfg.push_forward)
+        starts, ends, _, _ = project_candidates(state, starts, dirs, cfg.push_forward,
+                                                clearance=self.planner.clearance)
         starts, ends = starts[:self.candidates], ends[:self.candidates]
         changes = simulated_changes(self.world, starts, ends)
         ok = np.all(np.isfinite(changes), axis=1)

@@ -53,6 +53,15 @@ CONFIG_DOCS = {
     'stage1_long_forward': 'stage-1 forward distance when far from the goal (m)',
     'stage1_long_distance': 'stage 1 is "far" above this position error (m)',
     'stage1_approach': 'stage-1 pushes start this far before the first contact (m)',
+    'stage1_lateral_offset': 'stage 1 also tries lines this far (and twice) beside the PCOM and takes '
+                             'the one the FDE says turns best toward the goal yaw (m); 0 = off',
+    'track_yaw': 'orientation error from the yaw tracked mask to mask, modulo the detected symmetry',
+    'stage2_search': "stage 2: 'subgoal' (the paper's one-step search) or 'lookahead' (beam search)",
+    'lookahead_depth': 'look-ahead: pushes per searched sequence',
+    'lookahead_beam': 'look-ahead: predicted states expanded per depth',
+    'lookahead_branch': 'look-ahead: uniform pushes tried from each expanded state',
+    'lookahead_target_position': 'look-ahead: position error it aims for (m, inside the goal region)',
+    'lookahead_target_orientation_deg': 'look-ahead: orientation error it aims for (deg)',
     'seed': 'seed of the candidate sampling (reset for every goal)',
 }
 

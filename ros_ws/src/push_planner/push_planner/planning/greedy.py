@@ -15,7 +15,6 @@ import numpy as np
 from push_perception.contract import PUSH_WORKSPACE
 from push_perception.geometry import PUSH_FORWARD, MaskState, clear_starts, first_contacts, push_end
 
-START_CLEARANCE = 0.012       # starts keep this distance from the mask's contour (m): pusher + mask error
 FALLBACK_OFFSETS_DEG = (5.0, -5.0, 10.0, -10.0, 15.0, -15.0, 20.0, -20.0, 30.0, -30.0)
 
 
@@ -40,7 +39,7 @@ def _rotate(v: np.ndarray, deg: float) -> np.ndarray:
 
 
 def _aimed(state: MaskState, through: np.ndarray, d: np.ndarray, forward: float,
-           approach: float, workspace: float):
+           approach: float, workspace: float, clearance: float):
     """(start, end) of the push along d on the line through `through`, or None."""
     radius = float(np.linalg.norm(state.contour - through, axis=1).max())
     far = through - d * (radius + approach)
@@ -49,14 +48,15 @@ def _aimed(state: MaskState, through: np.ndarray, d: np.ndarray, forward: float,
         return None
     start = far + max(float(c.travel[0]) - approach, 0.0) * d
     end = push_end(start, d, state.contour, state.normals, forward)
-    start = clear_starts(state.contour, start, d, START_CLEARANCE)[0]
+    start = clear_starts(state.contour, start, d, clearance)[0]
     if not np.all(np.isfinite(np.concatenate([start, end]))) or np.any(np.abs(np.concatenate([start, end])) > workspace):
         return None
     return start, end
 
 
 def greedy_push(state: MaskState, goal_xy, pcom, forward: float = PUSH_FORWARD,
-                approach: float = 0.02, workspace: float = PUSH_WORKSPACE) -> GreedyPush | None:
+                approach: float = 0.02, workspace: float = PUSH_WORKSPACE,
+                *, clearance: float) -> GreedyPush | None:
     """The stage-1 push toward goal_xy through pcom (see the module docstring); None if none fits."""
     vcom = np.asarray(state.vcom, float)
     pcom = np.asarray(pcom, float)
@@ -66,7 +66,24 @@ def greedy_push(state: MaskState, goal_xy, pcom, forward: float = PUSH_FORWARD,
                         f'{a:+.0f} deg') for a in FALLBACK_OFFSETS_DEG]
     tries += [(vcom, 0.0, 'no line through the PCOM fits: aimed through the VCOM')]
     for through, offset, reason in tries:
-        push = _aimed(state, through, _rotate(d0, offset), forward, approach, workspace)
+        push = _aimed(state, through, _rotate(d0, offset), forward, approach, workspace, clearance)
         if push is not None:
             return GreedyPush(push[0], push[1], through.copy(), offset, reason)
     return None
+
+
+def greedy_variants(state: MaskState, goal_xy, pcom, lateral_offsets, forward: float = PUSH_FORWARD,
+                    approach: float = 0.02, workspace: float = PUSH_WORKSPACE,
+                    *, clearance: float) -> list[GreedyPush]:
+    """Stage-1 pushes toward goal_xy on lines parallel to the one through pcom, shifted sideways by
+    each offset (m); the full planner picks the one whose predicted turn suits the goal yaw."""
+    vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
+    d = _unit(np.asarray(goal_xy, float) - vcom)
+    side = np.array([-d[1], d[0]])
+    out = []
+    for offset in lateral_offsets:
+        through = pcom + side * offset
+        push = _aimed(state, through, d, forward, approach, workspace, clearance)
+        if push is not None:
+            out.append(GreedyPush(push[0], push[1], through, 0.0, f'line {offset * 1000:+.0f} mm beside the PCOM'))
+    return out

@@ -13,7 +13,7 @@ from push_planner.planning.two_stage import PlannerConfig
 
 PRESETS: dict[str, dict] = {
     'paper': {},
-    'full': {},
+    'full': {'track_yaw': True, 'stage2_search': 'lookahead', 'stage1_lateral_offset': 0.005},
 }
 DEFAULT_PLANNER = 'full'
 

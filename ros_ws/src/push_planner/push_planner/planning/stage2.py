@@ -19,7 +19,6 @@ from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_perception.geometry import (PUSH_FORWARD, CameraModel, MaskState, clear_starts,
                                       fde_features, first_contacts, table_crop)
 from push_planner.planning.costs import change_cost
-from push_planner.planning.greedy import START_CLEARANCE
 
 SOURCES = ('cap', 'uniform')
 UNIFORM_CLEARANCE = 0.02        # uniform starts: this far outside the object's bounding circle
@@ -63,13 +62,14 @@ def cap_actions(cap, crop: np.ndarray, goal_crop: np.ndarray, vcom: np.ndarray, 
 
 def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndarray,
                        forward: float = PUSH_FORWARD, approach: float = 0.02,
-                       workspace: float = PUSH_WORKSPACE, min_incidence: float = MIN_INCIDENCE):
+                       workspace: float = PUSH_WORKSPACE, min_incidence: float = MIN_INCIDENCE,
+                       *, clearance: float):
     """(starts, ends, contact points, contact normals) of the candidates that survive re-projection.
 
     Only a sample's line matters (the pusher moves freely until it touches): each sample becomes
     the convention's push along its line, starting `approach` before the first contact (seen from
     far behind, so a start sampled inside the object is moved out; then backed off to
-    START_CLEARANCE from the contour) and ending `forward` beyond it. Dropped: lines that miss the
+    `clearance` from the contour) and ending `forward` beyond it. Dropped: lines that miss the
     object, pushes that leave the driver workspace, and grazing pushes whose direction meets the
     contact normal at cos < min_incidence: they barely move the object, and data generation kept
     only pushes that move it, so the FDE has not learnt them.
@@ -82,7 +82,7 @@ def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndar
     c = first_contacts(state.contour, state.normals, far, far + 2 * reach * d)
     travel = np.where(c.touch, c.travel, np.nan)[:, None]
     starts, ends = far + (travel - approach) * d, far + (travel + forward) * d
-    starts = clear_starts(state.contour, starts, d, START_CLEARANCE)
+    starts = clear_starts(state.contour, starts, d, clearance)
     incidence = -(d * np.nan_to_num(c.normal)).sum(1)
     ok = (c.touch & (incidence >= min_incidence) & np.all(np.isfinite(starts), axis=1)
           & np.all(np.abs(np.nan_to_num(np.concatenate([starts, ends], axis=1), nan=1e9)) <= workspace, axis=1))
@@ -96,22 +96,31 @@ def predict_changes(fde, ends, contacts, normals, vcom, pcom, area) -> np.ndarra
     return fde(torch.from_numpy(feats)).double().numpy()
 
 
+def candidate_pushes(cap, camera: CameraModel, mask, state: MaskState, subgoal_mask, pcom, n: int,
+                     source: str, forward: float, rng, generator, clearance: float):
+    """(starts, ends, contacts, normals) of the n sampled candidates that survive re-projection."""
+    vcom = np.asarray(state.vcom, float)
+    if source == 'cap':
+        crop = table_crop(mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        goal_crop = table_crop(subgoal_mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
+        starts, dirs = cap_actions(cap, crop, goal_crop, vcom, np.asarray(pcom, float), n, generator)
+    else:
+        starts, dirs = uniform_actions(state, n, rng if rng is not None else np.random.default_rng())
+    return project_candidates(state, starts, dirs, forward, clearance=clearance)
+
+
 def choose_push(cap, fde, camera: CameraModel, mask: np.ndarray, state: MaskState,
                 subgoal_mask: np.ndarray, required, pcom, n: int = 500, source: str = 'cap',
                 deg_per_cm: float = 10.0, forward: float = PUSH_FORWARD,
                 rng: np.random.Generator | None = None,
-                generator: torch.Generator | None = None) -> Stage2Choice:
+                generator: torch.Generator | None = None,
+                *, clearance: float) -> Stage2Choice:
     """One stage-2 decision toward the required change (dx, dy, dyaw) of the sub-goal."""
     if source not in SOURCES:
         raise ValueError(f'candidate source must be one of {SOURCES}, got {source!r}')
     vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
-    if source == 'cap':
-        crop = table_crop(mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
-        goal_crop = table_crop(subgoal_mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
-        starts, dirs = cap_actions(cap, crop, goal_crop, vcom, pcom, n, generator)
-    else:
-        starts, dirs = uniform_actions(state, n, rng if rng is not None else np.random.default_rng())
-    starts, ends, contacts, normals = project_candidates(state, starts, dirs, forward)
+    starts, ends, contacts, normals = candidate_pushes(cap, camera, mask, state, subgoal_mask, pcom, n,
+                                                       source, forward, rng, generator, clearance)
     if len(starts) == 0:
         return Stage2Choice(None, None, None, float('inf'), n, 0,
                             f'none of {n} {source} candidates touches the object inside the workspace')

@@ -17,14 +17,18 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from push_perception.geometry import CameraModel, MaskState, mask_state
+from push_perception.geometry import CameraModel, MaskState, first_contacts, mask_state
 from push_planner.planning.costs import DEG_PER_CM
 from push_planner.planning.goal import Goal, GoalErrors, goal_errors, goal_mask, in_goal_region
-from push_planner.planning.greedy import greedy_push
-from push_planner.planning.stage2 import SOURCES, choose_push
+from push_planner.planning.greedy import greedy_push, greedy_variants
+from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
+from push_planner.planning.lookahead import SearchConfig, search
+from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
+from push_planner.planning.stage2 import SOURCES, candidate_pushes, choose_push, predict_changes
 from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
+SEARCHES = ('subgoal', 'lookahead')
 OUTCOME_NONE, OUTCOME_SUCCEEDED, OUTCOME_FAILED, OUTCOME_REJECTED = 0, 1, 2, 3
 
 
@@ -48,14 +52,26 @@ class PlannerConfig:
     stage1_long_forward: float = 0.025     # stage-1 forward when far from the goal (m)
     stage1_long_distance: float = 0.10     # "far": position error above this (m)
     stage1_approach: float = 0.02          # stage-1 start before the first contact (m)
+    stage1_lateral_offset: float = 0.0     # > 0: stage 1 also tries lines this far (and 2x) beside
+                                           # the PCOM and takes the one the FDE says turns best (m)
+    track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
+    stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
+    lookahead_depth: int = 3               # pushes per searched sequence
+    lookahead_beam: int = 6                # nodes expanded per depth
+    lookahead_branch: int = 48             # uniform pushes per expanded node
+    lookahead_target_position: float = 0.025     # m: the look-ahead aims this far inside ...
+    lookahead_target_orientation_deg: float = 5.0  # ... and this (deg)
     seed: int = 0
 
     def check(self) -> None:
         """ValueError naming the first bad field."""
         if self.candidate_source not in SOURCES:
             raise ValueError(f'candidate_source must be one of {SOURCES}, got {self.candidate_source!r}')
-        for name in ('candidates', 'stage1_max_steps', 'stage2_max_steps'):
-            if int(getattr(self, name)) < (1 if name == 'candidates' else 0):
+        if self.stage2_search not in SEARCHES:
+            raise ValueError(f'stage2_search must be one of {SEARCHES}, got {self.stage2_search!r}')
+        for name in ('candidates', 'stage1_max_steps', 'stage2_max_steps', 'lookahead_depth',
+                     'lookahead_beam', 'lookahead_branch'):
+            if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
@@ -98,14 +114,26 @@ class TwoStagePlanner:
         self._generator = torch.Generator().manual_seed(self.config.seed)
         self.stage = STAGE_DONE
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
+        self.clearance = start_clearance(camera)
+        self.view = view_box(camera)
+        self.symmetry = 1
+        self._yaw: YawTracker | None = None
+        self._radius = 0.0
 
     def start(self, goal: Goal, mask: np.ndarray, state: MaskState | None = None) -> None:
         """Begin an episode toward `goal` from `mask`; ValueError if the mask shows no object."""
         state = state if state is not None else mask_state(mask, self.camera)
         if not state.valid:
             raise ValueError(f'no object in the mask at goal time: {state.reason}')
+        self._radius = float(np.linalg.norm(state.contour - state.vcom, axis=1).max())
+        if not footprint_in_view(goal.position, self._radius, self.view):
+            raise ValueError(f'goal ({goal.x:.3f}, {goal.y:.3f}) would put the object (radius '
+                             f'{self._radius * 100:.1f} cm) outside the camera view')
         self.goal = goal
         self.goal_mask = goal_mask(mask, state, self.camera, goal)
+        if self.config.track_yaw:
+            self.symmetry = symmetry_order(mask, self.camera)
+            self._yaw = YawTracker(self.camera, mask, self.symmetry)
         self.stage = STAGE_TRANSLATE
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
 
@@ -118,7 +146,12 @@ class TwoStagePlanner:
         return self.steps[STAGE_TRANSLATE] + self.steps[STAGE_ORIENT]
 
     def errors(self, mask: np.ndarray, state: MaskState) -> GoalErrors:
-        return goal_errors(mask, state, self.goal_mask, self.goal, self.camera)
+        """The errors to the goal; with track_yaw, the orientation from the tracked yaw (as of the
+        last decide()) modulo the detected symmetry."""
+        if self._yaw is None:
+            return goal_errors(mask, state, self.goal_mask, self.goal, self.camera)
+        d = self.goal.position - state.vcom
+        return GoalErrors(float(d[0]), float(d[1]), self._yaw.error_to(self.goal.yaw), False)
 
     def decide(self, mask: np.ndarray, state: MaskState, pcom) -> Decision:
         """The next push from the current mask, its state and the PCOM estimate, or the end."""
@@ -128,6 +161,8 @@ class TwoStagePlanner:
         if not state.valid:
             return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
         cfg = self.config
+        if self._yaw is not None:
+            self._yaw.update(mask)
         err = self.errors(mask, state)
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
                           math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
@@ -153,25 +188,73 @@ class TwoStagePlanner:
     def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
         cfg = self.config
         forward = cfg.stage1_long_forward if err.position > cfg.stage1_long_distance else cfg.push_forward
-        push = greedy_push(state, self.goal.position, pcom, forward, cfg.stage1_approach)
+        push = None
+        if cfg.stage1_lateral_offset > 0:
+            push = self._turning_greedy(state, err, pcom, forward)
+        if push is None:
+            push = greedy_push(state, self.goal.position, pcom, forward, cfg.stage1_approach,
+                               clearance=self.clearance)
         if push is None:
             return self._end(err, OUTCOME_FAILED, 'stage 1: no push toward the goal fits the workspace', t0)
         self.steps[STAGE_TRANSLATE] += 1
         return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0)
 
+    def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
+        """Of the stage-1 lines beside the PCOM, the one whose predicted turn helps the goal yaw most."""
+        o = self.config.stage1_lateral_offset
+        pushes = greedy_variants(state, self.goal.position, pcom, (0.0, -o, o, -2 * o, 2 * o), forward,
+                                 self.config.stage1_approach, clearance=self.clearance)
+        if not pushes:
+            return None
+        ends = np.stack([p.end for p in pushes])
+        c = first_contacts(state.contour, state.normals, np.stack([p.start for p in pushes]), ends)
+        predicted = predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom, state.area)
+        turn_left = np.array([symmetric_error(err.dyaw - dyaw, self.symmetry) for dyaw in predicted[:, 2]])
+        score = np.abs(turn_left) + np.where(c.touch, 0.0, np.inf)
+        return pushes[int(np.argmin(score))]
+
     def _orient(self, mask, state, err: GoalErrors, pcom, note: str, t0) -> Decision:
         cfg = self.config
         sub = make_subgoal(mask, self.camera, err.dx, err.dy, err.dyaw, cfg.subgoal_max_translation,
                            math.radians(cfg.subgoal_max_rotation_deg))
+        if cfg.stage2_search == 'lookahead':
+            return self._lookahead(mask, state, err, pcom, sub, note, t0)
         choice = choose_push(self.cap, self.fde, self.camera, mask, state, sub.mask, sub.change, pcom,
                              cfg.candidates, cfg.candidate_source, cfg.deg_per_cm, cfg.push_forward,
-                             self._rng, self._generator)
+                             self._rng, self._generator, clearance=self.clearance)
         if choice.start is None:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}{choice.reason}', t0)
         self.steps[STAGE_ORIENT] += 1
         return self._push(STAGE_ORIENT, choice.start, choice.end, err,
                           f'{note}{choice.valid}/{choice.sampled} candidates valid', t0,
                           sub.change, choice.predicted)
+
+    def _lookahead(self, mask, state, err: GoalErrors, pcom, sub, note: str, t0) -> Decision:
+        cfg = self.config
+        roots = candidate_pushes(self.cap, self.camera, mask, state, sub.mask, pcom, cfg.candidates,
+                                 cfg.candidate_source, cfg.push_forward, self._rng, self._generator,
+                                 self.clearance)
+        if len(roots[0]) == 0:
+            return self._end(err, OUTCOME_FAILED, f'stage 2: {note}none of {cfg.candidates} '
+                             f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
+        search_cfg = SearchConfig(cfg.lookahead_depth, cfg.lookahead_beam, cfg.lookahead_branch,
+                                  target_position=cfg.lookahead_target_position,
+                                  target_orientation_deg=cfg.lookahead_target_orientation_deg)
+        result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
+                                   roots, search_cfg, self.view, self._rng, self.clearance,
+                                   cfg.push_forward, self.root_changes)
+        if result.index < 0:
+            return self._end(err, OUTCOME_FAILED, f'stage 2: {note}no candidate keeps the object in view', t0)
+        self.steps[STAGE_ORIENT] += 1
+        i = result.index
+        return self._push(STAGE_ORIENT, roots[0][i], roots[1][i], err,
+                          f'{note}look-ahead: {len(roots[0])}/{cfg.candidates} candidates valid, '
+                          f'{result.evaluated} predictions, {result.value:.1f} pushes to go', t0,
+                          sub.change, predicted[i])
+
+    def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
+        """The forward model of the look-ahead's first push: the FDE (oracle-model: the simulator)."""
+        return predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area)
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None):
         return Decision(stage, self.steps[stage], np.asarray(start, float), np.asarray(end, float),
