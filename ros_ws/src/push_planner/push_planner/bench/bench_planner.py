@@ -2,8 +2,9 @@
 
 `bench_planner [--candidates 500] [--threads 1] [--repeats 30]`: an L-shaped mask from a real
 PushWorld (fast mode) and untrained-size CAP, FDE and PPE (inference cost does not depend on the
-weights). Times, medians over repeats: one stage-2 decision (crops, CAP sampling, re-projection,
-contact features, FDE, choice), the goal errors (relative_pose) the planner computes per
+weights). Times, medians over repeats: one stage-2 decision of the paper's method (crops, CAP
+sampling, re-projection, contact features, FDE, choice) and of the full planner (the same
+candidates, then the look-ahead search, plus the yaw tracking of each decision), the goal errors (relative_pose) the planner computes per
 decision, one greedy stage-1 push, and one PPE update (crops, contact, LSTM step).
 """
 from __future__ import annotations
@@ -24,7 +25,9 @@ from push_planner.planning.greedy import greedy_push
 from push_planner.planning.limits import start_clearance
 from push_planner.models.ppe import PPE, PpeTracker
 from push_planner.planning.stage2 import choose_push
+from push_planner.planning.presets import preset_config
 from push_planner.planning.subgoal import make_subgoal
+from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
 
 L_BLOCK = [[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]]
 
@@ -85,6 +88,14 @@ def main(argv=None) -> None:
                                             state.vcom, n, source, rng=rng, generator=gen,
                                             clearance=clearance), args.repeats)
         _emit(f'stage2_decision_{source}_{n}_candidates', ms, 'ms')
+    full = TwoStagePlanner(cap, fde, camera, preset_config('full', candidates=n))
+    full.start(goal, mask, state)
+    full.stage = STAGE_ORIENT          # a stage-2 decision: yaw tracking + the look-ahead search
+
+    def lookahead_decision():
+        full.stage, full.steps[STAGE_ORIENT] = STAGE_ORIENT, 0
+        return full.decide(mask, state, state.vcom)
+    _emit(f'stage2_lookahead_decision_{n}_candidates', _median_ms(lookahead_decision, args.repeats), 'ms')
     _emit('subgoal_mask', _median_ms(lambda: make_subgoal(mask, camera, err.dx, err.dy, err.dyaw),
                                      args.repeats), 'ms')
     _emit('goal_errors_relative_pose', _median_ms(lambda: goal_errors(mask, state, gmask, goal, camera),

@@ -1,7 +1,10 @@
-"""The `oracle-model` baseline: the simulator itself as the stage-2 forward model.
+"""The `oracle-model` baselines: the simulator itself as the stage-2 forward model.
 
-`OracleModelPlanner` wraps a TwoStagePlanner through its public API. Stage 1 is unchanged. For a
-stage-2 decision it draws the same CAP candidates the planner drew (a generator seeded like the
+`OracleModelPlanner` wraps a TwoStagePlanner through its public API. Stage 1 is unchanged. With
+the full planner's look-ahead, the first push of every searched sequence is simulated (the first
+`candidates` root candidates on a copy of the physics state; the others are dropped) and the
+deeper pushes use the FDE: the ceiling that a better one-step model would give the search.
+With the paper's sub-goal search, a stage-2 decision draws the same CAP candidates the planner drew (a generator seeded like the
 planner's, advanced in step with it), keeps the first `candidates` that survive re-projection,
 tries each on a copy of the physics state (save_state, push, measure, restore_state) and executes
 the one whose true change (centroid displacement, yaw change) is closest to the required change
@@ -53,6 +56,14 @@ class OracleModelPlanner:
             raise ValueError(f'oracle candidates must be positive, got {candidates}')
         self.planner, self.world, self.candidates = planner, world, int(candidates)
         self._generator = torch.Generator().manual_seed(planner.config.seed)
+        if planner.config.stage2_search == 'lookahead':
+            planner.root_changes = self._simulated_roots
+
+    def _simulated_roots(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
+        """True changes of the first `candidates` root pushes (NaN rows for the rest)."""
+        out = np.full((len(starts), 3), np.nan)
+        out[:self.candidates] = simulated_changes(self.world, starts[:self.candidates], ends[:self.candidates])
+        return out
 
     @property
     def config(self):
@@ -74,7 +85,8 @@ class OracleModelPlanner:
 
     def decide(self, mask, state, pcom):
         d = self.planner.decide(mask, state, pcom)
-        if d.done or d.stage != STAGE_ORIENT or self.planner.config.candidate_source != 'cap':
+        if (d.done or d.stage != STAGE_ORIENT or self.planner.config.candidate_source != 'cap'
+                or self.planner.config.stage2_search == 'lookahead'):
             return d
         t0 = time.perf_counter()
         cfg, camera, vcom = self.config, self.camera, np.asarray(state.vcom, float)

@@ -18,6 +18,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 
@@ -148,7 +149,7 @@ class RosTrialRunner:
                          ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PUSH_MODELS_DIR=str(models_dir),
                          OMP_NUM_THREADS='1')   # one torch thread, as the fast path: the same floats
         self._env.pop('ROS_LOCALHOST_ONLY', None)
-        self._log_dir = None
+        self._logs: dict[str, object] = {}      # node name -> its output file (a pipe would fill up)
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('evaluator', context=self.context)
@@ -181,7 +182,8 @@ class RosTrialRunner:
             cmd = [sys.executable, '-m', module, '--ros-args']
             for key, value in args[name].items():
                 cmd += ['-p', f'{key}:={value}']
-            self._procs[name] = subprocess.Popen(cmd, env=self._env, stdout=subprocess.PIPE,
+            self._logs[name] = tempfile.TemporaryFile('w+')
+            self._procs[name] = subprocess.Popen(cmd, env=self._env, stdout=self._logs[name],
                                                  stderr=subprocess.STDOUT, text=True,
                                                  start_new_session=True)
         n = self.node
@@ -195,13 +197,21 @@ class RosTrialRunner:
 
     def node_output(self, tail: int = 2000) -> str:
         """The last output of every node that has exited (for error messages)."""
-        return '\n'.join(f'--- {name} exited with {p.returncode}:\n{p.stdout.read()[-tail:]}'
-                         for name, p in self._procs.items() if p.poll() is not None)
+        return '\n'.join(f'--- {name} exited with {p.returncode}:\n{self._log_tail(name, tail)}'
+                          for name, p in self._procs.items() if p.poll() is not None)
+
+    def _log_tail(self, name: str, tail: int) -> str:
+        log = self._logs[name]
+        log.flush()
+        log.seek(0)
+        return log.read()[-tail:]
 
     def close(self) -> None:
         """Stop the nodes (SIGINT, then SIGKILL) and shut down this runner's context."""
         for proc in self._procs.values():
             _stop(proc)
+        for log in self._logs.values():
+            log.close()
         self.executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()

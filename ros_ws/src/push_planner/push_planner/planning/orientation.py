@@ -1,8 +1,10 @@
 """The object's orientation through an episode: its rotational symmetry and its tracked yaw.
 
-`symmetry_order` reads the symmetry of the shape off the first mask: the mask rotated about its
-VCOM by 360/k deg overlaps itself (IoU >= threshold) for every multiple of 360/k: order k (1 = no
-symmetry), or at every angle: continuous (0). `YawTracker` registers each mask against the
+`symmetry_order` reads the symmetry of the shape off the first mask's contour: the contour
+rotated about the VCOM by 360/k deg overlaps itself (IoU of the two polygons, rasterised at 1 mm)
+by at least the threshold for every multiple of 360/k: order k (1 = no symmetry), or at every
+angle: continuous (0). The contour is smoothed sub-pixel, so rotating it does not alias as
+rotating the pixels would. `YawTracker` registers each mask against the
 episode's first mask within a window around the previous yaw (one push turns an object by a
 bounded amount), so a near-symmetric match far from it is never taken, and the estimate does not
 drift as a chain of push-to-push registrations would. Errors to a goal yaw are taken modulo the
@@ -14,25 +16,61 @@ import math
 
 import numpy as np
 
-from push_perception.geometry import CameraModel, register_near, rotation_ious
+import cv2
+
+from push_perception.geometry import CameraModel, MaskState, register_near
 from push_perception.transforms import wrap_angle
 
 CONTINUOUS = 0
-SYMMETRY_IOU = 0.93            # tuned on the training and validation shapes (docs/ARCHITECTURE.md)
+SYMMETRY_IOU = 0.935           # order k: every turn by 360/k deg overlaps this well. Training and own
+                               # shapes: symmetric 0.88-1.0 (3 mm pixels, perspective off-centre),
+                               # near-symmetric ones (a 9/8 cm trapezoid, a notched bar) 0.88-0.93:
+                               # high, so that no asymmetric shape is taken as symmetric
+CONTINUOUS_IOU = 0.915         # continuous: every turn overlaps this well (discs 0.92-0.96, a 4 x 3.6
+                               # cm ellipse 0.88, a hexagon 0.86)
 MAX_ORDER = 8
 TRACK_WINDOW_DEG = 40.0        # one push turns the object by less than this
 
 
-def symmetry_order(mask: np.ndarray, camera: CameraModel, threshold: float = SYMMETRY_IOU,
-                   max_order: int = MAX_ORDER) -> int:
+def polygon_centroid(poly: np.ndarray) -> np.ndarray:
+    """The area centroid of a simple polygon (N,2)."""
+    x, y = poly[:, 0], poly[:, 1]
+    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
+    area = cross.sum() / 2.0
+    return np.array([((x + np.roll(x, -1)) * cross).sum(), ((y + np.roll(y, -1)) * cross).sum()]) / (6.0 * area)
+
+
+def contour_overlaps(contour: np.ndarray, angles, cell: float = 0.001) -> np.ndarray:
+    """IoU of the polygon `contour` with itself rotated by each angle (rad) about its centroid."""
+    contour = np.asarray(contour, float)
+    rel = contour - polygon_centroid(contour)
+    half = float(np.abs(rel).max()) * 1.5 + 2 * cell
+    size = int(np.ceil(2 * half / cell))
+
+    def raster(points):
+        img = np.zeros((size, size), np.uint8)
+        px = np.round((points + half) / cell * 16).astype(np.int32)
+        cv2.fillPoly(img, [px], 1, cv2.LINE_8, shift=4)
+        return img.astype(bool)
+
+    base = raster(rel)
+    out = []
+    for a in np.atleast_1d(angles):
+        c, s = math.cos(a), math.sin(a)
+        rot = raster(rel @ np.array([[c, s], [-s, c]]))
+        out.append(np.count_nonzero(base & rot) / max(np.count_nonzero(base | rot), 1))
+    return np.array(out)
+
+
+def symmetry_order(state: MaskState, threshold: float = SYMMETRY_IOU,
+                   continuous_threshold: float = CONTINUOUS_IOU, max_order: int = MAX_ORDER) -> int:
     """CONTINUOUS (0) or the largest order k <= max_order of the shape's rotational symmetry (1: none)."""
-    angles = np.deg2rad(np.arange(2.0, 360.0, 2.0))
-    ious = rotation_ious(mask, mask, camera, angles)
-    if ious.min() >= threshold:
+    ious = contour_overlaps(state.contour, np.deg2rad(np.arange(5.0, 360.0, 5.0)))
+    if ious.min() >= continuous_threshold:
         return CONTINUOUS
     for k in range(max_order, 1, -1):
         turns = np.deg2rad(360.0 * np.arange(1, k) / k)
-        if rotation_ious(mask, mask, camera, turns).min() >= threshold:
+        if contour_overlaps(state.contour, turns).min() >= threshold:
             return k
     return 1
 

@@ -132,7 +132,7 @@ class TwoStagePlanner:
         self.goal = goal
         self.goal_mask = goal_mask(mask, state, self.camera, goal)
         if self.config.track_yaw:
-            self.symmetry = symmetry_order(mask, self.camera)
+            self.symmetry = symmetry_order(state)
             self._yaw = YawTracker(self.camera, mask, self.symmetry)
         self.stage = STAGE_TRANSLATE
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}

@@ -1,0 +1,166 @@
+"""The full planner's parts without ROS: symmetry, yaw tracking, limits, the look-ahead search."""
+import math
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from push_perception.geometry import CameraModel, mask_state
+from push_planner.planning.goal import Goal
+from push_planner.planning.limits import footprint_in_view, pixel_footprint, start_clearance, view_box
+from push_planner.planning.lookahead import SearchConfig, cost_to_go, roll, search
+from push_planner.planning.orientation import CONTINUOUS, YawTracker, symmetric_error, symmetry_order
+from push_planner.planning.presets import PRESETS, preset_config
+from push_planner.planning.stage2 import project_candidates, uniform_actions
+from push_planner.planning.two_stage import STAGE_TRANSLATE, TwoStagePlanner
+
+torch.set_num_threads(1)
+K = np.array([[500.0, 0, 127.5], [0, 500.0, 127.5], [0, 0, 1]])
+BOX = np.array([[-0.06, -0.02], [0.06, -0.02], [0.06, 0.02], [-0.06, 0.02]])
+SQUARE = np.array([[-0.035, -0.035], [0.035, -0.035], [0.035, 0.035], [-0.035, 0.035]])
+L_SHAPE = np.array([[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]])
+DISC = np.array([[0.04 * math.cos(a), 0.04 * math.sin(a)] for a in np.linspace(0, 2 * math.pi, 64, endpoint=False)])
+THIN_BAR = np.array([[-0.07, -0.0125], [0.07, -0.0125], [0.07, 0.0125], [-0.07, 0.0125]])
+
+
+@pytest.fixture(scope='module')
+def camera():
+    return CameraModel(K, 256, 256, (0.0, 0.0, 1.5), (1.0, 0.0, 0.0, 0.0))
+
+
+def place(poly, x, y, yaw):
+    c, s = math.cos(yaw), math.sin(yaw)
+    return poly @ np.array([[c, s], [-s, c]]) + (x, y)
+
+
+def polygon_mask(camera, poly):
+    mask = np.zeros((camera.height, camera.width), np.uint8)
+    cv2.fillPoly(mask, [np.round(camera.table_to_pixels(poly) * 16).astype(np.int32)], 255, cv2.LINE_8, shift=4)
+    return mask
+
+
+TRAPEZOID = np.array([[-0.045, -0.025], [0.045, -0.025], [0.04, 0.025], [-0.04, 0.025]])   # near-symmetric
+
+
+@pytest.mark.parametrize('poly, orders', [(BOX, {2}), (SQUARE, {2, 4}), (DISC, {CONTINUOUS}),
+                                          (L_SHAPE, {1}), (TRAPEZOID, {1})])
+def test_symmetry_order_from_the_mask(camera, poly, orders):
+    """A square may read as order 2 (a pixel more on one side), a near-symmetric shape never as 2."""
+    for pose in ((0.02, -0.03, 0.0), (0.1, 0.05, 0.5), (-0.15, 0.12, 2.0)):
+        state = mask_state(polygon_mask(camera, place(poly, *pose)), camera)
+        assert symmetry_order(state) in orders
+
+
+def test_symmetric_error_is_the_smallest_equivalent_turn():
+    assert symmetric_error(math.radians(170), 2) == pytest.approx(math.radians(-10))
+    assert symmetric_error(math.radians(100), 4) == pytest.approx(math.radians(10))
+    assert symmetric_error(math.radians(100), 1) == pytest.approx(math.radians(100))
+    assert symmetric_error(2.5, CONTINUOUS) == 0.0
+
+
+def test_yaw_tracker_follows_a_box_past_its_symmetric_match(camera):
+    """Turned 20 deg per step to 200 deg: the tracker keeps the true yaw, never the 180-deg twin."""
+    first = polygon_mask(camera, place(BOX, 0.0, 0.0, 0.0))
+    tracker = YawTracker(camera, first, order=1)        # tracked as asymmetric: no modulo
+    for k in range(1, 11):
+        yaw = tracker.update(polygon_mask(camera, place(BOX, 0.01 * k, -0.005 * k, math.radians(20 * k))))
+        assert yaw == pytest.approx(math.radians(20 * k), abs=math.radians(1.5))
+    assert tracker.error_to(math.radians(210)) == pytest.approx(math.radians(10), abs=math.radians(1.5))
+
+
+def test_a_disc_needs_no_turn(camera):
+    tracker = YawTracker(camera, polygon_mask(camera, place(DISC, 0, 0, 0)), CONTINUOUS)
+    assert tracker.error_to(2.0) == 0.0
+
+
+def test_clearance_comes_from_the_pixel_size(camera):
+    pixel = (1.5 - 0.02) / 500.0                 # camera 1.5 m above the 2 cm table plane, f = 500 px
+    assert pixel_footprint(camera) == pytest.approx(pixel, rel=1e-3)
+    assert start_clearance(camera) == pytest.approx(0.005 + 0.001 + 2 * pixel, rel=1e-3)
+    finer = CameraModel(K * np.array([[2, 1, 1], [1, 2, 1], [1, 1, 1]]), 256, 256, (0.0, 0.0, 1.5),
+                        (1.0, 0.0, 0.0, 0.0))
+    assert start_clearance(finer) == pytest.approx(0.005 + 0.001 + pixel, rel=1e-3)
+
+
+def test_thin_bar_starts_keep_the_clearance(camera):
+    """Every surviving candidate on a 2.5 cm bar starts outside the true outline by the clearance."""
+    poly = place(THIN_BAR, 0.05, 0.02, 0.4)
+    state = mask_state(polygon_mask(camera, poly), camera)
+    starts, dirs = uniform_actions(state, 400, np.random.default_rng(0))
+    kept = project_candidates(state, starts, dirs, clearance=start_clearance(camera))[0]
+    assert len(kept) > 100
+    edges = np.stack([poly, np.roll(poly, -1, axis=0)], 1)
+    for p in kept:
+        a, b = edges[:, 0], edges[:, 1]
+        t = np.clip(((p - a) * (b - a)).sum(1) / ((b - a) ** 2).sum(1), 0, 1)
+        gap = np.linalg.norm(a + t[:, None] * (b - a) - p, axis=1).min()
+        assert gap >= 0.005 + 0.001 + 0.003          # pusher + driver margin + a pixel of mask error
+
+
+def test_view_box_and_goal_refusal(camera):
+    box = view_box(camera)
+    half = 1.48 * 127.5 / 500.0                  # the 256-px image seen on the table plane
+    assert box[0] == pytest.approx(-half, abs=1e-6) and box[1] == pytest.approx(half, abs=1e-6)
+    assert footprint_in_view((0.0, 0.0), 0.05, box) and not footprint_in_view((0.36, 0.0), 0.05, box)
+    far_camera = CameraModel(K, 256, 256, (0.0, 0.0, 0.6), (1.0, 0.0, 0.0, 0.0))    # a 0.3 m view
+    planner = TwoStagePlanner(None, None, far_camera, preset_config('paper'))
+    mask = polygon_mask(far_camera, place(SQUARE, 0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match='outside the camera view'):
+        planner.start(Goal(0.13, 0.0, 0.0), mask)
+    planner.start(Goal(0.05, 0.0, 0.0), mask)
+    assert planner.stage == STAGE_TRANSLATE
+
+
+def test_roll_moves_contour_rigidly():
+    contour, normals = L_SHAPE.copy(), np.tile([1.0, 0.0], (len(L_SHAPE), 1))
+    vcom = L_SHAPE.mean(0)
+    c, n, v, p = roll(contour, normals, vcom, vcom + (0.01, 0), (0.02, -0.01, math.pi / 2))
+    np.testing.assert_allclose(v, vcom + (0.02, -0.01))
+    np.testing.assert_allclose(p, v + (0.0, 0.01), atol=1e-12)
+    np.testing.assert_allclose(n, np.tile([0.0, 1.0], (len(L_SHAPE), 1)), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(c - v, axis=1), np.linalg.norm(contour - vcom, axis=1))
+
+
+def test_cost_to_go_counts_pushes_beyond_the_target():
+    cfg = SearchConfig(per_push_translation=0.01, per_push_rotation_deg=10.0, target_position=0.02,
+                       target_orientation_deg=5.0)
+    h = cost_to_go(np.array([[0.01, 0.0, 0.0], [0.05, 0.0, 0.0], [0.0, 0.0, math.radians(25)],
+                             [0.05, 0.0, math.radians(25)]]), cfg)
+    np.testing.assert_allclose(h, [0.0, 3.0, 2.0, math.hypot(3.0, 2.0)])
+
+
+class TranslatingFde(torch.nn.Module):
+    """A fake FDE: every push moves the object 2 cm along its direction (end - contact), no turn."""
+
+    def forward(self, feats):
+        d = feats[:, 0:2] - feats[:, 2:4]
+        d = d / d.norm(dim=1, keepdim=True).clamp_min(1e-9) * 0.02
+        return torch.cat([d, torch.zeros(len(d), 1)], 1)
+
+
+def test_search_prefers_the_push_toward_the_goal(camera):
+    state = mask_state(polygon_mask(camera, place(SQUARE, 0.0, 0.0, 0.0)), camera)
+    clearance = start_clearance(camera)
+    rng = np.random.default_rng(0)
+    starts, dirs = uniform_actions(state, 200, rng)
+    roots = project_candidates(state, starts, dirs, clearance=clearance)
+    goal = state.vcom + (0.08, 0.0)
+    result, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
+                               view_box(camera), rng, clearance)
+    assert result.index >= 0 and result.evaluated > len(roots[0])
+    assert predicted[result.index, 0] > 0.018                     # its first push heads for +x
+    assert result.value == 3.0                                    # 8 cm in three 2-cm pushes (target 2.5 cm)
+    near = view_box(camera)
+    tight = (near[0], float(state.vcom[0]) + 0.045, near[2], near[3])  # no room to move +x in view
+    blocked, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
+                                tight, rng, clearance)
+    assert blocked.index < 0 or predicted[blocked.index, 0] < 0.018
+
+
+def test_presets_differ_only_in_the_new_fields():
+    paper, full = preset_config('paper'), preset_config('full')
+    assert paper.stage2_search == 'subgoal' and not paper.track_yaw
+    assert full.stage2_search == 'lookahead' and full.track_yaw and set(PRESETS) == {'paper', 'full'}
+    with pytest.raises(ValueError, match='planner must be one of'):
+        preset_config('best')
