@@ -92,3 +92,41 @@ def test_stats_success_curve_and_object_summary():
     assert times['stage2']['n'] == 4 and times['stage2']['max'] == pytest.approx(20.0)
     with pytest.raises(ValueError):
         metrics.efforts(good, 'steps')
+
+
+def test_symmetric_objects_are_scored_modulo_their_symmetry():
+    def ends_off_by(deg, symmetry):
+        return TrialRecord((0, 0, 0), (0.1, 0, 0.3), (0.1, 0.01, 0.3 + deg * DEG), symmetry=symmetry)
+
+    assert metrics.succeeded(ends_off_by(90, 4))          # a square off by 90 deg is reached
+    assert metrics.succeeded(ends_off_by(-187, 4))        # ... and off by -180 - 7 deg
+    assert not metrics.succeeded(ends_off_by(50, 4))      # 40 deg from the nearest square yaw
+    assert not metrics.succeeded(ends_off_by(90, 2))      # a long box off by 90 deg is not
+    assert metrics.succeeded(ends_off_by(180, 2))
+    assert not metrics.succeeded(ends_off_by(90, 1))
+    assert metrics.succeeded(ends_off_by(123, 'continuous'))
+    assert metrics.yaw_error(100 * DEG, 3) == pytest.approx(20 * DEG)
+    with pytest.raises(ValueError, match='symmetry'):
+        metrics.yaw_error(0.1, 0)
+
+
+def test_removed_effort_counts_only_the_error_modulo_symmetry():
+    # A square at 80 deg from its target is 10 deg from an equivalent yaw: 2 stage-2 pushes that
+    # end on it removed 10 deg (modulo 90), not 80; a disc has no rotation error to remove.
+    steps = [StepRecord(2, (0.1, 0, 80 * DEG), (0.1, 0, 85 * DEG)),
+             StepRecord(2, (0.1, 0, 85 * DEG), (0.1, 0, 90 * DEG))]
+    square = TrialRecord((0, 0, 80 * DEG), (0.1, 0, 0.0), (0.1, 0, 90 * DEG), steps, symmetry=4)
+    assert metrics.efforts(square, 'removed')[0] == pytest.approx(2 / 1)
+    disc = TrialRecord((0, 0, 80 * DEG), (0.1, 0, 0.0), (0.1, 0, 90 * DEG), steps,
+                       symmetry='continuous')
+    assert metrics.efforts(disc, 'removed') == (None, pytest.approx(2 / 10))
+    assert metrics.efforts(disc, 'path')[0] == pytest.approx(2 / 1)   # it did turn 10 deg
+
+
+def test_object_summary_has_intervals():
+    trials = [_rotating_trial() for _ in range(9)] + [TrialRecord((0, 0, 0), (0.2, 0, 0), (0, 0, 0))]
+    iv = metrics.object_summary(trials)['intervals']
+    assert iv['acc']['rate'] == pytest.approx(0.9) and iv['acc']['low'] < 0.9 < iv['acc']['high']
+    assert iv['stage2_steps']['mean'] == pytest.approx(2.7)
+    assert iv['removed']['rotation_effort']['n'] == 9
+    assert iv['removed']['rotation_effort']['low'] == pytest.approx(1 / 3)   # all equal

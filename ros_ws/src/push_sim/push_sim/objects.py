@@ -2,7 +2,10 @@
 
 An `ObjectSpec` is pure data. Its footprint lives in the object's own frame (the frame of the
 YAML vertices; for a circle, its centre). `pcom` is either 'random' or an offset [dx, dy] of the
-physical centre of mass from the footprint's area centroid, in the object frame.
+physical centre of mass from the footprint's area centroid, in the object frame. `symmetry` is
+the footprint's rotational symmetry about its centroid: an order n >= 1 (it looks the same after a
+turn of 360/n deg; 1 = none, the default) or 'continuous' (a circle); a symmetry the footprint
+does not have is refused.
 
 Random PCOMs (`sample_pcom`) are drawn uniformly in the footprint's axis-aligned bounding box
 shrunk by 10 % about its centre, and rejected unless they also lie inside the footprint's convex
@@ -21,6 +24,8 @@ from push_sim import shapes
 
 SHAPES = ('polygon', 'circle')
 CIRCLE_SEGMENTS = 32
+CONTINUOUS = 'continuous'
+SYMMETRY_TOLERANCE = 1e-3     # m: a vertex turned by 360/n deg must land this close to a vertex
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,6 +40,7 @@ class ObjectSpec:
     vertices: tuple = ()          # ((x, y), ...) for polygons, CCW, object frame (m)
     radius: float = 0.0           # for circles (m)
     pcom: object = 'random'       # 'random' or (dx, dy) from the centroid, object frame (m)
+    symmetry: object = 1          # rotational symmetry order (int >= 1) or 'continuous'
 
     def footprint(self) -> np.ndarray:
         """The footprint polygon (N, 2) in the object frame (a 32-gon for a circle)."""
@@ -52,6 +58,10 @@ class ObjectSpec:
         """The fixed PCOM offset (2,), or None when the spec says 'random'."""
         return None if isinstance(self.pcom, str) else np.asarray(self.pcom, dtype=float)
 
+    def symmetry_period(self) -> float:
+        """The smallest turn (rad) that maps the footprint onto itself: 2 pi / order, 0 if continuous."""
+        return 0.0 if self.symmetry == CONTINUOUS else 2 * np.pi / self.symmetry
+
     def to_dict(self) -> dict:
         """The YAML mapping of this spec (round-trips through `spec_from_dict`)."""
         d = {'name': self.name, 'shape': self.shape}
@@ -61,6 +71,8 @@ class ObjectSpec:
             d['vertices'] = [[float(x), float(y)] for x, y in self.vertices]
         d.update(height=float(self.height), mass=float(self.mass), friction=float(self.friction),
                  pcom=self.pcom if isinstance(self.pcom, str) else [float(v) for v in self.pcom])
+        if self.symmetry != 1:
+            d['symmetry'] = self.symmetry
         return d
 
 
@@ -123,7 +135,29 @@ def spec_from_dict(d: dict) -> ObjectSpec:
         if not shapes.contains(hull, spec.centroid() + off):
             raise ValueError(f"{where}: pcom {off.tolist()} lies outside the footprint's hull")
         pcom = (float(off[0]), float(off[1]))
-    return dataclasses.replace(spec, pcom=pcom)
+    return dataclasses.replace(spec, pcom=pcom, symmetry=_symmetry(spec, d.get('symmetry', 1), where))
+
+
+def _symmetry(spec: ObjectSpec, value, where: str):
+    """The validated `symmetry` of a spec: an int order >= 1 or 'continuous'."""
+    if value == CONTINUOUS:
+        if spec.shape != 'circle':
+            raise ValueError(f"{where}: symmetry 'continuous' needs shape 'circle', got {spec.shape!r}")
+        return CONTINUOUS
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{where}: symmetry must be an integer order >= 1 or '{CONTINUOUS}', "
+                         f"got {value!r}")
+    if spec.shape == 'polygon' and value > 1:
+        c = spec.centroid()
+        verts = spec.footprint() - c
+        a = 2 * np.pi / value
+        turned = verts @ np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
+        gap = np.linalg.norm(turned[:, None] - verts[None], axis=2).min(axis=1).max()
+        if gap > SYMMETRY_TOLERANCE:
+            raise ValueError(f"{where}: the footprint does not have symmetry {value}: turned by "
+                             f"{360 / value:.1f} deg about its centroid, a vertex lands "
+                             f"{gap * 1000:.1f} mm from every vertex")
+    return value
 
 
 def specs_from_yaml(text: str) -> list[ObjectSpec]:
@@ -154,10 +188,13 @@ def load_objects(path) -> list[ObjectSpec]:
         raise ValueError(f'{path}: {e}') from None
 
 
+LIBRARIES = ('train', 'novel', 'symmetric', 'validation')
+
+
 def library_path(which: str = 'novel') -> pathlib.Path:
-    """Path of the package's object library file: 'train' or 'novel'."""
-    if which not in ('train', 'novel'):
-        raise ValueError(f"library must be 'train' or 'novel', got {which!r}")
+    """Path of one of the package's object library files (LIBRARIES)."""
+    if which not in LIBRARIES:
+        raise ValueError(f"library must be one of {LIBRARIES}, got {which!r}")
     source = pathlib.Path(__file__).resolve().parents[1] / 'objects' / f'{which}.yaml'
     if source.exists():
         return source
@@ -185,7 +222,8 @@ def randomize(spec: ObjectSpec, rng: np.random.Generator,
 
     Polygons are stretched about their centroid by s*sqrt(a) in x and s/sqrt(a) in y (area
     scales by s^2); a circle keeps its shape and scales its radius by s. A fixed PCOM offset
-    is stretched with the shape; a 'random' one is drawn with `sample_pcom`.
+    is stretched with the shape; a 'random' one is drawn with `sample_pcom`. A polygon keeps its
+    symmetry only where the stretched footprint still has it (else 1).
     """
     s = rng.uniform(*scale_range)
     a = rng.uniform(*aspect_range)
@@ -197,6 +235,10 @@ def randomize(spec: ObjectSpec, rng: np.random.Generator,
         c = spec.centroid()
         verts = c + (np.asarray(spec.vertices) - c) * stretch
         new = dataclasses.replace(spec, vertices=tuple(map(tuple, verts.tolist())))
+        try:
+            _symmetry(new, spec.symmetry, spec.name)
+        except ValueError:
+            new = dataclasses.replace(new, symmetry=1)
     offset = spec.pcom_offset()
     offset = sample_pcom(new, rng) if offset is None else offset * stretch
     return dataclasses.replace(new, pcom=(float(offset[0]), float(offset[1])))

@@ -19,6 +19,47 @@ def test_libraries_match_the_brief():
         assert 0.03 <= spec.height <= 0.05 and 0.2 <= spec.mass <= 0.6
 
 
+def test_symmetric_and_validation_libraries():
+    symmetric, validation = _lib('symmetric'), _lib('validation')
+    assert {s.name: s.symmetry for s in symmetric} == {'long_box': 2, 'square': 4,
+                                                         'disc': 'continuous'}
+    assert [s.symmetry_period() for s in symmetric] == pytest.approx([np.pi, np.pi / 2, 0.0])
+    assert 5 <= len(validation) <= 6
+    others = {s.name for s in _lib('train') + _lib('novel') + symmetric}
+    assert not {s.name for s in validation} & others
+    for spec in symmetric + validation:
+        size = np.ptp(spec.footprint(), axis=0).max()
+        assert 0.06 <= size <= 0.14, spec.name
+        assert 0.03 <= spec.height <= 0.05 and 0.2 <= spec.mass <= 0.6
+        assert objects.spec_from_dict(spec.to_dict()) == spec
+
+
+def test_symmetry_defaults_to_none_and_the_footprint_must_have_it():
+    box = {'name': 'box', 'shape': 'polygon', 'height': 0.03, 'mass': 0.3, 'friction': 0.5,
+           'vertices': [[-0.06, -0.02], [0.06, -0.02], [0.06, 0.02], [-0.06, 0.02]]}
+    assert objects.spec_from_dict(box).symmetry == 1
+    assert 'symmetry' not in objects.spec_from_dict(box).to_dict()
+    assert objects.spec_from_dict({**box, 'symmetry': 2}).symmetry == 2
+    with pytest.raises(ValueError, match='does not have symmetry 4'):
+        objects.spec_from_dict({**box, 'symmetry': 4})       # a long box is not a square
+    with pytest.raises(ValueError, match="needs shape 'circle'"):
+        objects.spec_from_dict({**box, 'symmetry': 'continuous'})
+    for bad in (0, -2, 2.5, True, 'round', None):
+        with pytest.raises(ValueError, match='integer order >= 1'):
+            objects.spec_from_dict({**box, 'symmetry': bad})
+    disc = {'name': 'disc', 'shape': 'circle', 'radius': 0.04, 'height': 0.03, 'mass': 0.3,
+            'friction': 0.5, 'symmetry': 'continuous'}
+    assert objects.spec_from_dict(disc).symmetry_period() == 0.0
+
+
+def test_randomize_keeps_symmetry_only_where_the_variant_has_it():
+    square = {s.name: s for s in _lib('symmetric')}['square']
+    kept = [objects.randomize(square, np.random.default_rng(s)).symmetry for s in range(10)]
+    assert set(kept) == {1}                  # a stretched square is no square
+    disc = {s.name: s for s in _lib('symmetric')}['disc']
+    assert objects.randomize(disc, np.random.default_rng(0)).symmetry == 'continuous'
+
+
 def test_design_md_example_parses():
     specs = objects.specs_from_yaml("""
 objects:

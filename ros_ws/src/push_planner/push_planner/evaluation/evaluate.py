@@ -5,7 +5,9 @@ initial and target poses; stage 1 until the position region, then at most 26 sta
 region +-5 cm, +-10 deg, judged on the simulator's ground truth (metrics.py). Fast path (default):
 run_episode in `--workers` spawned processes, one PushWorld (fast mode) each. `--via-ros`: the
 node graph over DDS (trials.RosTrialRunner). `--compare-paths N`: N trials through both paths,
-agreement of outcome in compare.json.
+agreement of outcome in compare.json. Symmetric objects are scored modulo their YAML symmetry;
+every failed trial gets one cause (failures.py); acc, efforts and stage-2 pushes carry 95 %
+intervals (statistics.py).
 
 Writes to --out (default out/eval/<method>): results.json (docs/INTERFACES.md "Evaluation output" plus
 more keys), trials.jsonl (one record per trial) and results.md; with `--method all`, one folder
@@ -27,13 +29,13 @@ import torch
 from tqdm import tqdm
 
 from push_perception.transforms import wrap_angle
-from push_planner.evaluation import metrics
+from push_planner.evaluation import failures, metrics
 from push_planner.evaluation.methods import METHODS, Models, run_fast_trial
 from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES
 from push_planner.evaluation.results_table import method_table, summary_table
 from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
-from push_sim.objects import library_path, load_objects
+from push_sim.objects import LIBRARIES, library_path, load_objects
 
 ROS_METHODS = ('full', 'random', 'no-ppe', 'paper', 'paper-random', 'paper-no-ppe')
 DEFAULT_DOMAIN_ID = 77
@@ -78,7 +80,15 @@ def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, cand
                 out[i] = res
                 bar.update()
     bar.close()
-    return out
+    return with_symmetry(trials, out, specs)
+
+
+def with_symmetry(trials: list[TrialSpec], results: list, specs: list) -> list:
+    """The results, each record scored modulo its object's symmetry (ObjectSpec.symmetry)."""
+    symmetry = {s.name: s.symmetry for s in specs}
+    for t, r in zip(trials, results):
+        r.record.symmetry = symmetry[t.object_name]
+    return results
 
 
 def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, bool]:
@@ -104,19 +114,21 @@ def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candi
     with RosTrialRunner(specs, domain_id, models_dir, params, use_ppe) as runner:
         for t in tqdm(trials, desc=f'{method} (ros)', disable=not progress, file=sys.stderr):
             out.append(runner.run(t))
-    return out
+    return with_symmetry(trials, out, specs)
 
 
 def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
     """One line of trials.jsonl."""
     r = result.record
-    pos, yaw = metrics.pose_errors(r.final, r.target)
+    pos, yaw = metrics.pose_errors(r.final, r.target, r.symmetry)
+    success = metrics.succeeded(r)
     return {'object': trial.object_name, 'trial': trial.index, 'seed': trial.seed,
+            'symmetry': r.symmetry,
             'initial_frame_pose': list(trial.initial), 'pcom_offset': list(trial.pcom_offset),
             'goal': dataclasses.asdict(result.goal),
             'initial': list(r.initial), 'target': list(r.target), 'final': list(r.final),
-            'success': metrics.succeeded(r), 'planner_succeeded': result.planner_succeeded,
-            'reason': result.reason, 'final_position_error': pos, 'final_orientation_error': yaw,
+            'success': success, 'planner_succeeded': result.planner_succeeded,
+            'reason': result.reason, 'cause': failures.trial_cause(result, success), 'final_position_error': pos, 'final_orientation_error': yaw,
             'stage1_steps': sum(1 for s in r.steps if s.stage == 1),
             'stage2_steps': metrics.stage2_steps(r),
             'efforts': {k: list(metrics.efforts(r, k)) for k in metrics.READINGS},
@@ -148,19 +160,27 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
     """results.json of one method."""
     by_object: dict[str, list] = {}
     for t, r in zip(trials, results):
-        by_object.setdefault(t.object_name, []).append(r.record)
-    records = [r.record for r in results]
+        by_object.setdefault(t.object_name, []).append(r)
+
+    def summary_of(res: list) -> dict:
+        causes = [failures.trial_cause(r, metrics.succeeded(r.record)) for r in res]
+        return {**metrics.object_summary([r.record for r in res]),
+                'failures': failures.cause_counts(causes)}
+
+    by_symmetry = {t.object_name: r.record.symmetry for t, r in zip(trials, results)}
+
     planner_claims = sum(1 for r in results if r.planner_succeeded)
     return {'method': method, 'description': METHODS[method].description, 'seed': args.seed,
             'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
-            'trials_per_object': args.trials, 'candidates': args.candidates,
+            'library': args.objects or 'novel', 'trials_per_object': args.trials, 'candidates': args.candidates,
             'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
             'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': metrics.POSITION_TOLERANCE,
                          'orientation_tolerance_deg': metrics.ORIENTATION_TOLERANCE_DEG,
-                         'judged_on': 'simulator ground truth'},
-            'objects': {name: metrics.object_summary(recs) for name, recs in by_object.items()},
-            'overall': metrics.object_summary(records),
+                         'judged_on': 'simulator ground truth, yaw modulo the object symmetry'},
+            'objects': {name: {'symmetry': by_symmetry[name], **summary_of(res)}
+                        for name, res in by_object.items()},
+            'overall': summary_of(results),
             'planner_claimed_success': planner_claims,
             'wall_time_s': seconds}
 
@@ -238,7 +258,8 @@ def round_robin(trials: list[TrialSpec], n: int) -> list[TrialSpec]:
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog='evaluate', description=__doc__.splitlines()[0])
-    p.add_argument('--objects', default=None, help='object YAML (default: the novel library)')
+    p.add_argument('--objects', default=None,
+                   help=f"object YAML, or a library name ({', '.join(LIBRARIES)}; default: novel)")
     p.add_argument('--trials', type=int, default=100, help='trials per object')
     p.add_argument('--seed', type=int, default=0, help='base seed of the trials and the planner')
     p.add_argument('--workers', type=int, default=1, help='processes for the fast path')
@@ -266,7 +287,8 @@ def parse_args(argv=None) -> argparse.Namespace:
 def main(argv=None) -> int:
     args = parse_args(argv)
     torch.set_num_threads(1)
-    specs = load_objects(args.objects or library_path('novel'))
+    objects = args.objects or 'novel'
+    specs = load_objects(library_path(objects) if objects in LIBRARIES else objects)
     try:
         Models.load(args.models_dir)
     except WeightsError as err:

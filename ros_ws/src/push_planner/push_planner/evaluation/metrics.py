@@ -3,7 +3,10 @@
 A `TrialRecord` holds the true object poses as (cx, cy, yaw): the footprint centroid (m, `table`)
 and the yaw of the object's frame (rad). Success: the final centroid within 5 cm of the target
 centroid and the final yaw within 10 deg of the target yaw (i.e. the true yaw change within 10 deg
-of the asked change), whatever the planner believed.
+of the asked change), whatever the planner believed. A symmetric object (`TrialRecord.symmetry`,
+from its YAML: an order n or 'continuous') is scored modulo its symmetry: the yaw error is the
+distance to the nearest of the n yaws that look like the target (360/n deg apart), and 0 for a
+continuous one, whose orientation always counts as reached.
 
 Both efforts count only the N2 executed stage-2 pushes in the numerator (the paper: stage-1 steps
 are "not involved in calculations"). Two readings of the denominator:
@@ -36,6 +39,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from push_perception.transforms import wrap_angle
+from push_planner.evaluation import statistics
+from push_sim.objects import CONTINUOUS
 
 STAGE2 = 2
 POSITION_TOLERANCE = 0.05            # m, the paper's goal region
@@ -77,18 +82,30 @@ class TrialRecord:
     target: tuple
     final: tuple
     steps: list = field(default_factory=list)
+    symmetry: object = 1      # the object's rotational symmetry: an order n >= 1 or 'continuous'
 
 
-def pose_errors(pose, target) -> tuple[float, float]:
-    """(centroid distance (m), |yaw difference| (rad)) of a pose from the target."""
+def yaw_error(dyaw: float, symmetry=1) -> float:
+    """|yaw difference| (rad) modulo the symmetry: to the nearest equivalent yaw (0 if continuous)."""
+    if symmetry == CONTINUOUS:
+        return 0.0
+    if isinstance(symmetry, bool) or not isinstance(symmetry, int) or symmetry < 1:
+        raise ValueError(f"symmetry must be an order >= 1 or '{CONTINUOUS}', got {symmetry!r}")
+    period = 2 * math.pi / symmetry
+    e = math.fmod(abs(wrap_angle(dyaw)), period)
+    return min(e, period - e)
+
+
+def pose_errors(pose, target, symmetry=1) -> tuple[float, float]:
+    """(centroid distance (m), yaw error (rad) modulo the symmetry) of a pose from the target."""
     return (math.hypot(pose[0] - target[0], pose[1] - target[1]),
-            abs(wrap_angle(pose[2] - target[2])))
+            yaw_error(pose[2] - target[2], symmetry))
 
 
 def succeeded(trial: TrialRecord, position_tolerance: float = POSITION_TOLERANCE,
               orientation_tolerance_deg: float = ORIENTATION_TOLERANCE_DEG) -> bool:
-    """Whether the final true pose is inside the goal region around the target."""
-    pos, yaw = pose_errors(trial.final, trial.target)
+    """Whether the final true pose is inside the goal region around the target (modulo symmetry)."""
+    pos, yaw = pose_errors(trial.final, trial.target, trial.symmetry)
     return pos <= position_tolerance and yaw <= math.radians(orientation_tolerance_deg)
 
 
@@ -106,8 +123,8 @@ def stage2_path(trial: TrialRecord) -> tuple[float, float]:
 
 def error_removed(trial: TrialRecord) -> tuple[float, float]:
     """(rotation (rad), translation (m)) error removed from goal time to the end (may be < 0)."""
-    pos0, yaw0 = pose_errors(trial.initial, trial.target)
-    pos1, yaw1 = pose_errors(trial.final, trial.target)
+    pos0, yaw0 = pose_errors(trial.initial, trial.target, trial.symmetry)
+    pos1, yaw1 = pose_errors(trial.final, trial.target, trial.symmetry)
     return yaw0 - yaw1, pos0 - pos1
 
 
@@ -166,11 +183,23 @@ def planning_time_stats(trials: list) -> dict:
     return out
 
 
+def intervals(trials: list) -> dict:
+    """95 % intervals: acc (Wilson), stage-2 pushes and both efforts under both readings (bootstrap)."""
+    out = {'acc': statistics.wilson(sum(1 for t in trials if succeeded(t)), len(trials)),
+           'stage2_steps': statistics.bootstrap_mean([stage2_steps(t) for t in trials])}
+    for reading in READINGS:
+        pairs = [efforts(t, reading) for t in trials]
+        out[reading] = {name: statistics.bootstrap_mean([p[i] for p in pairs])
+                        for i, name in enumerate(('rotation_effort', 'translation_effort'))}
+    return out
+
+
 def object_summary(trials: list, max_steps: int = 26) -> dict:
     """Everything results.json reports for one object (docs/INTERFACES.md keys first)."""
     readings = {r: effort_summary(trials, r) for r in READINGS}
     return {'trials': len(trials),
             'acc': sum(1 for t in trials if succeeded(t)) / len(trials) if trials else float('nan'),
+            'intervals': intervals(trials),
             **readings[PRIMARY_READING],
             'stage2_steps': stats([stage2_steps(t) for t in trials]),
             'effort_readings': readings,

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+from push_planner.evaluation.failures import CAUSES
+
 # The paper's table: object id -> rotation effort, translation effort (mean, std, max, min), acc.
 PAPER_TABLE = {
     1: ((1.19, 0.69, 6.57, 0.54), (0.56, 0.47, 3.00, 0.22), 0.97),
@@ -21,6 +23,51 @@ def fmt(value, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return '-'
     return f'{value:.{digits}f}'
+
+
+def interval(est: dict, key: str = 'mean', digits: int = 2) -> str:
+    """'value [low, high]' of an interval estimate ('-' when there is none)."""
+    if est.get('n', 0) == 0:
+        return '-'
+    return f"{fmt(est[key], digits)} [{fmt(est['low'], digits)}, {fmt(est['high'], digits)}]"
+
+
+INTERVAL_HEADER = ('| object | symmetry | trials | acc [95 % Wilson] | stage-2 pushes | rot (removed) '
+                   '| trans (removed) | rot (path) | trans (path) |\n'
+                   '|---|---|---|---|---|---|---|---|---|')
+
+
+def interval_row(name: str, obj: dict, prefix: str = '') -> str:
+    """One row of INTERVAL_HEADER (means with 95 % bootstrap intervals)."""
+    iv = obj['intervals']
+    cells = [*([prefix] if prefix else []), name, str(obj.get('symmetry', '-')), str(obj['trials']),
+             interval(iv['acc'], 'rate'), interval(iv['stage2_steps'], digits=1),
+             *(interval(iv[r][e]) for r in ('removed', 'path')
+               for e in ('rotation_effort', 'translation_effort'))]
+    return '| ' + ' | '.join(cells) + ' |'
+
+
+def interval_table(results: dict) -> list[str]:
+    """Per object and overall: acc, stage-2 pushes and efforts with their 95 % intervals."""
+    return [INTERVAL_HEADER, *(interval_row(n, o) for n, o in results['objects'].items()),
+            interval_row('**all**', results['overall'])]
+
+
+CAUSE_HEADER = ('| object | failed | ' + ' | '.join(CAUSES) + ' |\n'
+                + '|---|---|' + '---|' * len(CAUSES))
+
+
+def cause_row(name: str, obj: dict, prefix: str = '') -> str:
+    counts = obj['failures']
+    cells = [*([prefix] if prefix else []), name, str(sum(counts.values())),
+             *(str(counts.get(c, 0)) for c in CAUSES)]
+    return '| ' + ' | '.join(cells) + ' |'
+
+
+def cause_table(results: dict) -> list[str]:
+    """Failed trials (ground truth) per object, by cause (failures.py)."""
+    return [CAUSE_HEADER, *(cause_row(n, o) for n, o in results['objects'].items()),
+            cause_row('**all**', results['overall'])]
 
 
 def effort_cells(summary: dict) -> list[str]:
@@ -43,7 +90,12 @@ def paper_rows() -> list[str]:
 def method_table(results: dict) -> str:
     """results.md: our table under both effort readings, then the paper's."""
     lines = [f"# Evaluation: method `{results['method']}` ({results['path']} path, seed "
-             f"{results['seed']}, {results['trials_per_object']} trials per object)", '']
+             f"{results['seed']}, {results['trials_per_object']} trials per object)", '',
+             '## Success, stage-2 pushes and efforts with 95 % intervals', '',
+             *interval_table(results), '',
+             'Means with 95 % bootstrap intervals; rotation effort in steps per 10 deg, translation '
+             'effort in steps per cm.', '',
+             '## Causes of the failed trials', '', *cause_table(results), '']
     for reading in ('removed', 'path'):
         title = {'removed': 'Efforts per unit of initial error removed (the paper\'s reading)',
                  'path': 'Efforts per unit of stage-2 motion (path reading)'}[reading]

@@ -3,8 +3,8 @@
 Trial i of object k is drawn from its own seed `trial_seed(seed, k, i)`, so every method sees the
 same initial pose, target pose and PCOM. Both poses put the footprint centroid uniformly in the
 object workspace |x|, |y| <= 0.25 m shrunk by the footprint's radius about its centroid (the whole
-object stays inside), with a uniform yaw; a target whose goal region already holds the initial
-pose is drawn again. The planner's goal (ARCHITECTURE.md) is the target centroid and the target
+object stays inside), with a uniform yaw; a target whose goal region (modulo the object's
+symmetry) already holds the initial pose is drawn again. The planner's goal (ARCHITECTURE.md) is the target centroid and the target
 yaw minus the true yaw when the goal is sent.
 
 `RosTrialRunner` runs trials through the real node graph: sim (fast mode), perception, PPE and
@@ -93,7 +93,7 @@ def sample_trial(spec: ObjectSpec, object_index: int, trial_index: int, seed: in
     start = draw()
     for _ in range(MAX_TARGET_DRAWS):
         target = draw()
-        pos, yaw = pose_errors(start, target)
+        pos, yaw = pose_errors(start, target, spec.symmetry)
         if pos > POSITION_TOLERANCE or yaw > math.radians(ORIENTATION_TOLERANCE_DEG):
             break
     offset = spec.pcom_offset()
