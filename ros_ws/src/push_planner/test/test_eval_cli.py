@@ -7,6 +7,8 @@ import torch
 pytest.importorskip('pybullet')
 from push_planner.models.cap import CAP  # noqa: E402
 from push_planner.evaluation.evaluate import main  # noqa: E402
+from push_planner.evaluation.failures import CAUSES  # noqa: E402
+from push_planner.evaluation.methods import METHODS  # noqa: E402
 from push_planner.models.fde import FDE  # noqa: E402
 from push_planner.models.ppe import PPE  # noqa: E402
 from push_planner.models.weights import save_model  # noqa: E402
@@ -20,6 +22,10 @@ BOX = """objects:
     friction: 0.5
     pcom: random
 """
+DISC = """objects:
+  - {name: disc, shape: circle, radius: 0.04, height: 0.03, mass: 0.3, friction: 0.5,
+     pcom: random, symmetry: continuous}
+"""
 DESIGN_STATS = {'mean', 'std', 'max', 'min'}
 
 
@@ -29,11 +35,12 @@ def setup(tmp_path):
     for name, model in (('cap', CAP()), ('fde', FDE()), ('ppe', PPE())):
         save_model(model, tmp_path / 'models' / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
     (tmp_path / 'box.yaml').write_text(BOX)
+    (tmp_path / 'disc.yaml').write_text(DISC)
     return tmp_path
 
 
-def _run(tmp_path, *extra):
-    return main(['--objects', str(tmp_path / 'box.yaml'), '--models-dir', str(tmp_path / 'models'),
+def _run(tmp_path, *extra, objects='box.yaml'):
+    return main(['--objects', str(tmp_path / objects), '--models-dir', str(tmp_path / 'models'),
                  '--candidates', '40', '--quiet', *extra])
 
 
@@ -57,6 +64,15 @@ def test_evaluate_writes_results_in_the_design_shape(setup):
         assert t['steps'][0]['before'] == t['initial'] and t['steps'][-1]['after'] == t['final']
     assert obj['stage2_steps']['max'] == max(t['stage2_steps'] for t in lines)
     assert '| box |' in (out / 'results.md').read_text()
+    # One cause per failed trial (none for a success), counted per object.
+    for t in lines:
+        assert (t['cause'] is None) == t['success'] and (t['cause'] is None or t['cause'] in CAUSES)
+    assert list(obj['failures']) == list(CAUSES)
+    assert sum(obj['failures'].values()) == sum(not t['success'] for t in lines)
+    iv = obj['intervals']
+    assert iv['acc']['n'] == 2 and iv['acc']['low'] <= obj['acc'] <= iv['acc']['high']
+    assert iv['stage2_steps']['mean'] == pytest.approx(obj['stage2_steps']['mean'])
+    assert set(iv['removed']) == set(iv['path']) == {'rotation_effort', 'translation_effort'}
     # Reproducible: the same seed gives the same trials and outcomes.
     again = setup / 'again'
     assert _run(setup, '--trials', '1', '--out', str(again), '--method', 'full') == 0
@@ -70,7 +86,7 @@ def test_evaluate_all_methods_share_trials_and_write_a_summary(setup):
     assert _run(setup, '--trials', '1', '--out', str(out), '--method', 'all',
                 '--oracle-candidates', '8') == 0
     summary = json.loads((out / 'summary.json').read_text())
-    assert set(summary) == {'full', 'random', 'no-ppe', 'oracle-pcom', 'oracle-model'}
+    assert set(summary) == set(METHODS)
     goals = {m: json.loads((out / m / 'trials.jsonl').read_text())['goal'] for m in summary}
     assert len({json.dumps(g) for g in goals.values()}) == 1          # identical trials
     oracle = json.loads((out / 'oracle-model' / 'trials.jsonl').read_text())
@@ -83,3 +99,13 @@ def test_evaluate_refuses_missing_models_and_ros_only_methods(setup, capsys):
     assert 'cannot load weights' in capsys.readouterr().err
     assert _run(setup, '--via-ros', '--method', 'oracle-model') == 1
     assert 'cannot run through the node graph' in capsys.readouterr().err
+
+
+@pytest.mark.timeout(240)
+def test_a_disc_is_scored_without_its_orientation(setup):
+    out = setup / 'disc'
+    assert _run(setup, '--trials', '1', '--out', str(out), objects='disc.yaml') == 0
+    trial = json.loads((out / 'trials.jsonl').read_text())
+    assert trial['symmetry'] == 'continuous' and trial['final_orientation_error'] == 0.0
+    assert trial['success'] == (trial['final_position_error'] <= 0.05)
+    assert json.loads((out / 'results.json').read_text())['objects']['disc']['symmetry'] == 'continuous'
