@@ -18,11 +18,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'ros_ws' / 'src' / 'push_planner'))
-from push_perception.transforms import wrap_angle  # noqa: E402
-from push_planner.evaluation import metrics  # noqa: E402
-from push_planner.evaluation.results_table import HEADER, fmt, object_row, paper_rows  # noqa: E402
+from push_planner.evaluation import failures, metrics, statistics  # noqa: E402
+from push_planner.evaluation.results_table import (CAUSE_HEADER, COMPARISON_HEADER,  # noqa: E402
+                                                   HEADER, INTERVAL_HEADER, cause_row,
+                                                   comparison_cells, fmt, interval, interval_row,
+                                                   object_row, paper_rows)
 
-METHOD_ORDER = ('full', 'random', 'no-ppe', 'oracle-pcom', 'oracle-model')
+METHOD_ORDER = ('paper', 'full', 'paper-random', 'random', 'paper-no-ppe', 'no-ppe',
+                'paper-oracle-pcom', 'oracle-pcom', 'paper-oracle-model', 'oracle-model')
+FAILURE_TEXT = failures.__doc__.split('\n\n', 1)[1].strip()
 
 DIFFERENCES = """\
 - Objects: the paper's four novel objects are shown only in a figure; ours are push_sim's novel
@@ -43,8 +47,13 @@ DIFFERENCES = """\
   chosen on the non-symmetric training objects (seed 100), not on these novel objects.
 - The planner declares success 1 cm and 2 deg inside the goal region, a margin for its mask-based
   estimate; success is still judged on the ground truth at +-5 cm and +-10 deg.
-- None of the four novel objects is rotationally symmetric: for a symmetric shape a mask-defined
-  goal has several true yaws, which the ground-truth yaw check above would count as failures."""
+- None of the four novel objects is rotationally symmetric. The symmetric objects (a long box, a
+  square, a disc) are reported in their own table, their yaw judged modulo the symmetry that their
+  YAML declares (`symmetry`), since a mask-defined goal has several equally good true yaws.
+- Statistics: the paper reports means without intervals; ours carry 95 % intervals and every
+  comparison is paired on the same trials.
+- Tuning: thresholds and hyper-parameters are chosen on the training objects or on push_sim's
+  validation library (`validation.yaml`, shapes of our own), never on the objects reported here."""
 
 
 def load_results(eval_dir: pathlib.Path) -> dict:
@@ -105,11 +114,11 @@ def wrong_way_line(trials_path: pathlib.Path) -> list[str]:
     counts: dict[str, list[int]] = {}
     for line in trials_path.read_text().splitlines():
         trial = json.loads(line)
-        target = trial['target'][2]
+        target, symmetry = trial['target'][2], trial.get('symmetry', 1)
         for step in trial['steps']:
             if step['stage'] == 2:
-                before = abs(wrap_angle(step['before'][2] - target))
-                after = abs(wrap_angle(step['after'][2] - target))
+                before = metrics.yaw_error(step['before'][2] - target, symmetry)
+                after = metrics.yaw_error(step['after'][2] - target, symmetry)
                 counts.setdefault(trial['object'], [0, 0])[0] += int(after > before)
                 counts[trial['object']][1] += 1
     parts = [f'{name} {fmt(wrong / total if total else None)} of {total}'
@@ -130,37 +139,145 @@ def timing_table(results: dict) -> list[str]:
     return lines
 
 
-def _claim(results: dict, a: str, b: str, what: str) -> str:
-    """One line comparing method a with baseline b on acc and both headline efforts."""
-    if a not in results or b not in results:
-        return f'- {what}: not measured (needs `{a}` and `{b}`).'
-    ra, rb = results[a]['overall'], results[b]['overall']
-    d_acc = ra['acc'] - rb['acc']
-    d_rot = ra['rotation_effort']['mean'] - rb['rotation_effort']['mean']
-    d_tr = ra['translation_effort']['mean'] - rb['translation_effort']['mean']
-    better = sum([d_acc > 0.02, d_rot < -0.1, d_tr < -0.1])
-    worse = sum([d_acc < -0.02, d_rot > 0.1, d_tr > 0.1])
-    verdict = ('confirmed' if better and not worse else 'refuted' if worse and not better
-               else 'not shown (differences within noise)' if not better and not worse else 'mixed')
-    na, nb = results[a]['trials_per_object'], results[b]['trials_per_object']
-    trials = (f'the same {na} trials per object' if na == nb else
-              f'{na} vs {nb} trials per object, the fewer being the first of the same seeded sequence')
-    return (f'- {what}: **{verdict}**. `{a}` against `{b}` ({trials}): acc {fmt(ra["acc"])} vs '
-            f'{fmt(rb["acc"])}, rotation effort {fmt(ra["rotation_effort"]["mean"])} vs '
-            f'{fmt(rb["rotation_effort"]["mean"])}, translation effort '
-            f'{fmt(ra["translation_effort"]["mean"])} vs {fmt(rb["translation_effort"]["mean"])} '
-            '(paper\'s reading; "confirmed" needs acc +0.02 or an effort -0.1 without the opposite).')
+def load_trials(eval_dir: pathlib.Path, method: str) -> list[dict]:
+    """The trials.jsonl records of a method ([] when it did not run)."""
+    path = eval_dir / method / 'trials.jsonl'
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
-def findings(results: dict) -> list[str]:
-    return ['## The paper\'s claims, by our numbers', '',
-            _claim(results, 'full', 'random', 'CAP samples better candidates than uniform sampling'),
-            _claim(results, 'full', 'no-ppe', 'The PPE\'s PCOM helps over PCOM = VCOM'),
-            _claim(results, 'oracle-pcom', 'full', 'A perfect PCOM would help further'),
-            _claim(results, 'oracle-model', 'full', 'A perfect forward model would help further'), '']
+def of_object(rows: list[dict], name: str | None) -> list[dict]:
+    return rows if name is None else [r for r in rows if r['object'] == name]
+
+
+# (claim, a, b): "a is better than b" (higher acc, fewer stage-2 pushes, lower efforts).
+CLAIMS = (('CAP samples better candidates than uniform sampling', '{p}', '{r}'),
+          ("The PPE's PCOM helps over PCOM = VCOM", '{p}', '{n}'),
+          ('A perfect PCOM would help further', '{o}', '{p}'),
+          ('A perfect forward model would help further', '{m}', '{p}'))
+PLANNER_NAMES = {'paper': {'p': 'paper', 'r': 'paper-random', 'n': 'paper-no-ppe',
+                           'o': 'paper-oracle-pcom', 'm': 'paper-oracle-model'},
+                 'full': {'p': 'full', 'r': 'random', 'n': 'no-ppe', 'o': 'oracle-pcom',
+                          'm': 'oracle-model'}}
+
+
+def claims_section(trials: dict) -> list[str]:
+    """The paper's claims, each judged on paired intervals of the same trials."""
+    lines = ["## The paper's claims, paired on the same trials", '',
+             'Each claim "a is better than b" is judged on the trials both methods ran (matched by '
+             'object and trial index): the paired 95 % bootstrap interval of the difference a - b in '
+             'acc, mean stage-2 pushes and both efforts (paper\'s reading; only trials where both '
+             'have a value). A measure confirms the claim when its interval lies wholly on the '
+             'better side of zero (acc up; pushes, efforts down) and refutes it when wholly on the '
+             'other side; otherwise it cannot tell them apart. The claim is **confirmed** '
+             '(**refuted**) when some measure confirms (refutes) it and none does the opposite, '
+             '**mixed** when both happen, else **not distinguishable**.', '',
+             '| claim | planner | a | b | verdict | ' + COMPARISON_HEADER[2:], '|---' * 13 + '|']
+    for claim, a_t, b_t in CLAIMS:
+        for planner, names in PLANNER_NAMES.items():
+            a, b = a_t.format(**names), b_t.format(**names)
+            if not trials.get(a) or not trials.get(b):
+                lines.append(f'| {claim} | {planner} | `{a}` | `{b}` | not measured |'
+                             + ' - |' * 8)
+                continue
+            c = statistics.compare_methods(trials[a], trials[b])
+            v = statistics.claim_verdict(statistics.comparison_verdicts(c).values())
+            lines.append(f'| {claim} | {planner} | `{a}` | `{b}` | **{v}** | '
+                         + ' | '.join(comparison_cells(c)) + ' |')
+    return lines + ['']
+
+
+def paired_by_object(title: str, intro: str, pairs: list, trials: dict) -> list[str]:
+    """One table per (a, b) pair: per object and overall, paired on the trials both ran."""
+    lines = [title, '', intro, '']
+    for a, b in pairs:
+        if not trials.get(a) or not trials.get(b):
+            lines += [f'`{a}` against `{b}`: not measured (needs both).', '']
+            continue
+        names = list(dict.fromkeys(r['object'] for r in trials[a]))
+        lines += [f'`{a}` (a) against `{b}` (b):', '',
+                  '| object | acc a [95 % Wilson] | acc b [95 % Wilson] | verdict | '
+                  + COMPARISON_HEADER[2:], '|---' * 12 + '|']
+        for name in [*names, None]:
+            ra, rb = of_object(trials[a], name), of_object(trials[b], name)
+            c = statistics.compare_methods(ra, rb)
+            matched = statistics.match_trials(ra, rb)
+            acc = [statistics.wilson(sum(pair[i]['success'] for pair in matched), len(matched))
+                   for i in (0, 1)]
+            v = statistics.claim_verdict(statistics.comparison_verdicts(c).values())
+            lines.append(f"| {name or '**all**'} | {interval(acc[0], 'rate')} | "
+                         f"{interval(acc[1], 'rate')} | {v} | " + ' | '.join(comparison_cells(c)) + ' |')
+        lines.append('')
+    return lines
+
+
+def full_vs_paper(trials: dict) -> list[str]:
+    return paired_by_object(
+        '## `full` against `paper` on the same trials',
+        'This project\'s planner (`full`) against the paper\'s method (`paper`), per object, on '
+        'the same seeded trials; "stage-2 pushes a / b" is the ratio of the mean stage-2 pushes '
+        'with its paired 95 % bootstrap interval; verdict as for the claims ("a is better").',
+        [('full', 'paper')], trials)
+
+
+def oracle_section(trials: dict) -> list[str]:
+    return paired_by_object(
+        '## The simulator as the forward model (ceilings), paired',
+        'The oracle-model methods ran the first trials of the same seeded sequence; each is compared '
+        'with its planner on exactly those trials.',
+        [('oracle-model', 'full'), ('paper-oracle-model', 'paper')], trials)
+
+
+def with_method_column(header: str) -> list[str]:
+    """A table header (title and separator lines) with a leading 'method' column."""
+    title, separator = header.splitlines()
+    return ['| method ' + title, '|---' + separator]
+
+
+def interval_section(results: dict) -> list[str]:
+    lines = ['## Success, stage-2 pushes and efforts with 95 % intervals', '',
+             'acc with its 95 % Wilson interval; mean stage-2 pushes and efforts (rotation: steps '
+             'per 10 deg, translation: steps per cm) with 95 % bootstrap intervals.', '',
+             *with_method_column(INTERVAL_HEADER)]
+    for method, res in results.items():
+        lines += [interval_row(n, o, f'`{method}`') for n, o in res['objects'].items()]
+        lines.append(interval_row('**all**', res['overall'], f'`{method}`'))
+    return lines + ['']
+
+
+def cause_section(results: dict, title: str = '## Causes of the failed trials',
+                  intro: str = 'Every trial that failed on ground truth gets one cause '
+                               '(`push_planner.evaluation.failures`). ' + FAILURE_TEXT) -> list[str]:
+    lines = [title, '', intro, '', *with_method_column(CAUSE_HEADER)]
+    for method, res in results.items():
+        lines += [cause_row(n, o, f'`{method}`') for n, o in res['objects'].items()]
+        lines.append(cause_row('**all**', res['overall'], f'`{method}`'))
+    return lines + ['']
+
+
+def symmetric_section(eval_dir: pathlib.Path) -> list[str]:
+    """The symmetric objects (out/eval/symmetric/<method>), scored modulo their symmetry."""
+    sym_dir = eval_dir / 'symmetric'
+    results = load_results(sym_dir)
+    if not results:
+        return []
+    trials = {m: load_trials(sym_dir, m) for m in results}
+    lines = ['## Symmetric objects, scored modulo their symmetry', '',
+             'push_sim\'s symmetric library (`symmetric.yaml`): the yaw error is taken to the nearest '
+             'of the yaws that look like the target (a long box: 180 deg apart, a square: 90 deg); '
+             'the disc\'s orientation always counts as reached, so its stage-2 pushes should be '
+             'none once its position is reached.', '']
+    lines += interval_section(results)[4:]
+    lines += cause_section(results, '### Causes of the failed trials (symmetric objects)',
+                           'Causes as defined above.')
+    lines += paired_by_object('### `full` against `paper` on the symmetric objects', 'Paired on '
+                              'the same trials.', [('full', 'paper')], trials)
+    return lines
 
 
 def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
+    trials = {m: load_trials(eval_dir, m) for m in results}
     reasoning = metrics.__doc__.split('\n\n', 1)[1].strip()
     lines = ['# Results', '',
              'Generated by `python scripts/results_doc.py` from `out/eval/*/results.json` '
@@ -168,7 +285,11 @@ def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
              '## Metrics', '', reasoning, '',
              'Tables: rotation effort in steps per 10 deg, translation effort in steps per cm, '
              '`(removed)` rows use the paper\'s reading, `(path)` rows the path reading; n: trials in '
-             'each effort statistic.', '', *findings(results), '## Per method, beside the paper', '']
+             'each effort statistic.', '', '## Statistics', '',
+             statistics.__doc__.split('\n\n', 1)[1].strip(), '',
+             *claims_section(trials), *full_vs_paper(trials), *oracle_section(trials),
+             *interval_section(results), *cause_section(results), *symmetric_section(eval_dir),
+             '## Per method, beside the paper', '']
     for method, res in results.items():
         lines += method_section(method, res, eval_dir)
     lines += ['## Success against the stage-2 step budget', '',

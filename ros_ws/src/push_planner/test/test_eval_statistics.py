@@ -59,6 +59,8 @@ def test_paired_null_difference_is_not_distinguishable_and_none_pairs_are_droppe
     c = st.paired(a, b)
     assert c['n'] == 78 and c['low'] < 0 < c['high']
     assert st.verdict(c, 'higher') == st.NOT_DISTINGUISHABLE
+    few = st.paired([1.0, 1.1, 1.2], [0.0, 0.1, 0.2])            # +1 on each of 3 trials
+    assert few['low'] == pytest.approx(1.0) and st.verdict(few, 'higher') == st.NOT_DISTINGUISHABLE
     with pytest.raises(ValueError, match='equal lengths'):
         st.paired([1.0], [1.0, 2.0])
 

@@ -124,3 +124,27 @@ def summary_table(all_results: dict) -> str:
                 fmt(r['path']['rotation_effort']['mean']), fmt(r['path']['translation_effort']['mean']),
                 fmt(obj['stage2_steps']['mean'], 1), fmt(t.get('median'), 1)]) + ' |')
     return '\n'.join(lines) + '\n'
+
+
+def signed_interval(c: dict, key: str = 'diff', digits: int = 2) -> str:
+    """'+d [+low, +high]' of a paired comparison ('-' when no trial pairs)."""
+    if c.get('n', 0) == 0:
+        return '-'
+    if any(v is None or math.isnan(v) for v in (c[key], c['low'], c['high'])):
+        return '-'
+    return f"{c[key]:+.{digits}f} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}]"
+
+
+COMPARISON_HEADER = ('| paired trials | acc a - b | stage-2 pushes a - b | stage-2 pushes a / b '
+                     '| rot (removed) a - b | trans (removed) a - b | rot (path) a - b '
+                     '| trans (path) a - b |')
+
+
+def comparison_cells(c: dict) -> list[str]:
+    """The cells of COMPARISON_HEADER for statistics.compare_methods' result."""
+    ratio = c['stage2_ratio']
+    ratio_cell = '-' if ratio['n'] == 0 or math.isnan(ratio['ratio']) else \
+        f"{ratio['ratio']:.2f} [{ratio['low']:.2f}, {ratio['high']:.2f}]"
+    return [str(c['n']), signed_interval(c['acc']), signed_interval(c['stage2_steps'], digits=1),
+            ratio_cell, *(signed_interval(c[r][e]) for r in ('removed', 'path')
+                          for e in ('rotation_effort', 'translation_effort'))]

@@ -4,7 +4,8 @@
 - `bootstrap_mean`: the mean with a 95 % percentile-bootstrap interval (efforts, stage-2 pushes).
 - `paired`: two methods on the same trials (matched by object and trial index): the mean of the
   per-trial differences a - b with a 95 % paired-bootstrap interval; `verdict` says a claim is
-  "confirmed" or "refuted" only when that interval excludes zero.
+  "confirmed" or "refuted" only when that interval excludes zero, and from at least
+  `MIN_PAIRS` paired trials (a bootstrap of fewer says nothing).
 - `paired_ratio`: mean(a) / mean(b) over the same trials, with a paired-bootstrap interval.
 
 Every bootstrap draws `resamples` resamples of the trials with `np.random.default_rng(seed)`, so
@@ -19,6 +20,9 @@ import numpy as np
 Z95 = 1.959963984540054          # the standard normal's 97.5 % quantile
 RESAMPLES = 4000
 SEED = 0
+MIN_PAIRS = 10
+READINGS = ('removed', 'path')
+EFFORTS = ('rotation_effort', 'translation_effort')
 CONFIRMED, REFUTED, NOT_DISTINGUISHABLE = 'confirmed', 'refuted', 'not distinguishable'
 
 
@@ -95,11 +99,12 @@ def paired_ratio(a, b, resamples: int = RESAMPLES, seed: int = SEED) -> dict:
 
 def verdict(comparison: dict, better: str) -> str:
     """'confirmed' when the paired interval of a - b lies wholly on the `better` side of zero
-    ('higher' or 'lower'), 'refuted' when wholly on the other side, else 'not distinguishable'."""
+    ('higher' or 'lower'), 'refuted' when wholly on the other side, else 'not distinguishable'
+    (always so from fewer than MIN_PAIRS trials)."""
     if better not in ('higher', 'lower'):
         raise ValueError(f"better must be 'higher' or 'lower', got {better!r}")
     low, high = comparison['low'], comparison['high']
-    if comparison['n'] == 0 or math.isnan(low) or math.isnan(high):
+    if comparison['n'] < MIN_PAIRS or math.isnan(low) or math.isnan(high):
         return NOT_DISTINGUISHABLE
     above, below = low > 0, high < 0
     if not (above or below):
@@ -115,9 +120,6 @@ def claim_verdict(verdicts) -> str:
         return 'mixed'
     return CONFIRMED if CONFIRMED in v else REFUTED if REFUTED in v else NOT_DISTINGUISHABLE
 
-
-READINGS = ('removed', 'path')
-EFFORTS = ('rotation_effort', 'translation_effort')
 
 
 def match_trials(rows_a: list, rows_b: list) -> list[tuple[dict, dict]]:
