@@ -128,7 +128,8 @@ def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
             'goal': dataclasses.asdict(result.goal),
             'initial': list(r.initial), 'target': list(r.target), 'final': list(r.final),
             'success': success, 'planner_succeeded': result.planner_succeeded,
-            'reason': result.reason, 'cause': failures.trial_cause(result, success), 'final_position_error': pos, 'final_orientation_error': yaw,
+            'reason': result.reason, 'cause': failures.trial_cause(result, success),
+            'final_position_error': pos, 'final_orientation_error': yaw,
             'stage1_steps': sum(1 for s in r.steps if s.stage == 1),
             'stage2_steps': metrics.stage2_steps(r),
             'efforts': {k: list(metrics.efforts(r, k)) for k in metrics.READINGS},
@@ -167,18 +168,18 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
         return {**metrics.object_summary([r.record for r in res]),
                 'failures': failures.cause_counts(causes)}
 
-    by_symmetry = {t.object_name: r.record.symmetry for t, r in zip(trials, results)}
-
+    library = args.objects or 'novel'
     planner_claims = sum(1 for r in results if r.planner_succeeded)
     return {'method': method, 'description': METHODS[method].description, 'seed': args.seed,
             'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
-            'library': args.objects or 'novel', 'trials_per_object': args.trials, 'candidates': args.candidates,
+            'library': library if library in LIBRARIES else display_path(library), 'trials_per_object': args.trials,
+            'candidates': args.candidates,
             'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
             'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': metrics.POSITION_TOLERANCE,
                          'orientation_tolerance_deg': metrics.ORIENTATION_TOLERANCE_DEG,
                          'judged_on': 'simulator ground truth, yaw modulo the object symmetry'},
-            'objects': {name: {'symmetry': by_symmetry[name], **summary_of(res)}
+            'objects': {name: {'symmetry': res[0].record.symmetry, **summary_of(res)}
                         for name, res in by_object.items()},
             'overall': summary_of(results),
             'planner_claimed_success': planner_claims,

@@ -4,8 +4,8 @@ Trial i of object k is drawn from its own seed `trial_seed(seed, k, i)`, so ever
 same initial pose, target pose and PCOM. Both poses put the footprint centroid uniformly in the
 object workspace |x|, |y| <= 0.25 m shrunk by the footprint's radius about its centroid (the whole
 object stays inside), with a uniform yaw; a target whose goal region (modulo the object's
-symmetry) already holds the initial pose is drawn again. The planner's goal (ARCHITECTURE.md) is the target centroid and the target
-yaw minus the true yaw when the goal is sent.
+symmetry) already holds the initial pose is drawn again. The planner's goal (ARCHITECTURE.md) is
+the target centroid and the target yaw minus the true yaw when the goal is sent.
 
 `RosTrialRunner` runs trials through the real node graph: sim (fast mode), perception, PPE and
 planner as subprocesses on their own ROS domain; per trial it resets the sim over /sim/reset,
