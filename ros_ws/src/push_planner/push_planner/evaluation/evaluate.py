@@ -223,7 +223,10 @@ def compare_paths(method: str, trials: list, specs: list, args, out_dir: pathlib
              'stage2_steps_fast': metrics.stage2_steps(f.record),
              'stage2_steps_ros': metrics.stage2_steps(r.record),
              'pushes_fast': len(f.record.steps), 'pushes_ros': len(r.record.steps),
-             'reason_fast': f.reason, 'reason_ros': r.reason, **pose_agreement(f.record, r.record)}
+             'reason_fast': f.reason, 'reason_ros': r.reason,
+             'cause_fast': failures.trial_cause(f, metrics.succeeded(f.record)),
+             'cause_ros': failures.trial_cause(r, metrics.succeeded(r.record)),
+             **pose_agreement(f.record, r.record)}
             for t, f, r in zip(trials, fast, ros)]
     agree = sum(1 for row in rows if row['success_fast'] == row['success_ros'])
     same_pushes = sum(1 for row in rows if row['pushes_fast'] == row['pushes_ros'])

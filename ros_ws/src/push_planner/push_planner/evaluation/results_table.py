@@ -111,7 +111,7 @@ def method_table(results: dict) -> str:
 def summary_table(all_results: dict) -> str:
     """summary.md: one row per method and object, both readings' means, planning time."""
     lines = ['# Evaluation summary', '',
-             '| method | object | acc | rot (removed) | trans (removed) | rot (path) | trans (path) '
+             '| method | object | acc [95 % Wilson] | rot (removed) | trans (removed) | rot (path) | trans (path) '
              '| stage-2 steps | stage-2 decision ms (median) |',
              '|---|---|---|---|---|---|---|---|---|']
     for method, res in all_results.items():
@@ -119,7 +119,7 @@ def summary_table(all_results: dict) -> str:
             r = obj['effort_readings']
             t = obj['planning_time_ms']['stage2']
             lines.append('| ' + ' | '.join([
-                method, name, fmt(obj['acc']),
+                method, name, interval(obj['intervals']['acc'], 'rate'),
                 fmt(r['removed']['rotation_effort']['mean']), fmt(r['removed']['translation_effort']['mean']),
                 fmt(r['path']['rotation_effort']['mean']), fmt(r['path']['translation_effort']['mean']),
                 fmt(obj['stage2_steps']['mean'], 1), fmt(t.get('median'), 1)]) + ' |')
