@@ -32,9 +32,12 @@ def _result(record, reason, claimed=False):
     ('stage 1: no push toward the goal fits the workspace', False, failures.NO_CANDIDATE),
     ('stage 2: stage 1 step limit 30 reached at 3.0 cm; none of 500 cap candidates touches the '
      'object inside the workspace', False, failures.NO_CANDIDATE),
+    ('stage 2: no candidate keeps the object in view', False, failures.NO_CANDIDATE),
     ('no PushResult for push 3 within 5.0 s', False, failures.TIMEOUT),
     ('no mask after push 3 within 2.0 s', False, failures.TIMEOUT),
     ('goal yaw is NaN', False, failures.OTHER),
+    ('goal (0.240, 0.100) would put the object (radius 6.0 cm) outside the camera view', False,
+     failures.OTHER),
 ])
 def test_every_failed_trial_gets_its_cause(reason, claimed, cause):
     assert not succeeded(MISSED)

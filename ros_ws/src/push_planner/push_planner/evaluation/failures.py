@@ -7,9 +7,10 @@ A failed trial's cause comes from what the planner reported (`TrialResult.planne
 - `step limit`: the stage-2 step limit or the episode's step cap ended it;
 - `rejected push`: the driver rejected or failed a push;
 - `object out of view`: the mask lost the object ('lost the object');
-- `no candidate`: no valid stage-2 candidate, or no stage-1 push fits;
+- `no candidate`: no valid stage-2 candidate (none touches the object, none keeps it in view), or
+  no stage-1 push fits;
 - `timeout`: no push result or no mask arrived in time;
-- `other`: anything else (e.g. a goal the planner refused).
+- `other`: anything else (e.g. a goal the planner refused as outside the camera view).
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ _PHRASES = (
     (STEP_LIMIT, ('stage 2 step limit', 'step cap')),
     (REJECTED_PUSH, ('push rejected', 'by the driver')),
     (OUT_OF_VIEW, ('lost the object',)),
-    (NO_CANDIDATE, ('no push toward', 'candidates touches')),
+    (NO_CANDIDATE, ('no push toward', 'candidates touches', 'no candidate keeps')),
     (TIMEOUT, ('no pushresult', 'no mask after')),
 )
 
