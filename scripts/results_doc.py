@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
 import sys
 
@@ -256,6 +257,23 @@ def cause_section(results: dict, title: str = '## Causes of the failed trials',
     return lines + ['']
 
 
+def pushes_after_position(method: str, rows: list[dict]) -> list[str]:
+    """For continuous-symmetry objects: the pushes made after the true centroid first entered the
+    goal region (what a planner that knows the symmetry does not need)."""
+    extra: dict[str, list[int]] = {}
+    for r in rows:
+        if r.get('symmetry') != 'continuous':
+            continue
+        inside = [math.dist(p[:2], r['target'][:2]) <= metrics.POSITION_TOLERANCE
+                  for p in [r['initial'], *(s['after'] for s in r['steps'])]]
+        first = inside.index(True) if True in inside else len(inside) - 1
+        extra.setdefault(r['object'], []).append(len(inside) - 1 - first)
+    lines = [f'`{method}`, {name}: pushes after its position was first inside the goal region: '
+             f'mean {fmt(sum(v) / len(v))}, max {max(v)}, over {len(v)} trials.'
+             for name, v in extra.items()]
+    return lines + [''] if lines else []
+
+
 def symmetric_section(eval_dir: pathlib.Path) -> list[str]:
     """The symmetric objects (out/eval/symmetric/<method>), scored modulo their symmetry."""
     sym_dir = eval_dir / 'symmetric'
@@ -269,6 +287,7 @@ def symmetric_section(eval_dir: pathlib.Path) -> list[str]:
              'the disc\'s orientation always counts as reached, so its stage-2 pushes should be '
              'none once its position is reached.', '']
     lines += interval_section(results)[4:]
+    lines += [line for m in results for line in pushes_after_position(m, trials[m])]
     lines += cause_section(results, '### Causes of the failed trials (symmetric objects)',
                            'Causes as defined above.')
     lines += paired_by_object('### `full` against `paper` on the symmetric objects', 'Paired on '

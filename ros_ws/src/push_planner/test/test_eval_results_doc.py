@@ -46,6 +46,7 @@ def test_the_document_judges_claims_on_paired_trials_and_skips_missing_methods(t
     _write(eval_dir, 'full', [(6, True) for _ in range(40)])                 # acc 1.0, 6 pushes
     _write(eval_dir, 'random', [(6, True) for _ in range(40)])               # ties with full
     _write(eval_dir / 'symmetric', 'full', [(3, True) for _ in range(20)], 'square', 4)
+    _write(eval_dir / 'symmetric', 'paper', [(3, True) for _ in range(10)], 'disc', 'continuous')
     out = tmp_path / 'docs' / 'RESULTS.md'
     assert _results_doc().main(['--eval-dir', str(eval_dir), '--out', str(out)]) == 0
     doc = out.read_text()
@@ -60,3 +61,6 @@ def test_the_document_judges_claims_on_paired_trials_and_skips_missing_methods(t
     assert causes.split('|')[4].strip() == '14'                             # all by step limit
     assert '## Symmetric objects' in doc and '| `full` | square | 4 | 20 |' in doc
     assert '`paper-oracle-model` against `paper`: not measured' in doc
+    # The disc's 3 stage-2 pushes all came after its position was inside the goal region.
+    assert '`paper`, disc: pushes after its position was first inside the goal region: mean 3.00, ' \
+           'max 3, over 10 trials.' in doc

@@ -172,7 +172,8 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
     planner_claims = sum(1 for r in results if r.planner_succeeded)
     return {'method': method, 'description': METHODS[method].description, 'seed': args.seed,
             'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
-            'library': library if library in LIBRARIES else display_path(library), 'trials_per_object': args.trials,
+            'library': library if library in LIBRARIES else display_path(library),
+            'trials_per_object': args.trials,
             'candidates': args.candidates,
             'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),

@@ -111,8 +111,8 @@ def method_table(results: dict) -> str:
 def summary_table(all_results: dict) -> str:
     """summary.md: one row per method and object, both readings' means, planning time."""
     lines = ['# Evaluation summary', '',
-             '| method | object | acc [95 % Wilson] | rot (removed) | trans (removed) | rot (path) | trans (path) '
-             '| stage-2 steps | stage-2 decision ms (median) |',
+             '| method | object | acc [95 % Wilson] | rot (removed) | trans (removed) | rot (path) '
+             '| trans (path) | stage-2 steps | stage-2 decision ms (median) |',
              '|---|---|---|---|---|---|---|---|---|']
     for method, res in all_results.items():
         for name, obj in [*res['objects'].items(), ('**all**', res['overall'])]:
