@@ -1,4 +1,4 @@
-# Nine training objects (DESIGN.md object YAML). Sizes 6-14 cm, heights 3-5 cm, masses 0.2-0.6 kg.
+# Nine training objects (docs/INTERFACES.md object YAML). Sizes 6-14 cm, heights 3-5 cm, masses 0.2-0.6 kg.
 # The PCOM is drawn at random per episode (push_sim.objects.sample_pcom).
 objects:
   - name: box_long
@@ -8,6 +8,7 @@ objects:
     mass: 0.4
     friction: 0.5
     pcom: random
+    symmetry: 2
   - name: box_square
     shape: polygon
     vertices: [[-0.04, -0.04], [0.04, -0.04], [0.04, 0.04], [-0.04, 0.04]]
@@ -15,6 +16,7 @@ objects:
     mass: 0.5
     friction: 0.45
     pcom: random
+    symmetry: 4
   - name: triangle
     shape: polygon
     vertices: [[-0.05, -0.035], [0.05, -0.035], [-0.05, 0.035]]
@@ -46,6 +48,7 @@ objects:
     mass: 0.4
     friction: 0.5
     pcom: random
+    symmetry: 4
   - name: ellipse
     shape: polygon
     vertices: [[0.0600, 0.0000], [0.0554, 0.0134], [0.0424, 0.0247], [0.0230, 0.0323],
@@ -56,6 +59,7 @@ objects:
     mass: 0.3
     friction: 0.4
     pcom: random
+    symmetry: 2
   - name: disk
     shape: circle
     radius: 0.04
@@ -63,6 +67,7 @@ objects:
     mass: 0.2
     friction: 0.4
     pcom: random
+    symmetry: continuous
   - name: trapezoid
     shape: polygon
     vertices: [[-0.055, -0.03], [0.055, -0.03], [0.03, 0.03], [-0.03, 0.03]]

@@ -1,4 +1,4 @@
-# Six validation objects for TUNING the planner (thresholds, hyper-parameters): shapes of this
+# Ten validation objects for TUNING the planner (thresholds, hyper-parameters): shapes of this
 # project's own, in neither train.yaml nor novel.yaml. Never reported as results. Sizes 7-14 cm,
 # heights 3-5 cm, masses 0.2-0.6 kg, like the other libraries.
 objects:
@@ -47,4 +47,35 @@ objects:
     height: 0.045
     mass: 0.45
     friction: 0.45
+    pcom: random
+  - name: trapezoid_9_8          # near-symmetric: its 180-deg twin overlaps by ~0.91
+    shape: polygon
+    vertices: [[-0.045, -0.025], [0.045, -0.025], [0.04, 0.025], [-0.04, 0.025]]
+    height: 0.04
+    mass: 0.35
+    friction: 0.5
+    pcom: random
+  - name: notched_bar            # near-symmetric: a 2 x 1 cm notch on one long side
+    shape: polygon
+    vertices: [[-0.05, -0.025], [0.05, -0.025], [0.05, 0.025], [0.01, 0.025], [0.01, 0.015],
+               [-0.01, 0.015], [-0.01, 0.025], [-0.05, 0.025]]
+    height: 0.035
+    mass: 0.3
+    friction: 0.45
+    pcom: random
+  - name: c_shape
+    shape: polygon
+    vertices: [[-0.04, -0.045], [0.04, -0.045], [0.04, -0.02], [-0.015, -0.02], [-0.015, 0.02],
+               [0.04, 0.02], [0.04, 0.045], [-0.04, 0.045]]
+    height: 0.04
+    mass: 0.4
+    friction: 0.5
+    pcom: random
+  - name: half_ellipse
+    shape: polygon
+    vertices: [[0.065, 0.0], [0.0563, 0.02], [0.0325, 0.0346], [0.0, 0.04], [-0.0325, 0.0346],
+               [-0.0563, 0.02], [-0.065, 0.0]]
+    height: 0.04
+    mass: 0.45
+    friction: 0.4
     pcom: random

@@ -112,16 +112,28 @@ class PushWorld:
         self._steps = 0
         self._tmp = tempfile.TemporaryDirectory(prefix='push_sim_')
         self.client = pb.connect(pb.DIRECT)
+        self.camera = Camera()
+        self._build()
+        self.spec: ObjectSpec | None = None
+        self._pcom_offset = np.zeros(2)
+        self._inertial = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+        self._episode = 0
+
+    # ---- construction -------------------------------------------------------------------
+    def _build(self) -> None:
+        """A fresh physics world: the table and the pusher (gantry or arm), no object. Every
+        episode starts from one, so an episode's physics does not depend on the ones before it
+        (the same trial gives the same pushes in any process, in any order)."""
         c = self.client
+        pb.resetSimulation(physicsClientId=c)
         pb.setGravity(0, 0, -GRAVITY, physicsClientId=c)
         pb.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=50,
                                      enableConeFriction=1, physicsClientId=c)
         self.table = self._table()
         pb.changeDynamics(self.table, -1, lateralFriction=TABLE_FRICTION, restitution=0.0,
                           physicsClientId=c)
-        self.camera = Camera()
         self.arm = None
-        if mode == 'arm':
+        if self.mode == 'arm':
             self.arm = UR10(c, ROBOT_BASE)
             self._pusher, self._pusher_link = self.arm.body, self.arm.pusher_link
         else:
@@ -131,13 +143,8 @@ class PushWorld:
         pb.setCollisionFilterPair(self._pusher, self.table, self._pusher_link, -1, 0,
                                   physicsClientId=c)
         self.body = None
-        self.spec: ObjectSpec | None = None
-        self._pcom_offset = np.zeros(2)
-        self._inertial = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
-        self._episode = 0
         self._states: dict[int, int] = {}
 
-    # ---- construction -------------------------------------------------------------------
     def _table(self) -> int:
         """The table top as a static plane at z = 0. A plane, not a box: Bullet's convex-plane
         contact keeps the flat bottom's corners in the manifold (a box gives one central point,
@@ -213,9 +220,7 @@ class PushWorld:
         the spec's, or a random one from `rng` (default seed 0) when the spec says 'random'.
         """
         c = self.client
-        if self.body is not None:
-            pb.removeBody(self.body, physicsClientId=c)
-            self.body = None
+        self._build()
         if pcom_offset is None:
             pcom_offset = spec.pcom_offset()
         if pcom_offset is None:

@@ -24,7 +24,7 @@ def test_symmetric_and_validation_libraries():
     assert {s.name: s.symmetry for s in symmetric} == {'long_box': 2, 'square': 4,
                                                          'disc': 'continuous'}
     assert [s.symmetry_period() for s in symmetric] == pytest.approx([np.pi, np.pi / 2, 0.0])
-    assert 5 <= len(validation) <= 6
+    assert 5 <= len(validation) <= 10
     others = {s.name for s in _lib('train') + _lib('novel') + symmetric}
     assert not {s.name for s in validation} & others
     for spec in symmetric + validation:

@@ -280,29 +280,39 @@ class RosTrialRunner:
                            time.perf_counter() - t0)
 
     def _follow(self, trial: TrialSpec, goal: Goal, initial: tuple) -> tuple[list, object]:
-        """Sends the goal and follows its episode: (step records, the final PlannerStatus)."""
+        """Sends the goal and follows its episode: (step records, the final PlannerStatus).
+
+        Statuses (planner) and results (driver) come from different publishers, so either may
+        arrive first: the k-th executed result is the push announced by the status whose
+        total_steps is k - 1, and the episode is over once the final status and as many
+        results as it counts pushes have arrived. The truth read when a result arrives is the
+        pose after that push (the next one needs a mask -> state -> PCOM -> decision round trip).
+        """
         self._events.clear()
         self._send_goal(goal)
         goal_id = self._goals_sent
-        steps, pending, before, done = [], None, initial, None
+        afters, stages, done = [], {}, None
         PS, PR = self._msgs['PlannerStatus'], self._msgs['PushResult']
         deadline = time.monotonic() + self.trial_timeout
-        while done is None:
+        while done is None or len(afters) < done.total_steps:
             if not self._spin_until(lambda: self._events, max(0.0, deadline - time.monotonic())):
+                if done is not None:
+                    break
                 raise RuntimeError(f'trial {trial.index} of {trial.object_name} did not end within '
                                    f'{self.trial_timeout:.0f} s')
             msg = self._events.pop(0)
             if isinstance(msg, PS) and msg.goal_id == goal_id:
                 if msg.stage == PS.STAGE_DONE:
                     done = msg
+                    deadline = min(deadline, time.monotonic() + 5.0)
                 else:
-                    pending = int(msg.stage)          # the push this status announces
-            elif isinstance(msg, PR) and msg.status == PR.EXECUTED and pending is not None:
-                # The next push needs the planner's mask -> state -> PCOM -> decision round trip,
-                # so the truth read now is the pose after this push.
-                after = self._ground_truth()
-                steps.append(StepRecord(pending, before, after))
-                before, pending = after, None
+                    stages[int(msg.total_steps)] = int(msg.stage)
+            elif isinstance(msg, PR) and msg.status == PR.EXECUTED:
+                afters.append(self._ground_truth())
+        steps, before = [], initial
+        for k, after in enumerate(afters):
+            steps.append(StepRecord(stages.get(k, stages.get(k - 1, 1)), before, after))
+            before = after
         return steps, done
 
     def _send_goal(self, goal: Goal) -> None:
