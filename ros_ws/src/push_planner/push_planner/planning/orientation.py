@@ -29,7 +29,7 @@ SYMMETRY_IOU = 0.935           # order k: every turn by 360/k deg overlaps this 
 CONTINUOUS_IOU = 0.915         # continuous: every turn overlaps this well (discs 0.92-0.96, a 4 x 3.6
                                # cm ellipse 0.88, a hexagon 0.86)
 MAX_ORDER = 8
-TRACK_WINDOW_DEG = 40.0        # one push turns the object by less than this
+TRACK_WINDOW_DEG = 45.0        # one push turns the object by less than this beyond its predicted turn
 
 
 def polygon_centroid(poly: np.ndarray) -> np.ndarray:
@@ -93,12 +93,13 @@ class YawTracker:
         self.yaw = 0.0
         self.overlap = 1.0
 
-    def update(self, mask: np.ndarray) -> float:
-        """Registers `mask` near the previous yaw; returns the new yaw."""
+    def update(self, mask: np.ndarray, expected_turn: float = 0.0) -> float:
+        """Registers `mask` near the previous yaw plus the turn the last push was expected to make
+        (rad, e.g. the FDE's prediction); returns the new yaw."""
         if self.order == CONTINUOUS:
             return self.yaw
-        found, self.overlap = register_near(self.reference, mask, self.camera, wrap_angle(self.yaw),
-                                            self.window_deg)
+        found, self.overlap = register_near(self.reference, mask, self.camera,
+                                            wrap_angle(self.yaw + expected_turn), self.window_deg)
         self.yaw += float(wrap_angle(found - self.yaw))
         return self.yaw
 

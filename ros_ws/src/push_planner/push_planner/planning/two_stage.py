@@ -118,7 +118,9 @@ class TwoStagePlanner:
         self.view = view_box(camera)
         self.symmetry = 1
         self._yaw: YawTracker | None = None
+        self._expected_turn = 0.0       # the FDE's predicted turn of the last push (yaw tracking)
         self._radius = 0.0
+        self._state: MaskState | None = None
 
     def start(self, goal: Goal, mask: np.ndarray, state: MaskState | None = None) -> None:
         """Begin an episode toward `goal` from `mask`; ValueError if the mask shows no object."""
@@ -161,8 +163,10 @@ class TwoStagePlanner:
         if not state.valid:
             return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
         cfg = self.config
+        self._state, self._pcom = state, np.asarray(pcom, float)
         if self._yaw is not None:
-            self._yaw.update(mask)
+            self._yaw.update(mask, self._expected_turn)
+            self._expected_turn = 0.0
         err = self.errors(mask, state)
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
                           math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
@@ -252,11 +256,24 @@ class TwoStagePlanner:
                           f'{result.evaluated} predictions, {result.value:.1f} pushes to go', t0,
                           sub.change, predicted[i])
 
+    def _predict(self, start, end) -> np.ndarray:
+        """The FDE's (dx, dy, dyaw) for one push from the state of the current decision."""
+        s = self._state
+        c = first_contacts(s.contour, s.normals, np.asarray(start, float)[None], np.asarray(end, float)[None])
+        if not c.touch[0]:
+            return np.zeros(3)
+        return predict_changes(self.fde, np.asarray(end, float)[None], c.point, c.normal, s.vcom,
+                               self._pcom, s.area)[0]
+
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
         """The forward model of the look-ahead's first push: the FDE (oracle-model: the simulator)."""
         return predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area)
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None):
+        if self._yaw is not None:
+            if predicted is None:
+                predicted = self._predict(start, end)
+            self._expected_turn = float(predicted[2])
         return Decision(stage, self.steps[stage], np.asarray(start, float), np.asarray(end, float),
                         err.position, err.orientation, err.ambiguous, False, OUTCOME_NONE, reason,
                         err.dyaw, subgoal, predicted, time.perf_counter() - t0)
