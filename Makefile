@@ -3,10 +3,14 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup test test-unit demo bench models model-card eval results clean
+.PHONY: setup setup-ray test test-unit demo bench models model-card eval results clean
 
 setup:
 	@bash scripts/setup.sh
+
+# The optional Ray backend of datagen and evaluate (requirements-ray.txt).
+setup-ray: setup
+	@.venv/bin/pip install -q --disable-pip-version-check -r requirements-ray.txt 2> >(grep -v "is ignored: it is neither" >&2)
 
 test: setup
 	@$(ENV) bash scripts/run_tests.sh $(PYTEST_ARGS)
@@ -29,7 +33,7 @@ eval: setup
 results: setup
 	@$(ENV) python scripts/results_doc.py
 
-bench: setup
+bench: setup-ray
 	@$(ENV) python scripts/run_bench.py --out bench/results.json
 
 clean:

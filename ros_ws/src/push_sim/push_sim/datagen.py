@@ -8,10 +8,10 @@ once, in docs/ARCHITECTURE.md ("Dataset schema"). Shards are written whole and a
 interrupted run keeps what it finished, and a re-run resumes at the first missing shard.
 
     ros2 run push_sim datagen --sequences 57000 --workers 2 --out data/train
+    ros2 run push_sim datagen --backend ray --ray-address auto --workers 64 --out data/train
 """
 import argparse
 import json
-import multiprocessing
 import os
 import pathlib
 import time
@@ -23,6 +23,7 @@ from push_perception import geometry
 from push_perception.contract import PUSH_WORKSPACE
 from push_perception.dataset_schema import CROP_SIZE, T_MAX
 from push_perception.transforms import wrap_angle
+from push_sim import parallel
 from push_sim.objects import library_path, load_objects, randomize
 
 MIN_MOVE_M = 0.0005          # a push "changes the pose" if the object moves 0.5 mm ...
@@ -148,34 +149,40 @@ def make_shard(cfg: GenConfig, index: int, count: int) -> dict:
     return shard
 
 
-def _write_shard(job) -> int:
-    cfg, out, index, count = job
+def _shard_job(job) -> tuple[int, dict]:
+    cfg, index, count = job
+    return index, make_shard(cfg, index, count)
+
+
+def write_shard(out: pathlib.Path, index: int, shard: dict) -> int:
+    """Writes shard `index` whole (atomic rename); returns its pushes."""
     path = out / f'shard_{index:05d}.npz'
-    shard = make_shard(cfg, index, count)
     tmp = path.with_name(path.stem + '.tmp.npz')
     np.savez_compressed(tmp, **shard)
     os.replace(tmp, path)
     return int(shard['len'].sum())
 
 
-def generate(cfg: GenConfig, out: pathlib.Path, workers: int) -> dict:
-    """Write every missing shard of `cfg` into `out`; returns counts and timing."""
+def generate(cfg: GenConfig, out: pathlib.Path, workers: int, backend: str = 'local',
+             ray_address: str | None = None) -> dict:
+    """Write every missing shard of `cfg` into `out`; returns counts and timing. The workers
+    (a local pool or Ray tasks, push_sim.parallel) make the shards; this process writes each one
+    as it arrives, so a run stopped or a worker lost keeps every finished shard."""
     from tqdm import tqdm
     out.mkdir(parents=True, exist_ok=True)
     (out / 'meta.json').write_text(json.dumps(vars(cfg), indent=2))
     n_shards = -(-cfg.sequences // cfg.shard_size)
-    jobs = [(cfg, out, k, min(cfg.shard_size, cfg.sequences - k * cfg.shard_size))
+    jobs = [(cfg, k, min(cfg.shard_size, cfg.sequences - k * cfg.shard_size))
             for k in range(n_shards) if not (out / f'shard_{k:05d}.npz').exists()]
     start, pushes = time.monotonic(), 0
-    with multiprocessing.get_context('spawn').Pool(workers) as pool:
-        bar = tqdm(pool.imap_unordered(_write_shard, jobs), total=len(jobs), unit='shard',
-                   desc=f'datagen -> {out}')
-        for steps in bar:
-            pushes += steps
-            bar.set_postfix(pushes=pushes)
+    results = parallel.imap_unordered(_shard_job, jobs, backend, workers, ray_address)
+    bar = tqdm(results, total=len(jobs), unit='shard', desc=f'datagen ({backend}) -> {out}')
+    for index, shard in bar:
+        pushes += write_shard(out, index, shard)
+        bar.set_postfix(pushes=pushes)
     seconds = time.monotonic() - start
     run = {'shards_written': len(jobs), 'pushes': pushes, 'seconds': seconds, 'workers': workers,
-           'pushes_per_second': pushes / seconds if seconds > 0 else 0.0}
+           'backend': backend, 'pushes_per_second': pushes / seconds if seconds > 0 else 0.0}
     record_run(out, run)
     return run
 
@@ -201,10 +208,15 @@ def main(argv=None) -> None:
     parser.add_argument('--objects', default='', help='object YAML (default: the training library)')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1)
     parser.add_argument('--out', default='data/train', help='output folder of shards')
+    parser.add_argument('--backend', choices=parallel.BACKENDS, default='local',
+                        help='local process pool, or Ray tasks (make setup-ray)')
+    parser.add_argument('--ray-address', default=None,
+                        help="Ray cluster to join ('auto', 'ray://HOST:10001'); default: start a "
+                             'local Ray instance with --workers CPUs')
     args, _ros_args = parser.parse_known_args(argv)
     cfg = GenConfig(sequences=args.sequences, shard_size=args.shard_size, seed=args.seed,
                     objects=str(pathlib.Path(args.objects).resolve()) if args.objects else '')
-    stats = generate(cfg, pathlib.Path(args.out), args.workers)
+    stats = generate(cfg, pathlib.Path(args.out), args.workers, args.backend, args.ray_address)
     print(json.dumps(stats))
 
 
