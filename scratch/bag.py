@@ -140,3 +140,11 @@ def summary(bag) -> dict[str, tuple[str, int]]:
     counts = info.statistics.channel_message_counts
     return {ch.topic: (info.schemas[ch.schema_id].name, counts.get(ch.id, 0))
             for ch in info.channels.values()}
+
+
+def bag_topics(bag) -> list[Topic]:
+    """The topics of a bag (name, type, offered QoS text), from the MCAP summary."""
+    with open(mcap_path(bag), 'rb') as stream:
+        info = make_reader(stream).get_summary()
+    return [Topic(ch.topic, info.schemas[ch.schema_id].name, ch.metadata.get('offered_qos_profiles', ''))
+            for ch in info.channels.values()]
