@@ -39,6 +39,34 @@ def image_to_mask(msg: Image) -> np.ndarray:
     return data.reshape(msg.height, msg.step)[:, :msg.width].copy()
 
 
+def rgb_to_image(rgb: np.ndarray, stamp, frame_id: str = 'scene_camera') -> Image:
+    """A (height, width, 3) uint8 RGB array as an `rgb8` Image (step = 3 * width)."""
+    rgb = np.asarray(rgb)
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise ValueError(f'rgb image must be (h, w, 3) uint8, got {rgb.shape} {rgb.dtype}')
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(rgb.shape[0]), int(rgb.shape[1])
+    msg.encoding = 'rgb8'
+    msg.is_bigendian = 0
+    msg.step = 3 * msg.width
+    msg.data = np.ascontiguousarray(rgb).tobytes()
+    return msg
+
+
+def image_to_rgb(msg: Image) -> np.ndarray:
+    """An `rgb8` Image as a (height, width, 3) uint8 array; ValueError with the reason otherwise."""
+    if msg.encoding != 'rgb8':
+        raise ValueError(f"encoding must be rgb8, got '{msg.encoding}'")
+    data = np.frombuffer(bytes(msg.data), dtype=np.uint8)
+    if msg.step < 3 * msg.width or data.size != msg.step * msg.height:
+        raise ValueError(f'rgb8 image of {msg.width}x{msg.height} with step {msg.step} cannot '
+                         f'hold {data.size} bytes')
+    return data.reshape(msg.height, msg.step)[:, :3 * msg.width].reshape(
+        msg.height, msg.width, 3).copy()
+
+
 def camera_info_msg(K, width: int, height: int, stamp, frame_id: str = 'camera_optical') -> CameraInfo:
     """A distortion-free pinhole `CameraInfo` from a 3x3 intrinsic matrix."""
     K = np.asarray(K, dtype=float).reshape(3, 3)

@@ -8,6 +8,7 @@ from perception_synthetic import K, L_SHAPE, camera, place, polygon_mask
 from push_perception.geometry import mask_state
 from push_perception.perception_node import state_to_msg
 from push_perception.ros_io import (CameraTracker, camera_info_msg, camera_model_from_msgs, image_to_mask,
+                                    image_to_rgb, rgb_to_image,
                                     mask_to_image)
 
 
@@ -20,6 +21,20 @@ def test_mask_round_trip_keeps_every_pixel():
     back = image_to_mask(msg)
     assert back.dtype == np.uint8 and np.array_equal(back, mask)
     assert np.array_equal(image_to_mask(mask_to_image(mask > 0, Time())), mask)
+
+
+def test_rgb_round_trip_and_rejections():
+    rgb = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
+    msg = rgb_to_image(rgb, Time(sec=3))
+    assert (msg.encoding, msg.step, msg.header.stamp.sec) == ('rgb8', 21, 3)
+    np.testing.assert_array_equal(image_to_rgb(msg), rgb)
+    msg.data = bytes(msg.data)[:-1]
+    with pytest.raises(ValueError, match='cannot hold'):
+        image_to_rgb(msg)
+    with pytest.raises(ValueError, match='rgb8'):
+        image_to_rgb(rgb_to_image(rgb, Time()).__class__(encoding='mono8'))
+    with pytest.raises(ValueError, match='uint8'):
+        rgb_to_image(rgb.astype(float), Time())
 
 
 def test_padded_rows_are_cropped():

@@ -15,3 +15,4 @@ sim:
     mask_rate: 2.0           # the last mask is republished at this rate for late subscribers (Hz)
     joint_state_rate: 30.0   # /joint_states rate (Hz), idle and during pushes
     object_pose_rate: 10.0   # /sim/object_pose (ground truth, evaluation only) rate (Hz)
+    scene_image_rate: 2.0    # /sim/scene_image (RGB, 3/4 view of arm and object) rate (Hz), only while subscribed; 0 = off

@@ -21,7 +21,7 @@ from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import GetGroundTruth, ResetEpisode
 from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
 from push_perception.qos import LATCHED, RELIABLE
-from push_perception.ros_io import camera_info_msg, mask_to_image
+from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
 from push_sim.world import PushWorld
@@ -76,6 +76,8 @@ class SimNode(Node):
         self._joints = self._pose = None
         self._joint_period = 1.0 / p['joint_state_rate']
         self._last_joints = 0.0            # monotonic time of the last /joint_states
+        self._scene_period = 1.0 / p['scene_image_rate'] if p['scene_image_rate'] > 0 else None
+        self._last_scene = 0.0
 
         self._mask_pub = self.create_publisher(Image, '/push/mask', RELIABLE)
         self._info_pub = self.create_publisher(CameraInfo, '/push/camera_info', RELIABLE)
@@ -83,6 +85,7 @@ class SimNode(Node):
         self._result_pub = self.create_publisher(PushResult, '/push/result', RELIABLE)
         self._joint_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
         self._truth_pub = self.create_publisher(PoseStamped, '/sim/object_pose', RELIABLE)
+        self._scene_pub = self.create_publisher(Image, '/sim/scene_image', 2)
 
         services = MutuallyExclusiveCallbackGroup()
         timers = ReentrantCallbackGroup()
@@ -125,6 +128,8 @@ class SimNode(Node):
             'mask_rate': (2.0, 'rate at which the last mask is republished (Hz)'),
             'joint_state_rate': (30.0, 'rate of /joint_states (Hz)'),
             'object_pose_rate': (10.0, 'rate of /sim/object_pose (Hz)'),
+            'scene_image_rate': (2.0, 'rate of the RGB view /sim/scene_image (Hz), rendered only '
+                                      'while it has a subscriber; 0 = never'),
         }
         from rcl_interfaces.msg import ParameterDescriptor
         return {name: self.declare_parameter(
@@ -140,6 +145,7 @@ class SimNode(Node):
             self._joints = (names, q, qdot)
             self._pose = self._world.object_pose()
         self._send_joints_if_due()
+        self._send_scene_if_due()
 
     def _reset_world(self, spec, pose, offset) -> None:
         self._world.reset(spec, pose, offset)
@@ -272,6 +278,16 @@ class SimNode(Node):
         msg.position, msg.velocity = joints[1].tolist(), joints[2].tolist()
         msg.effort = []
         self._joint_pub.publish(msg)
+
+    def _send_scene_if_due(self) -> None:
+        """The RGB view, rendered (under the world lock) only when due and someone subscribes."""
+        now = time.monotonic()
+        if (self._scene_period is None or now - self._last_scene < self._scene_period
+                or self._scene_pub.get_subscription_count() == 0):
+            return
+        self._last_scene = now
+        rgb = self._world.render_scene()
+        self._scene_pub.publish(rgb_to_image(rgb, self.get_clock().now().to_msg()))
 
     def _publish_truth(self) -> None:
         with self._cache_lock:

@@ -39,6 +39,7 @@ from push_sim import shapes
 from push_sim.arm import HOME, JOINT_NAMES, PUSHER_LENGTH, PUSHER_RADIUS, UR10
 from push_sim.camera import Camera
 from push_sim.objects import ObjectSpec, sample_pcom
+from push_sim.scene_view import render_scene
 
 TIME_STEP = 1.0 / 240.0
 GRAVITY = 9.81
@@ -306,6 +307,10 @@ class PushWorld:
         """(256, 256) uint8 mask, 255 on the object, from PyBullet's segmentation buffer."""
         self._require_object()
         return self.camera.render_mask(self.client, self.body)
+
+    def render_scene(self) -> np.ndarray:
+        """(240, 320, 3) uint8 RGB view of the scene from a 3/4 angle (scene_view.py), for people."""
+        return render_scene(self.client, self.table, self.body)
 
     def camera_info(self) -> dict:
         """K (3x3), width, height, position (3,) and quaternion (xyzw) of camera_optical."""

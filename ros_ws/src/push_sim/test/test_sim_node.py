@@ -111,3 +111,21 @@ def test_joint_states_while_pushing(sim):
     positions = np.array([m.position for _, m in probe.joint_times])
     assert len(positions) >= 3 and np.ptp(positions, axis=0).max() > 0.3   # the arm moved
     assert list(probe.joint_times[-1][1].name)[0] == 'shoulder_pan_joint'
+
+
+def test_scene_image_while_subscribed(sim):
+    from sensor_msgs.msg import Image
+    from push_perception.ros_io import image_to_rgb
+    probe, _ = sim
+    images = []
+    sub = probe.create_subscription(Image, '/sim/scene_image', images.append, 2)
+    try:
+        assert probe.spin_until(lambda: len(images) >= 3, 15.0), f'{len(images)} scene images'
+    finally:
+        probe.destroy_subscription(sub)
+    rgb = image_to_rgb(images[-1])
+    assert rgb.shape == (240, 320, 3)
+    orange = (rgb[:, :, 0] > 200) & (rgb[:, :, 1] > 100) & (rgb[:, :, 1] < 180) & (rgb[:, :, 2] < 60)
+    assert orange.sum() > 20                         # the object is in view
+    gaps = np.diff([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in images])
+    assert np.all(gaps > 0.3)                        # about 2 Hz, not at the physics rate
