@@ -17,6 +17,9 @@ console_scripts = [
     'bench_eval = push_planner.bench.bench_eval:main',
     'bringup = push_planner.nodes.bringup:main',
     'demo = push_planner.demo.demo:main',
+    'record = push_planner.recording.recorder:main',
+    'replay = push_planner.recording.replay:main',
+    'render_bag = push_planner.demo.render_bag:main',
 ]
 
 setup(

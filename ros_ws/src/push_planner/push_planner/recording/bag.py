@@ -16,7 +16,7 @@ from mcap.reader import make_reader
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import Writer
 
-from msgdefs import message_definition
+from push_planner.recording.msgdefs import message_definition
 
 METADATA_VERSION = 5
 

@@ -5,6 +5,7 @@ uses, depth first, each once, under a line of 80 '=' and `MSG: <pkg>/<Type>`.
 """
 from __future__ import annotations
 
+import importlib
 import os
 import re
 from pathlib import Path
@@ -18,6 +19,12 @@ _FIELD = re.compile(r'^\s*([A-Za-z][\w/]*)(?:<=\d+)?(?:\[[^\]]*\])?\s+\w+\s*(=)?
 def share_dirs() -> list[Path]:
     """`<prefix>/share` of every prefix on AMENT_PREFIX_PATH, in order."""
     return [Path(p) / 'share' for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+
+
+def message_class(type_name: str):
+    """'pkg/msg/Type' -> the generated Python class (ImportError, AttributeError if none)."""
+    package, name = split_type(type_name)
+    return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
 def split_type(type_name: str) -> tuple[str, str]:

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import fnmatch
-import importlib
 import sys
 from functools import partial
 
@@ -22,16 +21,11 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
-from bag import BagWriter, Topic
+from push_planner.recording.bag import BagWriter, Topic
+from push_planner.recording.msgdefs import message_class
 
 DEFAULT_TOPICS = ('/push/*', '/joint_states', '/sim/object_pose', '/sim/scene_image')
 DEPTH = 1000
-
-
-def message_class(type_name: str):
-    """'pkg/msg/Type' -> the generated Python class."""
-    package, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
 
 def wanted(topic: str, patterns) -> bool:

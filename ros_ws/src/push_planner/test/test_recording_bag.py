@@ -1,8 +1,9 @@
-import sys, pathlib
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-import pytest, yaml
-from bag import BagWriter, Topic, read_messages, read_decoded, summary
-from msgdefs import message_definition, field_types, split_type
+"""The bag files of push_planner.recording without ROS nodes: definitions, writing, reading."""
+import pytest
+import yaml
+
+from push_planner.recording.bag import BagWriter, Topic, read_decoded, read_messages, summary
+from push_planner.recording.msgdefs import field_types, message_definition, split_type
 
 
 def test_field_types_skip_primitives_constants_and_resolve_package():

@@ -18,12 +18,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from rclpy.serialization import deserialize_message
 
-from bag import read_messages
-from recorder import message_class
 from push_perception.geometry import mask_state
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
-from push_planner.episode_render import DemoStep, write_gif, write_plot
-from push_planner.goal import Goal, goal_mask, yaw_from_quaternion
+from push_planner.demo.episode_render import DemoStep, write_gif, write_plot
+from push_planner.planning.goal import Goal, goal_mask
+from push_planner.recording.bag import read_messages
+from push_planner.recording.msgdefs import message_class
+from push_perception.transforms import yaw_from_quaternion
 
 NAN2 = (math.nan, math.nan)
 

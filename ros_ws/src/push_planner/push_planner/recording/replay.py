@@ -18,8 +18,8 @@ import rclpy
 import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from bag import bag_topics, read_messages
-from recorder import message_class
+from push_planner.recording.bag import bag_topics, read_messages
+from push_planner.recording.msgdefs import message_class
 
 
 def publisher_qos(offered_yaml: str) -> QoSProfile:

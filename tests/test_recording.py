@@ -1,0 +1,95 @@
+"""Recording and replay over DDS: `ros2 run push_planner record` keeps every message of every
+topic type, and a replayed recording gives perception's recorded object states back."""
+import json
+import pathlib
+import sys
+
+import pytest
+from conftest import spin_until
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from push_planner.recording.bag import read_decoded, read_messages, summary
+from support.processes import Processes, output_of, stop
+from support.topic_script import TOPICS
+
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+INPUTS = ['/push/mask', '/push/camera_info', '/push/camera_pose']
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(200)]
+
+
+@pytest.mark.domain(140)
+def test_every_topic_is_recorded_with_its_type_and_exact_count(tmp_path):
+    bag = tmp_path / 'bag'
+    with Processes(140) as procs:
+        rec = procs.start(['ros2', 'run', 'push_planner', 'record', '-o', str(bag)])
+        script = procs.run([sys.executable, '-m', 'support.topic_script', '--seconds', '4'],
+                           timeout=60, cwd=str(pathlib.Path(__file__).parent))
+        assert script.returncode == 0, script.stderr
+        sent = json.loads(script.stdout.strip().splitlines()[-1])
+        assert stop(rec) == 0, output_of(rec)
+    expected = {topic: (f'{cls.__module__.split(".")[0]}/msg/{cls.__name__}', sent[topic])
+                for topic, (cls, _qos, _rate) in TOPICS.items()}
+    assert summary(bag) == expected
+    assert sent['/joint_states'] >= 120 and sent['/push/camera_pose'] == 1
+    # every message decodes from the definitions stored in the file alone (no ROS packages)
+    decoded = list(read_decoded(bag, topics=['/push/object_state', '/push/status']))
+    assert len(decoded) == sent['/push/object_state'] + sent['/push/status']
+    assert all(m.header.frame_id == 'table' for _t, _type, _time, m in decoded)
+
+
+def states_by_stamp(states) -> dict:
+    """{stamp: set of the valid states' contents} (decoded: CDR padding bytes may differ)."""
+    out = {}
+    for s in states:
+        if s.valid:
+            key = (s.header.stamp.sec, s.header.stamp.nanosec)
+            out.setdefault(key, set()).add((
+                s.header.frame_id, s.blob_count, s.vcom.x, s.vcom.y, s.vcom_u, s.vcom_v, s.area,
+                tuple((p.x, p.y, p.z) for p in s.contour), tuple((n.x, n.y, n.z) for n in s.normals)))
+    return out
+
+
+def record_pushes(bag, ros_node) -> None:
+    """The sim (fast) and perception, two pushes, recorded: the inputs and the object states."""
+    from push_msgs.msg import ObjectState, PushCommand, PushResult
+    results, states = [], []
+    ros_node.create_subscription(PushResult, '/push/result', results.append, RELIABLE)
+    ros_node.create_subscription(ObjectState, '/push/object_state', states.append, RELIABLE)
+    pub = ros_node.create_publisher(PushCommand, '/push/command', RELIABLE)
+    with Processes(141) as procs:
+        rec = procs.start(['ros2', 'run', 'push_planner', 'record', '-o', str(bag), '--topics',
+                           *INPUTS, '/push/object_state'])
+        procs.start(['ros2', 'run', 'push_sim', 'sim', '--ros-args', '-p', 'mode:=fast'])
+        procs.start(['ros2', 'run', 'push_perception', 'perception'])
+        assert spin_until(ros_node, lambda: any(s.valid for s in states)
+                          and pub.get_subscription_count() > 0, 60)
+        for k, end_x in enumerate((-0.02, 0.0)):
+            cmd = PushCommand(id=k)
+            cmd.start.x, cmd.end.x = -0.15, end_x
+            pub.publish(cmd)
+            assert spin_until(ros_node, lambda: len(results) > k, 60)
+        spin_until(ros_node, lambda: False, 1.5)           # the masks after the last push
+        assert stop(rec) == 0, output_of(rec)
+
+
+@pytest.mark.domain(141)
+def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_node):
+    from push_msgs.msg import ObjectState
+    from rclpy.serialization import deserialize_message
+    bag = tmp_path / 'episode'
+    record_pushes(bag, ros_node)
+    recorded = states_by_stamp(deserialize_message(m.data, ObjectState)
+                               for m in read_messages(bag, ['/push/object_state']))
+    assert len(recorded) >= 3                           # the start and one per push
+    replayed = []
+    ros_node.create_subscription(ObjectState, '/push/object_state', replayed.append, RELIABLE)
+    with Processes(141) as procs:
+        procs.start(['ros2', 'run', 'push_perception', 'perception'])
+        assert spin_until(ros_node, lambda: ros_node.count_publishers('/push/object_state') > 0, 30)
+        spin_until(ros_node, lambda: False, 0.5)            # its writer matches our reader
+        replay = procs.start(['ros2', 'run', 'push_planner', 'replay', str(bag), '--rate', '4',
+                              '--topics', *INPUTS, '--wait', '10'])
+        assert spin_until(ros_node, lambda: replay.poll() is not None, 60), output_of(replay)
+        spin_until(ros_node, lambda: False, 1.0)
+        assert replay.returncode == 0, output_of(replay)
+    assert states_by_stamp(replayed) == recorded, (len(replayed), set(s.reason for s in replayed), output_of(replay))
