@@ -48,3 +48,58 @@ def test_round_trip_counts_types_and_decoding(tmp_path):
     decoded = list(read_decoded(tmp_path / 'b', topics=['/push/object_state']))
     assert decoded[0][3].area == pytest.approx(0.004) and len(decoded[0][3].contour) == 3
     assert decoded[0][3].header.frame_id == ''
+
+
+def _episode_bag(path, pushes: int = 3) -> None:
+    """A bag as the graph would record it: camera, masks, a goal, pushes with statuses and RGB."""
+    import numpy as np
+    from geometry_msgs.msg import PointStamped, PoseStamped
+    from push_msgs.msg import PlannerStatus, PushCommand, PushResult
+    from rclpy.serialization import serialize_message
+    from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
+    from builtin_interfaces.msg import Time
+    K = [[500.0, 0.0, 127.5], [0.0, 500.0, 127.5], [0.0, 0.0, 1.0]]
+    pose = PoseStamped()
+    pose.header.frame_id = 'table'
+    pose.pose.position.z, pose.pose.orientation.x, pose.pose.orientation.w = 1.5, 1.0, 0.0
+    goal = PoseStamped()
+    goal.header.frame_id = 'table'
+    goal.pose.position.x, goal.pose.orientation.z, goal.pose.orientation.w = 0.05, 0.5 ** 0.5, 0.5 ** 0.5
+    topics = {'/push/camera_pose': pose, '/push/camera_info': camera_info_msg(K, 256, 256, Time()),
+              '/push/goal': goal}
+    t = [0]
+
+    def put(bag, topic, msg):
+        bag.add_topic(Topic(topic, f'{type(msg).__module__.split(".")[0]}/msg/{type(msg).__name__}'))
+        bag.write(topic, serialize_message(msg), t[0])
+        t[0] += 1
+
+    def mask(k):
+        m = np.zeros((256, 256), np.uint8)
+        m[100:140, 100 + 3 * k:150 + 3 * k] = 255
+        return mask_to_image(m, Time(sec=k))
+
+    with BagWriter(path) as bag:
+        put(bag, '/push/mask', mask(0))
+        for topic, msg in topics.items():
+            put(bag, topic, msg)
+        for k in range(pushes):
+            put(bag, '/push/status', PlannerStatus(stage=1, step=k, position_error=0.1 - 0.01 * k))
+            put(bag, '/push/pcom', PointStamped())
+            put(bag, '/push/command', PushCommand(id=k))
+            put(bag, '/sim/scene_image', rgb_to_image(np.full((24, 32, 3), 40 * k, np.uint8), Time()))
+            put(bag, '/push/result', PushResult(id=k))
+            put(bag, '/push/mask', mask(k + 1))
+
+
+def test_render_bag_draws_a_frame_per_push_with_the_scene_beside(tmp_path):
+    from PIL import Image
+    from push_planner.demo.render_bag import episode_from_bag, main
+    _episode_bag(tmp_path / 'ep')
+    episode = episode_from_bag(tmp_path / 'ep')
+    assert [int(s.scene[0, 0, 0]) for s in episode.trace.steps] == [0, 40, 80]   # during each push
+    assert main([str(tmp_path / 'ep'), '--out', str(tmp_path / 'out' / 'ep')]) == 0
+    gif = Image.open(tmp_path / 'out' / 'ep.gif')
+    assert gif.n_frames == 4 and gif.width > 1.8 * gif.height        # mask view and RGB view
+    assert (tmp_path / 'out' / 'ep.png').stat().st_size > 0
+    assert main([str(tmp_path / 'missing')]) == 1

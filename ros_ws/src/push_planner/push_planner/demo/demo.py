@@ -3,7 +3,8 @@
 Starts `bringup` (sim in arm mode, perception, ppe, planner; separate processes), waits for the
 graph, publishes one goal on /push/goal, prints the planner's progress from /push/status, and when
 the episode ends prints a summary and writes out/demo.gif (masks, goal outline, pushes, PCOM
-estimate against the truth), out/demo.png (errors per push) and out/demo_summary.json.
+estimate against the truth, beside the sim's RGB view of the arm), out/demo.png (errors per push)
+and out/demo_summary.json; `--record DIR` also keeps every topic as a bag (README, "Recording").
 The demo is an observer like the evaluator: it alone reads the simulator's truth (/sim/).
 """
 from __future__ import annotations
@@ -31,56 +32,67 @@ from sensor_msgs.msg import CameraInfo, Image
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE
-from push_perception.ros_io import camera_model_from_msgs, image_to_mask
+from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
 from push_perception.transforms import quaternion_from_yaw
-from push_planner.demo.episode_render import DemoStep, write_gif, write_plot
+from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
 from push_planner.planning.goal import Goal, goal_mask
 STAGES = {0: 'idle', 1: 'stage 1', 2: 'stage 2', 3: 'done'}
 OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED'}
 
 
 class Observer(Node):
-    """Records what the topics say during the episode."""
+    """Feeds what the topics say during the episode into an EpisodeTrace (under `lock`)."""
 
     def __init__(self):
         super().__init__('demo_observer')
         self.lock = threading.Lock()
-        self.mask = self.info = self.camera_pose = self.status = None
-        self.pcom = np.full(2, np.nan)
-        self.truth = np.full(2, np.nan)
-        self.steps: list[DemoStep] = []
-        self.statuses: list[PlannerStatus] = []
+        self.trace = EpisodeTrace()
+        self.info = self.camera_pose = None
         self.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
         self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m), 10)
         self.create_subscription(PoseStamped, '/push/camera_pose', lambda m: setattr(self, 'camera_pose', m), LATCHED)
         self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
-        self.create_subscription(PushResult, '/push/result', lambda _m: self.request_truth(), RELIABLE)
+        self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
+        self.create_subscription(Image, '/sim/scene_image', self._on_scene, 2)
         self.goal_pub = self.create_publisher(PoseStamped, '/push/goal', RELIABLE)
         self.truth_client = self.create_client(GetGroundTruth, '/sim/ground_truth')
 
     def _on_mask(self, msg):
         try:
-            self.mask = image_to_mask(msg)
+            mask = image_to_mask(msg)
         except ValueError as error:
             self.get_logger().warning(f'bad mask: {error}')
+            return
+        with self.lock:
+            self.trace.mask = mask
+
+    def _on_scene(self, msg):
+        try:
+            rgb = image_to_rgb(msg)
+        except ValueError as error:
+            self.get_logger().warning(f'bad scene image: {error}')
+            return
+        with self.lock:
+            self.trace.on_scene(rgb)
 
     def _on_status(self, msg):
         with self.lock:
-            self.status = msg
-            self.statuses.append(msg)
+            self.trace.status = msg
 
     def _on_pcom(self, msg):
-        self.pcom = np.array([msg.point.x, msg.point.y])
+        with self.lock:
+            self.trace.pcom = np.array([msg.point.x, msg.point.y])
 
     def _on_command(self, msg):
         with self.lock:
-            s = self.status
-            self.steps.append(DemoStep(
-                self.mask.copy(), np.array([msg.start.x, msg.start.y]), np.array([msg.end.x, msg.end.y]),
-                s.stage if s else 0, s.position_error if s else math.nan,
-                s.orientation_error if s else math.nan, self.pcom.copy(), self.truth.copy()))
+            self.trace.on_command((msg.start.x, msg.start.y), (msg.end.x, msg.end.y))
+
+    def _on_result(self, _msg):
+        with self.lock:
+            self.trace.on_result()
+        self.request_truth()
 
     def request_truth(self):
         if self.truth_client.service_is_ready():
@@ -89,7 +101,8 @@ class Observer(Node):
     def _on_truth(self, future):
         res = future.result()
         if res is not None and res.success:
-            self.truth = np.array([res.pcom.x, res.pcom.y])
+            with self.lock:
+                self.trace.truth = np.array([res.pcom.x, res.pcom.y])
 
     def camera(self):
         return camera_model_from_msgs(self.info, self.camera_pose)
@@ -117,7 +130,9 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     sim_args = [f'mode:={args.mode}', f'object:={args.object}', f'initial_x:={args.start[0]}',
                 f'initial_y:={args.start[1]}', f'initial_yaw:={args.start[2]}', f'seed:={args.seed}']
-    bringup = subprocess.Popen([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', *sim_args],
+    record = ['--record', args.record] if args.record else []
+    bringup = subprocess.Popen([sys.executable, '-m', 'push_planner.nodes.bringup', *record,
+                                '--sim-args', *sim_args],
                                stdout=subprocess.DEVNULL if args.quiet else None, stderr=subprocess.STDOUT
                                if args.quiet else None, start_new_session=True)
     rclpy.init()
@@ -126,13 +141,13 @@ def run(args) -> int:
     executor.add_node(node)
     threading.Thread(target=executor.spin, daemon=True).start()
     try:
-        wait_for(lambda: node.mask is not None and node.info and node.camera_pose, 90, 'mask and camera')
+        wait_for(lambda: node.trace.mask is not None and node.info and node.camera_pose, 90, 'mask and camera')
         wait_for(lambda: node.goal_pub.get_subscription_count() >= 2, 90, 'planner and ppe')
         wait_for(node.truth_client.service_is_ready, 30, '/sim/ground_truth')
         node.request_truth()
         time.sleep(1.0)
         goal = Goal(*args.goal)
-        start_mask, camera = node.mask.copy(), node.camera()
+        start_mask, camera = node.trace.mask.copy(), node.camera()
         target = goal_mask(start_mask, mask_state(start_mask, camera), camera, goal)
         print(f'demo: {args.object} at ({args.start[0]:+.2f}, {args.start[1]:+.2f}) -> goal '
               f'({goal.x:+.2f}, {goal.y:+.2f}) turned {math.degrees(goal.yaw):+.0f} deg', flush=True)
@@ -142,11 +157,11 @@ def run(args) -> int:
         while True:
             if time.monotonic() - t0 > args.timeout:
                 raise TimeoutError(f'demo: the episode did not end within {args.timeout:.0f} s')
-            s = node.status
+            s = node.trace.status
             if s is not None and s.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in s.reason:
                 print(f'  goal refused ({s.reason}); sending it again', flush=True)
                 with node.lock:                   # the graph is still starting up
-                    node.status = None
+                    node.trace.status = None
                 time.sleep(1.0)
                 node.goal_pub.publish(goal_msg(goal))
                 continue
@@ -160,19 +175,21 @@ def run(args) -> int:
                     break
             time.sleep(0.05)
         time.sleep(1.0)                     # the last mask and truth
-        final = node.status
-        stage1 = sum(1 for st in node.steps if st.stage == 1)
+        with node.lock:
+            trace = node.trace
+            final, steps = trace.status, list(trace.steps)
+        stage1 = sum(1 for st in steps if st.stage == 1)
         summary = {
             'object': args.object, 'goal': list(args.goal), 'outcome': OUTCOMES[final.outcome],
-            'reason': final.reason, 'stage1_pushes': stage1, 'stage2_pushes': len(node.steps) - stage1,
+            'reason': final.reason, 'stage1_pushes': stage1, 'stage2_pushes': len(steps) - stage1,
             'final_position_error_m': final.position_error,
             'final_orientation_error_deg': math.degrees(final.orientation_error),
             'mean_pcom_error_mm': float(np.nanmean([np.linalg.norm(st.pcom_estimate - st.pcom_true) * 1000
-                                                    for st in node.steps])) if node.steps else None,
+                                                    for st in steps])) if steps else None,
             'wall_time_s': time.monotonic() - t0,
         }
-        frames = write_gif(out / 'demo.gif', node.steps, node.mask, target, camera)
-        write_plot(out / 'demo.png', node.steps, (final.position_error, final.orientation_error))
+        frames = write_gif(out / 'demo.gif', steps, trace.mask, target, camera, final_scene=trace.scene)
+        write_plot(out / 'demo.png', steps, (final.position_error, final.orientation_error))
         (out / 'demo_summary.json').write_text(json.dumps(summary, indent=2))
         print(f"demo: {summary['outcome']} after {stage1} + {summary['stage2_pushes']} pushes "
               f"(stage 1 + stage 2) in {summary['wall_time_s']:.0f} s; final error "
@@ -202,6 +219,8 @@ def main(argv=None) -> int:
     parser.add_argument('--timeout', type=float, default=600.0)
     parser.add_argument('--out', default='out')
     parser.add_argument('--quiet', action='store_true', help="hide the nodes' own logs")
+    parser.add_argument('--record', metavar='DIR', default=None,
+                        help='record the episode into the new bag directory DIR (bringup --record)')
     args, _ros = parser.parse_known_args(argv)
     try:
         return run(args)

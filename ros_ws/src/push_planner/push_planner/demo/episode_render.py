@@ -1,12 +1,14 @@
 """Pictures of one pushing episode (ROS-free): an animated GIF of the masks and a summary plot.
 
 A `DemoStep` is what an observer of the topics saw around one executed push: the mask before it,
-the push, the planner's status and the PCOM estimate and truth after it.
+the push, the planner's status, the PCOM estimate and truth, and the sim's RGB view during the
+push; an `EpisodeTrace` builds them from the messages in order (the live demo and render_bag).
 """
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -21,6 +23,42 @@ class DemoStep:
     orientation_error: float
     pcom_estimate: np.ndarray    # PPE's estimate before the push (m, table; NaN if none)
     pcom_true: np.ndarray        # simulator's truth before the push (NaN if unknown)
+    scene: np.ndarray | None = None   # the last RGB view (/sim/scene_image) up to the push's result
+
+
+def _nan2() -> np.ndarray:
+    return np.full(2, np.nan)
+
+
+@dataclass
+class EpisodeTrace:
+    """What the topics said during an episode, fed one message at a time: a DemoStep per push."""
+
+    steps: list = field(default_factory=list)
+    mask: np.ndarray | None = None          # the last mask
+    status: object = None                   # the last PlannerStatus
+    pcom: np.ndarray = field(default_factory=_nan2)
+    truth: np.ndarray = field(default_factory=_nan2)
+    scene: np.ndarray | None = None         # the last RGB view
+    pushing: bool = False                   # a command is out and its result not back
+
+    def on_command(self, start, end) -> None:
+        if self.mask is None:
+            return
+        s = self.status
+        self.steps.append(DemoStep(
+            self.mask.copy(), np.asarray(start, float), np.asarray(end, float),
+            s.stage if s else 0, s.position_error if s else math.nan,
+            s.orientation_error if s else math.nan, self.pcom.copy(), self.truth.copy(), self.scene))
+        self.pushing = True
+
+    def on_result(self) -> None:
+        self.pushing = False
+
+    def on_scene(self, rgb: np.ndarray) -> None:
+        self.scene = rgb
+        if self.pushing and self.steps:
+            self.steps[-1].scene = rgb          # the arm during the push, not before it
 
 
 def _outline(mask: np.ndarray) -> np.ndarray:
@@ -44,7 +82,15 @@ def _view(masks: list[np.ndarray], margin: int = 25) -> tuple[float, float, floa
     return cu - half, cu + half, cv + half, cv - half
 
 
-def _frame(fig, ax, step: DemoStep | None, mask, goal_mask, camera, title: str, view):
+def _frame(fig, axes, step: DemoStep | None, mask, goal_mask, camera, title: str, view,
+           scene=None):
+    ax = axes[0]
+    if len(axes) > 1:
+        axes[1].clear()
+        axes[1].set_axis_off()
+        if scene is not None:
+            axes[1].imshow(scene)
+            axes[1].set_title('scene (/sim/scene_image)', fontsize=9)
     ax.clear()
     ax.imshow(mask, cmap='gray', vmin=0, vmax=255)
     ax.set_xlim(view[0], view[1])
@@ -72,19 +118,24 @@ def _frame(fig, ax, step: DemoStep | None, mask, goal_mask, camera, title: str, 
 
 
 def write_gif(path, steps: list[DemoStep], final_mask: np.ndarray, goal_mask: np.ndarray, camera,
-              seconds_per_frame: float = 0.6) -> int:
-    """One frame per push (mask before it, the push arrow, PCOMs) and a last frame; returns frames."""
+              seconds_per_frame: float = 0.6, final_scene: np.ndarray | None = None) -> int:
+    """One frame per push (mask before it, the push arrow, PCOMs; the RGB view of the push beside
+    it when there is one) and a last frame; returns the number of frames."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     stage_name = {1: 'stage 1 (translate)', 2: 'stage 2 (orient)'}
-    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    with_scene = final_scene is not None or any(s.scene is not None for s in steps)
+    fig, axes = plt.subplots(1, 2 if with_scene else 1, figsize=(9.5 if with_scene else 4.5, 4.5),
+                             squeeze=False)
+    axes = axes[0]
     view = _view([s.mask for s in steps] + [final_mask, goal_mask])
-    frames = [_frame(fig, ax, s, s.mask, goal_mask, camera,
+    frames = [_frame(fig, axes, s, s.mask, goal_mask, camera,
                      f'push {k + 1}: {stage_name.get(s.stage, s.stage)}  '
-                     f'err {s.position_error * 100:.1f} cm, {np.degrees(s.orientation_error):.0f} deg', view)
+                     f'err {s.position_error * 100:.1f} cm, {np.degrees(s.orientation_error):.0f} deg', view,
+                     s.scene)
               for k, s in enumerate(steps)]
-    frames.append(_frame(fig, ax, None, final_mask, goal_mask, camera, 'final', view))
+    frames.append(_frame(fig, axes, None, final_mask, goal_mask, camera, 'final', view, final_scene))
     plt.close(fig)
     frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
                    duration=int(seconds_per_frame * 1000))

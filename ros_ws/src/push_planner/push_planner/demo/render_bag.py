@@ -20,63 +20,56 @@ from rclpy.serialization import deserialize_message
 
 from push_perception.geometry import mask_state
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
-from push_planner.demo.episode_render import DemoStep, write_gif, write_plot
+from push_perception.transforms import yaw_from_quaternion
+from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
 from push_planner.planning.goal import Goal, goal_mask
 from push_planner.recording.bag import read_messages
 from push_planner.recording.msgdefs import message_class
-from push_perception.transforms import yaw_from_quaternion
 
 NAN2 = (math.nan, math.nan)
 
 
 @dataclass
 class BagEpisode:
-    """What the topics of a recording said about its (last) goal."""
+    """What a recording's topics said about its last goal: an EpisodeTrace and the camera."""
 
-    steps: list = field(default_factory=list)
-    mask: np.ndarray | None = None
+    trace: EpisodeTrace = field(default_factory=EpisodeTrace)
     info: object = None
     camera_pose: object = None
-    status: object = None
-    pcom: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
-    scene: np.ndarray | None = None
-    goal: Goal | None = None
     goal_mask: np.ndarray | None = None
 
     def camera(self):
         return camera_model_from_msgs(self.info, self.camera_pose)
 
     def on(self, topic: str, msg) -> None:
+        trace = self.trace
         if topic == '/push/mask':
-            self.mask = image_to_mask(msg)
+            trace.mask = image_to_mask(msg)
         elif topic == '/push/camera_info':
             self.info = msg
         elif topic == '/push/camera_pose':
             self.camera_pose = msg
         elif topic == '/push/status':
-            self.status = msg
+            trace.status = msg
         elif topic == '/push/pcom':
-            self.pcom = np.array([msg.point.x, msg.point.y])
+            trace.pcom = np.array([msg.point.x, msg.point.y])
         elif topic == '/sim/scene_image':
-            self.scene = image_to_rgb(msg)
-        elif topic == '/push/goal' and self.mask is not None and self.info and self.camera_pose:
+            trace.on_scene(image_to_rgb(msg))
+        elif topic == '/push/command':
+            trace.on_command((msg.start.x, msg.start.y), (msg.end.x, msg.end.y))
+        elif topic == '/push/result':
+            trace.on_result()
+        elif topic == '/push/goal' and trace.mask is not None and self.info and self.camera_pose:
             q = msg.pose.orientation
-            self.goal = Goal(msg.pose.position.x, msg.pose.position.y,
-                             yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            goal = Goal(msg.pose.position.x, msg.pose.position.y,
+                        yaw_from_quaternion(q.x, q.y, q.z, q.w))
             camera = self.camera()
-            self.goal_mask = goal_mask(self.mask, mask_state(self.mask, camera), camera, self.goal)
-            self.steps = []
-        elif topic == '/push/command' and self.mask is not None:
-            s = self.status
-            self.steps.append(DemoStep(
-                self.mask.copy(), np.array([msg.start.x, msg.start.y]), np.array([msg.end.x, msg.end.y]),
-                s.stage if s else 0, s.position_error if s else math.nan,
-                s.orientation_error if s else math.nan, self.pcom.copy(), np.array(NAN2),
-                None if self.scene is None else self.scene.copy()))
+            self.goal_mask = goal_mask(trace.mask, mask_state(trace.mask, camera), camera, goal)
+            trace.steps = []                   # a new goal: the episode starts again
 
 
 def episode_from_bag(bag) -> BagEpisode:
-    """Replays the bag's messages, in order, into a BagEpisode."""
+    """The bag's messages, in order, fed into a BagEpisode."""
     episode, classes = BagEpisode(), {}
     for m in read_messages(bag):
         cls = classes.setdefault(m.type, message_class(m.type))
@@ -99,16 +92,17 @@ def main(argv=None) -> int:
     except FileNotFoundError as error:
         print(f'render_bag: {error}', file=sys.stderr)
         return 1
-    if ep.goal_mask is None or ep.mask is None:
+    if ep.goal_mask is None:
         print(f'render_bag: {bag} holds no goal with a mask and camera before it', file=sys.stderr)
         return 1
     out = pathlib.Path(args.out or f'out/{bag.name}')
     out.parent.mkdir(parents=True, exist_ok=True)
-    final = (ep.status.position_error, ep.status.orientation_error) if ep.status else NAN2
-    frames = write_gif(out.with_suffix('.gif'), ep.steps, ep.mask, ep.goal_mask, ep.camera(),
-                       final_scene=ep.scene)
-    write_plot(out.with_suffix('.png'), ep.steps, final)
-    print(f'render_bag: {len(ep.steps)} pushes -> {out.with_suffix(".gif")} ({frames} frames), '
+    trace = ep.trace
+    final = (trace.status.position_error, trace.status.orientation_error) if trace.status else NAN2
+    frames = write_gif(out.with_suffix('.gif'), trace.steps, trace.mask, ep.goal_mask, ep.camera(),
+                       final_scene=trace.scene)
+    write_plot(out.with_suffix('.png'), trace.steps, final)
+    print(f'render_bag: {len(trace.steps)} pushes -> {out.with_suffix(".gif")} ({frames} frames), '
           f'{out.with_suffix(".png")}')
     return 0
 

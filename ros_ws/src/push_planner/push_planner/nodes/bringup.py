@@ -3,6 +3,7 @@
     ros2 run push_planner bringup                       # simulator on a novel object + the rest
     ros2 run push_planner bringup --no-sim              # a real robot driver provides the topics
     ros2 run push_planner bringup --sim-args mode:=fast object:=arrow
+    ros2 run push_planner bringup --record bags/run1   # and a recorder (ros2 run push_planner record)
 
 Each node is its own process; Ctrl-C stops them all, and if one exits the others are stopped and
 its exit code is returned.
@@ -39,8 +40,11 @@ def ros_args(assignments: list[str]) -> list[str]:
 def commands(args) -> list[list[str]]:
     extra = {'sim': args.sim_args, 'perception': args.perception_args, 'ppe': args.ppe_args,
              'planner': args.planner_args}
-    return [[executable(pkg, name), *ros_args(extra[name])] for pkg, name in NODES
+    cmds = [[executable(pkg, name), *ros_args(extra[name])] for pkg, name in NODES
             if not (args.no_sim and name == 'sim')]
+    if args.record:                     # first, so that it sees the nodes' first messages
+        cmds.insert(0, [executable('push_planner', 'record'), '-o', args.record])
+    return cmds
 
 
 def stop_all(procs: list[subprocess.Popen], grace: float = 0.0, timeout: float = 10.0) -> None:
@@ -66,6 +70,8 @@ def main(argv=None) -> int:
     for name in ('sim', 'perception', 'ppe', 'planner'):
         parser.add_argument(f'--{name}-args', nargs='*', default=[], metavar='NAME:=VALUE',
                             help=f'parameters of the {name} node')
+    parser.add_argument('--record', metavar='DIR', default=None,
+                        help='also record every topic into the new bag directory DIR')
     args, _ros = parser.parse_known_args(argv)
     try:
         cmds = commands(args)
