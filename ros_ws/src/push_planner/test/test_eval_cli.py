@@ -109,3 +109,49 @@ def test_a_disc_is_scored_without_its_orientation(setup):
     assert trial['symmetry'] == 'continuous' and trial['final_orientation_error'] == 0.0
     assert trial['success'] == (trial['final_position_error'] <= 0.05)
     assert json.loads((out / 'results.json').read_text())['objects']['disc']['symmetry'] == 'continuous'
+
+
+def _without_timing(path) -> list[dict]:
+    """trials.jsonl without its wall times (the only fields that differ between equal runs)."""
+    lines = [json.loads(line) for line in path.read_text().splitlines()]
+    for line in lines:
+        line.pop('seconds')
+        for step in line['steps']:
+            step.pop('planning_time')
+    return lines
+
+
+@pytest.mark.timeout(240)
+def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup):
+    from push_planner.evaluation.journal import NAME, TrialJournal, result_from_json, trial_key
+    from push_planner.evaluation.evaluate import dumps, journal_settings, parse_args, trial_json
+    from push_planner.evaluation.trials import make_trials
+    from push_sim.objects import load_objects
+    full = setup / 'full'
+    assert _run(setup, '--trials', '2', '--out', str(full)) == 0
+    assert not (full / NAME).exists()                   # removed once trials.jsonl is written
+    first = json.loads((full / 'trials.jsonl').read_text().splitlines()[0])
+    specs = load_objects(setup / 'box.yaml')
+    trials = make_trials(specs, 2, 0)
+    assert json.loads(dumps(trial_json(trials[0], result_from_json(first)))) == first   # lossless
+    resumed = setup / 'resumed'
+    args = parse_args(['--trials', '2', '--models-dir', str(setup / 'models'), '--candidates', '40'])
+    TrialJournal(resumed, journal_settings('full', trials, args)).append(first)
+    assert trial_key(first) == trial_key(trials[0])
+    assert _run(setup, '--trials', '2', '--out', str(resumed)) == 0
+    lines = [json.loads(line) for line in (resumed / 'trials.jsonl').read_text().splitlines()]
+    assert lines[0]['seconds'] == first['seconds']      # taken from the journal, not run again
+    assert _without_timing(resumed / 'trials.jsonl') == _without_timing(full / 'trials.jsonl')
+
+
+@pytest.mark.ray
+@pytest.mark.timeout(240)
+def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, ray_instance):
+    local, ray = setup / 'local', setup / 'ray'
+    assert _run(setup, '--trials', '2', '--out', str(local)) == 0
+    assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '2') == 0
+    assert _without_timing(ray / 'trials.jsonl') == _without_timing(local / 'trials.jsonl')
+    for name in ('results.json',):
+        a, b = (json.loads((d / name).read_text()) for d in (local, ray))
+        a.pop('wall_time_s'), b.pop('wall_time_s')
+        assert a['objects']['box']['acc'] == b['objects']['box']['acc']

@@ -1,5 +1,8 @@
 """Data generation on both backends (push_sim.parallel): the same shards, bit for bit, and a run
 resumed on the other backend completes the same dataset."""
+import os
+import sys
+
 import numpy as np
 import pytest
 
@@ -39,3 +42,21 @@ def test_ray_reproduces_local_shards_and_resumes_a_local_run(tmp_path, ray_insta
     local, mixed = shards(tmp_path / 'local'), shards(tmp_path / 'mixed')
     assert len(local) == 3
     assert_same(local, mixed)
+
+
+def _dies_once(job):
+    """Kills its worker process the first time it runs (a lost machine), then returns its value."""
+    marker, value = job
+    if not os.path.exists(marker):
+        open(marker, 'w').close()
+        os._exit(1)
+    return value
+
+
+@pytest.mark.ray
+def test_a_job_whose_ray_worker_dies_is_run_again(tmp_path, ray_instance):
+    import ray.cloudpickle
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])   # workers cannot import tests
+    jobs = [(str(tmp_path / f'marker{k}'), k) for k in range(3)]
+    assert sorted(parallel.imap_unordered(_dies_once, jobs, backend='ray')) == [0, 1, 2]
+    assert all(os.path.exists(marker) for marker, _ in jobs)         # each worker died once

@@ -3,7 +3,9 @@
 Per object (default: push_sim's novel library) `--trials` seeded trials (trials.py) with random
 initial and target poses; stage 1 until the position region, then at most 26 stage-2 pushes; goal
 region +-5 cm, +-10 deg, judged on the simulator's ground truth (metrics.py). Fast path (default):
-run_episode in `--workers` spawned processes, one PushWorld (fast mode) each. `--via-ros`: the
+run_episode in `--workers` spawned processes, one PushWorld (fast mode) each, or in Ray tasks
+(`--backend ray`, push_sim.parallel); each finished trial is journaled (journal.py), so a stopped
+run resumes where it was, on either backend, with the same trials.jsonl. `--via-ros`: the
 node graph over DDS (trials.RosTrialRunner). `--compare-paths N`: N trials through both paths,
 agreement of outcome in compare.json. Symmetric objects are scored modulo their YAML symmetry;
 every failed trial gets one cause (failures.py); acc, efforts and stage-2 pushes carry 95 %
@@ -19,7 +21,6 @@ import argparse
 import dataclasses
 import json
 import math
-import multiprocessing
 import pathlib
 import sys
 import time
@@ -30,11 +31,13 @@ from tqdm import tqdm
 
 from push_perception.transforms import wrap_angle
 from push_planner.evaluation import failures, metrics
+from push_planner.evaluation.journal import TrialJournal, result_from_json, trial_key
 from push_planner.evaluation.methods import METHODS, Models, run_fast_trial
 from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES
 from push_planner.evaluation.results_table import method_table, summary_table
 from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
+from push_sim import parallel
 from push_sim.objects import LIBRARIES, library_path, load_objects
 
 ROS_METHODS = ('full', 'random', 'no-ppe', 'paper', 'paper-random', 'paper-no-ppe')
@@ -59,26 +62,30 @@ def _run_in_worker(job) -> tuple[int, TrialResult]:
 
 
 def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
-             seed: int, oracle_candidates: int, workers: int = 1, progress: bool = True) -> list:
-    """TrialResults of the trials (in order) through run_episode, in `workers` processes."""
-    jobs = [(i, method, t, candidates, seed, oracle_candidates) for i, t in enumerate(trials)]
-    out: list = [None] * len(jobs)
-    bar = tqdm(total=len(jobs), desc=method, disable=not progress, file=sys.stderr)
-    if workers <= 1:
+             seed: int, oracle_candidates: int, workers: int = 1, progress: bool = True,
+             backend: str = 'local', ray_address: str | None = None,
+             journal: TrialJournal | None = None) -> list:
+    """TrialResults of the trials (in order) through run_episode: in this process (local, one
+    worker), in `workers` processes, or as Ray tasks. With a journal, the trials it holds are
+    taken from it and each new one is appended as it arrives."""
+    done = journal.load() if journal else {}
+    out: list = [result_from_json(done[trial_key(t)]) if trial_key(t) in done else None
+                 for t in trials]
+    jobs = [(i, method, t, candidates, seed, oracle_candidates)
+            for i, t in enumerate(trials) if out[i] is None]
+    bar = tqdm(total=len(trials), initial=len(trials) - len(jobs), desc=f'{method} ({backend})',
+               disable=not progress, file=sys.stderr)
+    if backend == 'local' and workers <= 1:
         _init_worker(str(models_dir), specs)
         try:
-            for job in jobs:
-                i, res = _run_in_worker(job)
-                out[i] = res
-                bar.update()
+            results = map(_run_in_worker, jobs)
+            _collect(results, trials, out, journal, bar)
         finally:
             _worker.pop('world').close()
     else:
-        ctx = multiprocessing.get_context('spawn')
-        with ctx.Pool(workers, _init_worker, (str(models_dir), specs)) as pool:
-            for i, res in pool.imap_unordered(_run_in_worker, jobs):
-                out[i] = res
-                bar.update()
+        results = parallel.imap_unordered(_run_in_worker, jobs, backend, workers, ray_address,
+                                          _init_worker, (str(models_dir), specs))
+        _collect(results, trials, out, journal, bar)
     bar.close()
     return with_symmetry(trials, out, specs)
 
@@ -89,6 +96,14 @@ def with_symmetry(trials: list[TrialSpec], results: list, specs: list) -> list:
     for t, r in zip(trials, results):
         r.record.symmetry = symmetry[t.object_name]
     return results
+
+
+def _collect(results, trials, out, journal, bar) -> None:
+    for i, res in results:
+        out[i] = res
+        if journal:
+            journal.append(trial_json(trials[i], res), dumps)
+        bar.update()
 
 
 def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, bool]:
@@ -256,6 +271,13 @@ def pose_agreement(fast, ros) -> dict:
             'max_yaw_diff_deg': max(yaw, default=0.0)}
 
 
+def journal_settings(method: str, trials: list[TrialSpec], args) -> dict:
+    """What a journaled trial's result depends on besides its own spec: a resumed run must match."""
+    return {'method': method, 'seed': args.seed, 'candidates': args.candidates,
+            'oracle_candidates': args.oracle_candidates, 'models_dir': display_path(args.models_dir),
+            'trials': [list(trial_key(t)) for t in trials]}
+
+
 def round_robin(trials: list[TrialSpec], n: int) -> list[TrialSpec]:
     """The first n trials taken in turn from each object (trial 0 of every object first)."""
     return sorted(trials, key=lambda t: (t.index, t.object_index))[:n]
@@ -268,6 +290,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--trials', type=int, default=100, help='trials per object')
     p.add_argument('--seed', type=int, default=0, help='base seed of the trials and the planner')
     p.add_argument('--workers', type=int, default=1, help='processes for the fast path')
+    p.add_argument('--backend', choices=parallel.BACKENDS, default='local',
+                   help='fast path on local processes or on Ray tasks (make setup-ray)')
+    p.add_argument('--ray-address', default=None,
+                   help="Ray cluster to join ('auto', 'ray://HOST:10001'); default: start a local "
+                        'Ray instance with --workers CPUs')
     p.add_argument('--out', default=None, help='output folder (default out/eval/<method>, '
                                                'or out/eval for --method all)')
     p.add_argument('--method', default='full', choices=[*METHODS, 'all'])
@@ -322,11 +349,15 @@ def main(argv=None) -> int:
             results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
                               args.domain_id, not args.quiet)
         else:
+            journal = TrialJournal(out_of(m), journal_settings(m, trials, args))
             results = run_fast(m, trials, specs, args.models_dir, args.candidates, args.seed,
-                               args.oracle_candidates, args.workers, not args.quiet)
+                               args.oracle_candidates, args.workers, not args.quiet,
+                               args.backend, args.ray_address, journal)
         summary = summarize(m, trials, results, args, 'ros' if args.via_ros else 'fast',
                             time.perf_counter() - t0)
         write_method(out_of(m), trials, results, summary)
+        if not args.via_ros:
+            journal.remove()
         all_results[m] = summary
         print(f"{m}: acc {summary['overall']['acc']:.2f}, rotation effort "
               f"{summary['overall']['rotation_effort']['mean']:.2f} steps/10 deg, translation effort "
