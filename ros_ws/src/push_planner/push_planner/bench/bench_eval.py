@@ -4,7 +4,9 @@
 the first `--trials` trials of every novel object; trained models from models/ when present,
 else untrained ones, named in each line), and the projected wall time of `make eval`
 (4 objects x 100 trials x every method) with `--workers` processes: per-trial time x trials /
-workers (the trials are independent; with 2 cores, 2 workers is the most that helps).
+workers (the trials are independent; with 2 cores, 2 workers is the most that helps); and the
+throughput of method `full` on `--workers` local processes and on a local Ray instance with as many
+CPUs (trials per second, start-up of the pool or of Ray included), on the same trials.
 """
 from __future__ import annotations
 
@@ -61,6 +63,12 @@ def main(argv=None) -> None:
             total += per_trial * len(specs) * EVAL_TRIALS
         _emit(f'make_eval_projected_wall_{len(specs)}x{EVAL_TRIALS}x{len(METHODS)}_workers{args.workers}'
               f'_{kind}_models', total / args.workers / 3600, 'h')
+        for backend in ('local', 'ray'):
+            t0 = time.perf_counter()
+            run_fast('full', trials, specs, folder, args.candidates, 0, 48, args.workers,
+                     progress=False, backend=backend)
+            _emit(f'eval_trials_per_second_full_{backend}_{args.workers}_workers_{kind}_models',
+                  len(trials) / (time.perf_counter() - t0), 'trials/s')
 
 
 if __name__ == '__main__':
