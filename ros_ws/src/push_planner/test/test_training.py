@@ -106,6 +106,8 @@ def test_training_entry_points_write_reloadable_weights(data_dir, ds, tmp_path):
         assert (out / f'{name}_curve.png').stat().st_size > 1000
         info = json.loads((out / f'{name}.json').read_text())
         assert info['config']['epochs'] in (1, 2) and 'best_val_loss' in info['metrics']
+        expected = 'cuda' if torch.cuda.is_available() else 'cpu'        # --device auto
+        assert info['config']['device'] == expected and 'device' in info['metrics']
 
     steps = ds.steps()[:10]
     x = torch.as_tensor(dataset_features(ds, steps))
@@ -130,6 +132,18 @@ def test_training_entry_points_write_reloadable_weights(data_dir, ds, tmp_path):
     assert metrics['cap']['best_of_n']['steps'] == 5
     assert np.isfinite(metrics['cap']['nll']) and np.isfinite(metrics['cap']['uniform_nll'])
     assert '| rigid |' in (out / 'metrics.md').read_text()
+
+
+def test_device_choice_is_resolved_or_refused(capsys):
+    from push_planner.training.training import resolve_device
+    assert resolve_device('cpu') == 'cpu'
+    assert resolve_device('auto') == ('cuda' if torch.cuda.is_available() else 'cpu')
+    with pytest.raises(ValueError, match='auto, cpu or cuda'):
+        resolve_device('tpu')
+    if not torch.cuda.is_available():
+        with pytest.raises(SystemExit):
+            train_fde.main(['--device', 'cuda'])
+        assert 'torch sees no GPU' in capsys.readouterr().err
 
 
 def test_saved_weights_reload_to_identical_outputs(tmp_path):

@@ -29,7 +29,21 @@ class TrainConfig:
     seed: int = 0
     max_sequences: int = 0  # 0: all
     val_frac: float = 0.1
-    device: str = 'cpu'
+    device: str = 'auto'    # auto | cpu | cuda; resolved at construction, so the .json records the one used
+
+    def __post_init__(self):
+        self.device = resolve_device(self.device)
+
+
+def resolve_device(name: str) -> str:
+    """'auto' -> 'cuda' when torch sees a GPU, else 'cpu'; 'cuda' without a GPU is an error."""
+    if name == 'auto':
+        return 'cuda' if torch.cuda.is_available() else 'cpu'
+    if name not in ('cpu', 'cuda'):
+        raise ValueError(f"device must be auto, cpu or cuda, got '{name}'")
+    if name == 'cuda' and not torch.cuda.is_available():
+        raise ValueError('device cuda: torch sees no GPU (torch.cuda.is_available() is false)')
+    return name
 
 
 def parse_config(cls, argv=None, description: str = ''):
@@ -38,7 +52,10 @@ def parse_config(cls, argv=None, description: str = ''):
     for f in dataclasses.fields(cls):
         parser.add_argument('--' + f.name.replace('_', '-'), dest=f.name, type=type(f.default),
                             default=f.default, help=f'default: {f.default}')
-    return cls(**vars(parser.parse_args(argv)))
+    try:
+        return cls(**vars(parser.parse_args(argv)))
+    except ValueError as error:
+        parser.error(str(error))
 
 
 def seed_everything(seed: int) -> np.random.Generator:
@@ -103,7 +120,8 @@ def fit(model: nn.Module, name: str, cfg: TrainConfig, model_args: dict,
     metrics = {'best_epoch': best_epoch, 'best_val_loss': float(best),
                'final_train_loss': curves['train'][-1] if curves['train'] else None,
                'n_train': n_train, 'n_val': n_val,
-               'seconds_per_epoch': seconds / max(cfg.epochs, 1), 'curves': curves}
+               'seconds_per_epoch': seconds / max(cfg.epochs, 1), 'curves': curves,
+               'device': torch.cuda.get_device_name() if cfg.device == 'cuda' else 'cpu'}
     if final_metrics is not None:
         metrics.update(final_metrics())
     out = pathlib.Path(cfg.out_dir)
