@@ -6,7 +6,8 @@ else untrained ones, named in each line), and the projected wall time of `make e
 (4 objects x 100 trials x every method) with `--workers` processes: per-trial time x trials /
 workers (the trials are independent; with 2 cores, 2 workers is the most that helps); and the
 throughput of method `full` on `--workers` local processes and on a local Ray instance with as many
-CPUs (trials per second, start-up of the pool or of Ray included), on the same trials.
+CPUs (trials per second over `--throughput-trials` per object, start-up of the pool or of Ray
+included), on the same trials.
 """
 from __future__ import annotations
 
@@ -47,6 +48,8 @@ def main(argv=None) -> None:
     parser.add_argument('--trials', type=int, default=1, help='trials per object and method timed')
     parser.add_argument('--workers', type=int, default=2, help='workers of the projected make eval')
     parser.add_argument('--candidates', type=int, default=500)
+    parser.add_argument('--throughput-trials', type=int, default=5,
+                        help='trials per object of the local-vs-Ray throughput run')
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory(prefix='bench_eval_') as tmp:
@@ -63,12 +66,13 @@ def main(argv=None) -> None:
             total += per_trial * len(specs) * EVAL_TRIALS
         _emit(f'make_eval_projected_wall_{len(specs)}x{EVAL_TRIALS}x{len(METHODS)}_workers{args.workers}'
               f'_{kind}_models', total / args.workers / 3600, 'h')
+        many = make_trials(specs, args.throughput_trials, 0)
         for backend in ('local', 'ray'):
             t0 = time.perf_counter()
-            run_fast('full', trials, specs, folder, args.candidates, 0, 48, args.workers,
+            run_fast('full', many, specs, folder, args.candidates, 0, 48, args.workers,
                      progress=False, backend=backend)
             _emit(f'eval_trials_per_second_full_{backend}_{args.workers}_workers_{kind}_models',
-                  len(trials) / (time.perf_counter() - t0), 'trials/s')
+                  len(many) / (time.perf_counter() - t0), 'trials/s')
 
 
 if __name__ == '__main__':
