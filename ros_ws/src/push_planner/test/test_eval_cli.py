@@ -155,3 +155,26 @@ def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, ray_instance):
         a, b = (json.loads((d / name).read_text()) for d in (local, ray))
         a.pop('wall_time_s'), b.pop('wall_time_s')
         assert a['objects']['box']['acc'] == b['objects']['box']['acc']
+
+
+@pytest.mark.timeout(240)
+def test_recorded_trials_are_bags_that_render(setup):
+    from push_planner.demo.render_bag import main as render_bag
+    from push_planner.evaluation.trial_bag import should_record
+    from push_planner.recording.bag import summary
+    out, bags = setup / 'eval', setup / 'bags'
+    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags)) == 0
+    line = json.loads((out / 'trials.jsonl').read_text())
+    bag = bags / 'full' / 'box_000'
+    topics = summary(bag)
+    pushes = line['stage1_steps'] + line['stage2_steps']
+    assert topics['/push/command'][1] == topics['/push/result'][1] >= pushes
+    assert topics['/push/mask'][1] == topics['/push/object_state'][1] == topics['/sim/object_pose'][1]
+    assert topics['/push/goal'] == ('geometry_msgs/msg/PoseStamped', 1)
+    assert render_bag([str(bag), '--out', str(setup / 'render' / 'box')]) == 0
+    assert (setup / 'render' / 'box.gif').exists()
+    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags)) == 0   # replaced
+    assert [should_record(m, ok) for m in ('failed', 'all', None) for ok in (True, False)] == [
+        False, True, True, True, False, False]
+    with pytest.raises(SystemExit):
+        _run(setup, '--record', 'some', str(bags))

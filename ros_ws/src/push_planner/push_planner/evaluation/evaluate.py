@@ -35,6 +35,7 @@ from push_planner.evaluation.journal import TrialJournal, result_from_json, tria
 from push_planner.evaluation.methods import METHODS, Models, run_fast_trial
 from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES
 from push_planner.evaluation.results_table import method_table, summary_table
+from push_planner.evaluation.trial_bag import RECORD_MODES, should_record, write_trial_bag
 from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
 from push_sim import parallel
@@ -55,23 +56,25 @@ def _init_worker(models_dir: str, specs: list) -> None:
 
 
 def _run_in_worker(job) -> tuple[int, TrialResult]:
-    position, method, trial, candidates, seed, oracle_candidates = job
+    position, method, trial, candidates, seed, oracle_candidates, record = job
     w = _worker
     return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial,
-                                    w['specs'][trial.object_name], candidates, seed, oracle_candidates)
+                                    w['specs'][trial.object_name], candidates, seed,
+                                    oracle_candidates, record)
 
 
 def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
              seed: int, oracle_candidates: int, workers: int = 1, progress: bool = True,
              backend: str = 'local', ray_address: str | None = None,
-             journal: TrialJournal | None = None) -> list:
+             journal: TrialJournal | None = None, record: tuple[str, str] | None = None) -> list:
     """TrialResults of the trials (in order) through run_episode: in this process (local, one
     worker), in `workers` processes, or as Ray tasks. With a journal, the trials it holds are
-    taken from it and each new one is appended as it arrives."""
+    taken from it and each new one is appended as it arrives. record = (failed|all, DIR): the
+    chosen trials are also written as bags DIR/<object>_<trial> as they arrive."""
     done = journal.load() if journal else {}
     out: list = [result_from_json(done[trial_key(t)]) if trial_key(t) in done else None
                  for t in trials]
-    jobs = [(i, method, t, candidates, seed, oracle_candidates)
+    jobs = [(i, method, t, candidates, seed, oracle_candidates, record is not None)
             for i, t in enumerate(trials) if out[i] is None]
     bar = tqdm(total=len(trials), initial=len(trials) - len(jobs), desc=f'{method} ({backend})',
                disable=not progress, file=sys.stderr)
@@ -79,13 +82,13 @@ def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, cand
         _init_worker(str(models_dir), specs)
         try:
             results = map(_run_in_worker, jobs)
-            _collect(results, trials, out, journal, bar)
+            _collect(results, trials, out, journal, bar, record)
         finally:
             _worker.pop('world').close()
     else:
         results = parallel.imap_unordered(_run_in_worker, jobs, backend, workers, ray_address,
                                           _init_worker, (str(models_dir), specs))
-        _collect(results, trials, out, journal, bar)
+        _collect(results, trials, out, journal, bar, record)
     bar.close()
     return with_symmetry(trials, out, specs)
 
@@ -98,8 +101,12 @@ def with_symmetry(trials: list[TrialSpec], results: list, specs: list) -> list:
     return results
 
 
-def _collect(results, trials, out, journal, bar) -> None:
+def _collect(results, trials, out, journal, bar, record) -> None:
     for i, res in results:
+        if record and should_record(record[0], metrics.succeeded(res.record)):
+            t = trials[i]
+            write_trial_bag(pathlib.Path(record[1]) / f'{t.object_name}_{t.index:03d}', res.messages)
+        res.messages = None
         out[i] = res
         if journal:
             journal.append(trial_json(trials[i], res), dumps)
@@ -308,10 +315,17 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help='run N trials through both paths and report their agreement')
     p.add_argument('--domain-id', type=int, default=DEFAULT_DOMAIN_ID,
                    help='ROS_DOMAIN_ID of the node graph (--via-ros, --compare-paths)')
+    p.add_argument('--record', nargs=2, metavar=('failed|all', 'DIR'), default=None,
+                   help='fast path: write the failed (or all) trials as bags DIR/<method>/'
+                        '<object>_<trial>, to open in Foxglove or render_bag')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
     args = p.parse_args(argv)
     if args.trials < 1 or args.workers < 1 or args.candidates < 1:
         p.error('--trials, --workers and --candidates must be positive')
+    if args.record and args.record[0] not in RECORD_MODES:
+        p.error(f"--record takes failed or all, then a folder (got '{args.record[0]}')")
+    if args.record and args.via_ros:
+        p.error('--record records fast-path trials; for the node graph use `ros2 run push_planner record`')
     args.models_dir = pathlib.Path(args.models_dir or default_models_dir())
     return args
 
@@ -352,7 +366,9 @@ def main(argv=None) -> int:
             journal = TrialJournal(out_of(m), journal_settings(m, trials, args))
             results = run_fast(m, trials, specs, args.models_dir, args.candidates, args.seed,
                                args.oracle_candidates, args.workers, not args.quiet,
-                               args.backend, args.ray_address, journal)
+                               args.backend, args.ray_address, journal,
+                               (args.record[0], str(pathlib.Path(args.record[1]) / m))
+                               if args.record else None)
         summary = summarize(m, trials, results, args, 'ros' if args.via_ros else 'fast',
                             time.perf_counter() - t0)
         write_method(out_of(m), trials, results, summary)

@@ -72,8 +72,9 @@ class Models:
 
 def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
                    candidates: int = 500, planner_seed: int = 0,
-                   oracle_candidates: int = DEFAULT_CANDIDATES) -> TrialResult:
-    """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth."""
+                   oracle_candidates: int = DEFAULT_CANDIDATES, record: bool = False) -> TrialResult:
+    """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth.
+    record: also return the episode as messages (trial_bag.episode_messages)."""
     world.reset(spec, trial.initial, np.asarray(trial.pcom_offset))
     camera = CameraModel.from_dict(world.camera_info())
     initial = centroid_pose(spec, world.object_pose())
@@ -84,10 +85,15 @@ def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec
     if method.oracle_model:
         planner = OracleModelPlanner(planner, world, oracle_candidates)
     tracker = PpeTracker(models.ppe) if method.pcom_source == 'ppe' else None
-    log = run_episode(world, planner, tracker, goal, method.pcom_source)
+    log = run_episode(world, planner, tracker, goal, method.pcom_source, keep_masks=record)
     steps = [StepRecord(s.stage, centroid_pose(spec, s.pose), centroid_pose(spec, s.pose_after),
                         s.planning_time) for s in log.steps if s.push_ok]
-    record = TrialRecord(initial, trial.target, centroid_pose(spec, log.final_pose), steps)
+    trial_record = TrialRecord(initial, trial.target, centroid_pose(spec, log.final_pose), steps)
     pcom_error = (float(np.mean([np.linalg.norm(s.pcom_estimate - s.true_pcom) for s in log.steps]))
                   if tracker is not None else None)
-    return TrialResult(record, goal, log.succeeded, log.reason, log.seconds, pcom_error)
+    messages = None
+    if record:
+        from push_planner.evaluation.trial_bag import episode_messages   # rclpy only when asked
+        messages = episode_messages(log, world.camera_info(), camera)
+    return TrialResult(trial_record, goal, log.succeeded, log.reason, log.seconds, pcom_error,
+                       messages)

@@ -123,6 +123,7 @@ class TrialResult:
     reason: str
     seconds: float
     pcom_error: float | None = None     # mean |PPE estimate - true PCOM| over decisions (m)
+    messages: list | None = None        # the episode as serialized messages (evaluate --record)
 
 
 class RosTrialRunner:
