@@ -1,4 +1,6 @@
-"""Benchmark of PushWorld: ms per push (arm and fast mode) and per rendered mask.
+"""Benchmark of PushWorld: ms per push (arm and fast mode) and per rendered mask, and per arm push
+while the sim node's RGB view is rendered at its default 2 Hz (what a /sim/scene_image subscriber
+costs; without one the node renders nothing, so `push_arm_ms` is the rate it pushes at).
 
 A push here is the data-generation convention: start 1 cm before the pusher's first contact,
 end 2.5 cm beyond it, through the centroid of a box, alternating direction. Prints JSON lines
@@ -33,6 +35,17 @@ def _pushes(world: PushWorld, n: int) -> float:
     return elapsed / n
 
 
+def _scene_every(world: PushWorld, period: float):
+    """An observer that renders the RGB view every `period` s of wall time, as the node does."""
+    last = [0.0]
+
+    def observe():
+        if time.monotonic() - last[0] >= period:
+            last[0] = time.monotonic()
+            world.render_scene()
+    return observe
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--pushes', type=int, default=20, help='pushes per mode')
@@ -44,6 +57,10 @@ def main(argv=None) -> None:
         world = PushWorld(mode)
         world.reset(spec, (0.0, 0.0, 0.0), (0.0, 0.0))
         results.append((f'push_{mode}_ms', 1e3 * _pushes(world, args.pushes), 'ms'))
+        if mode == 'arm':
+            world.observer = _scene_every(world, 0.5)
+            results.append(('push_arm_with_scene_view_2hz_ms', 1e3 * _pushes(world, args.pushes), 'ms'))
+            world.observer = None
         if mode == 'fast':
             t0 = time.perf_counter()
             for _ in range(args.masks):

@@ -282,10 +282,11 @@ class SimNode(Node):
     def _send_scene_if_due(self) -> None:
         """The RGB view, rendered (under the world lock) only when due and someone subscribes."""
         now = time.monotonic()
-        if (self._scene_period is None or now - self._last_scene < self._scene_period
-                or self._scene_pub.get_subscription_count() == 0):
+        if self._scene_period is None or now - self._last_scene < self._scene_period:
             return
         self._last_scene = now
+        if self._scene_pub.get_subscription_count() == 0:
+            return
         rgb = self._world.render_scene()
         self._scene_pub.publish(rgb_to_image(rgb, self.get_clock().now().to_msg()))
 
