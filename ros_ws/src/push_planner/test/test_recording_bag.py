@@ -103,3 +103,47 @@ def test_render_bag_draws_a_frame_per_push_with_the_scene_beside(tmp_path):
     assert gif.n_frames == 4 and gif.width > 1.8 * gif.height        # mask view and RGB view
     assert (tmp_path / 'out' / 'ep.png').stat().st_size > 0
     assert main([str(tmp_path / 'missing')]) == 1
+
+
+def test_recorder_and_replay_qos_follow_the_publishers():
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from push_perception.qos import LATCHED, RELIABLE
+    from push_planner.recording.recorder import qos_yaml, subscription_qos, wanted
+    from push_planner.recording.replay import publisher_qos, schedule
+    best_effort = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
+    assert subscription_qos([LATCHED]).durability == DurabilityPolicy.TRANSIENT_LOCAL
+    mixed = subscription_qos([RELIABLE, best_effort, LATCHED])
+    assert (mixed.reliability, mixed.durability) == (ReliabilityPolicy.BEST_EFFORT,
+                                                     DurabilityPolicy.VOLATILE)
+    text = qos_yaml([LATCHED])
+    assert yaml.safe_load(text)[0]['durability'] == int(DurabilityPolicy.TRANSIENT_LOCAL)
+    replayed = publisher_qos(text)
+    assert (replayed.durability, replayed.reliability) == (DurabilityPolicy.TRANSIENT_LOCAL,
+                                                           ReliabilityPolicy.RELIABLE)
+    assert publisher_qos(qos_yaml([best_effort])).reliability == ReliabilityPolicy.BEST_EFFORT
+    assert wanted('/push/mask', ['/push/*']) and not wanted('/rosout', ['/push/*', '/joint_states'])
+    assert schedule([5_000_000_000, 5_500_000_000, 7_000_000_000], 2.0) == [0.0, 0.25, 1.0]
+    with pytest.raises(ValueError):
+        schedule([1], 0.0)
+
+
+def test_replay_leaves_out_topics_of_unknown_types_and_sends_the_rest(tmp_path, capsys):
+    import rclpy
+    from geometry_msgs.msg import PointStamped
+    from rclpy.serialization import serialize_message
+    from push_planner.recording.replay import replay
+    with BagWriter(tmp_path / 'b', definition=lambda _type: 'float64 x\n') as bag:
+        bag.add_topic(Topic('/other/thing', 'nopkg/msg/Nope'))
+        bag.add_topic(Topic('/push/pcom', 'geometry_msgs/msg/PointStamped'))
+        bag.write('/other/thing', b'\x00\x01\x00\x00', 0)
+        for k in range(3):
+            bag.write('/push/pcom', serialize_message(PointStamped()), k * 1000)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=143)
+    node = rclpy.create_node('replay_test', context=context)
+    try:
+        assert replay(node, tmp_path / 'b', rate=10.0, wait=0.0) == {'/push/pcom': 3}
+    finally:
+        node.destroy_node()
+        context.try_shutdown()
+    assert 'nopkg/msg/Nope' in capsys.readouterr().err

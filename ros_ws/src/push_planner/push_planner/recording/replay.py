@@ -45,8 +45,16 @@ def schedule(log_times_ns: list[int], rate: float) -> list[float]:
 
 def replay(node, bag, rate: float = 1.0, topics=None, wait: float = 1.0) -> dict[str, int]:
     """Publishes the bag's messages (or those of `topics`) in time; returns the counts sent."""
-    publishers = {t.name: node.create_publisher(message_class(t.type), t.name, publisher_qos(t.qos))
-                  for t in bag_topics(bag) if topics is None or t.name in topics}
+    publishers = {}
+    for t in bag_topics(bag):
+        if topics is not None and t.name not in topics:
+            continue
+        try:
+            publishers[t.name] = node.create_publisher(message_class(t.type), t.name,
+                                                       publisher_qos(t.qos))
+        except (ImportError, AttributeError, ValueError) as error:
+            print(f'replay: {t.name} left out: no message type {t.type} here ({error})',
+                  file=sys.stderr)
     deadline = time.monotonic() + wait
     while time.monotonic() < deadline and any(p.get_subscription_count() == 0
                                               for p in publishers.values()):
