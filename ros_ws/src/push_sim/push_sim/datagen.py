@@ -214,6 +214,8 @@ def main(argv=None) -> None:
                         help="Ray cluster to join ('auto', 'ray://HOST:10001'); default: start a "
                              'local Ray instance with --workers CPUs')
     args, _ros_args = parser.parse_known_args(argv)
+    if parallel.unavailable(args.backend):
+        parser.error(parallel.unavailable(args.backend))
     cfg = GenConfig(sequences=args.sequences, shard_size=args.shard_size, seed=args.seed,
                     objects=str(pathlib.Path(args.objects).resolve()) if args.objects else '')
     stats = generate(cfg, pathlib.Path(args.out), args.workers, args.backend, args.ray_address)

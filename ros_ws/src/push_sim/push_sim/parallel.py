@@ -11,6 +11,7 @@ Ray is optional (`make setup-ray`); the local backend needs only the standard li
 """
 from __future__ import annotations
 
+import importlib.util
 import multiprocessing
 import pickle
 from typing import Any, Callable, Iterable, Iterator
@@ -19,6 +20,15 @@ BACKENDS = ('local', 'ray')
 MAX_RETRIES = 3
 
 _initialized: set = set()
+
+
+def unavailable(backend: str) -> str:
+    """Why `backend` cannot run here ('' when it can)."""
+    if backend not in BACKENDS:
+        return f"unknown backend '{backend}' (choose from {', '.join(BACKENDS)})"
+    if backend == 'ray' and importlib.util.find_spec('ray') is None:
+        return "backend 'ray' needs Ray, which is not installed: run `make setup-ray`"
+    return ''
 
 
 def _ensure_initialized(initializer, initargs) -> None:
@@ -70,6 +80,8 @@ def connect_ray(ray_address: str | None, workers: int):
 
 
 def _ray(fn, jobs, workers, ray_address, initializer, initargs):
+    if not jobs:
+        return
     ray = connect_ray(ray_address, workers)
     task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES)(_call)
     shared = [ray.put(value) for value in (fn, initializer, initargs)]   # sent once, not per job

@@ -60,3 +60,12 @@ def test_a_job_whose_ray_worker_dies_is_run_again(tmp_path, ray_instance):
     jobs = [(str(tmp_path / f'marker{k}'), k) for k in range(3)]
     assert sorted(parallel.imap_unordered(_dies_once, jobs, backend='ray')) == [0, 1, 2]
     assert all(os.path.exists(marker) for marker, _ in jobs)         # each worker died once
+
+
+def test_a_backend_that_cannot_run_says_why(monkeypatch):
+    import importlib.util
+    assert parallel.unavailable('local') == ''
+    assert 'unknown backend' in parallel.unavailable('dask')
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, 'find_spec', lambda name: None if name == 'ray' else real(name))
+    assert 'make setup-ray' in parallel.unavailable('ray')

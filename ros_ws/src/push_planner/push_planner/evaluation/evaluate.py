@@ -322,6 +322,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     args = p.parse_args(argv)
     if args.trials < 1 or args.workers < 1 or args.candidates < 1:
         p.error('--trials, --workers and --candidates must be positive')
+    if parallel.unavailable(args.backend):
+        p.error(parallel.unavailable(args.backend))
     if args.record and args.record[0] not in RECORD_MODES:
         p.error(f"--record takes failed or all, then a folder (got '{args.record[0]}')")
     if args.record and args.via_ros:
