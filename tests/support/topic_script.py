@@ -1,7 +1,7 @@
 """A stand-in for the whole graph in recording tests: publishes every topic of the project, with
 the types and QoS of the real nodes, at the sim's rates, for `--seconds`; prints the counts sent.
 
-    python topic_script.py --seconds 3     # -> {"/push/mask": 6, ...} on stdout
+    python -m support.topic_script --seconds 3     # from tests/: {"/push/mask": 6, ...} on stdout
 """
 import argparse
 import json

@@ -8,7 +8,7 @@ once, in docs/ARCHITECTURE.md ("Dataset schema"). Shards are written whole and a
 interrupted run keeps what it finished, and a re-run resumes at the first missing shard.
 
     ros2 run push_sim datagen --sequences 57000 --workers 2 --out data/train
-    ros2 run push_sim datagen --backend ray --ray-address auto --workers 64 --out data/train
+    ros2 run push_sim datagen --backend ray --ray-address auto --out data/train   # a Ray cluster
 """
 import argparse
 import json
