@@ -109,3 +109,72 @@ def test_a_disc_is_scored_without_its_orientation(setup):
     assert trial['symmetry'] == 'continuous' and trial['final_orientation_error'] == 0.0
     assert trial['success'] == (trial['final_position_error'] <= 0.05)
     assert json.loads((out / 'results.json').read_text())['objects']['disc']['symmetry'] == 'continuous'
+
+
+def _without_timing(path) -> list[dict]:
+    """trials.jsonl without its wall times (the only fields that differ between equal runs)."""
+    lines = [json.loads(line) for line in path.read_text().splitlines()]
+    for line in lines:
+        line.pop('seconds')
+        for step in line['steps']:
+            step.pop('planning_time')
+    return lines
+
+
+@pytest.mark.timeout(240)
+def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup):
+    from push_planner.evaluation.journal import NAME, TrialJournal, result_from_json, trial_key
+    from push_planner.evaluation.evaluate import dumps, journal_settings, parse_args, trial_json
+    from push_planner.evaluation.trials import make_trials
+    from push_sim.objects import load_objects
+    full = setup / 'full'
+    assert _run(setup, '--trials', '2', '--out', str(full)) == 0
+    assert not (full / NAME).exists()                   # removed once trials.jsonl is written
+    first = json.loads((full / 'trials.jsonl').read_text().splitlines()[0])
+    specs = load_objects(setup / 'box.yaml')
+    trials = make_trials(specs, 2, 0)
+    assert json.loads(dumps(trial_json(trials[0], result_from_json(first)))) == first   # lossless
+    resumed = setup / 'resumed'
+    args = parse_args(['--trials', '2', '--models-dir', str(setup / 'models'), '--candidates', '40'])
+    TrialJournal(resumed, journal_settings('full', trials, args)).append(first)
+    assert trial_key(first) == trial_key(trials[0])
+    assert _run(setup, '--trials', '2', '--out', str(resumed)) == 0
+    lines = [json.loads(line) for line in (resumed / 'trials.jsonl').read_text().splitlines()]
+    assert lines[0]['seconds'] == first['seconds']      # taken from the journal, not run again
+    assert _without_timing(resumed / 'trials.jsonl') == _without_timing(full / 'trials.jsonl')
+
+
+@pytest.mark.ray
+@pytest.mark.timeout(240)
+def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, ray_instance):
+    local, ray = setup / 'local', setup / 'ray'
+    assert _run(setup, '--trials', '2', '--out', str(local)) == 0
+    assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '2') == 0
+    assert _without_timing(ray / 'trials.jsonl') == _without_timing(local / 'trials.jsonl')
+    for name in ('results.json',):
+        a, b = (json.loads((d / name).read_text()) for d in (local, ray))
+        a.pop('wall_time_s'), b.pop('wall_time_s')
+        assert a['objects']['box']['acc'] == b['objects']['box']['acc']
+
+
+@pytest.mark.timeout(240)
+def test_recorded_trials_are_bags_that_render(setup):
+    from push_planner.demo.render_bag import main as render_bag
+    from push_planner.evaluation.trial_bag import should_record
+    from push_planner.recording.bag import summary
+    out, bags = setup / 'eval', setup / 'bags'
+    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags)) == 0
+    line = json.loads((out / 'trials.jsonl').read_text())
+    bag = bags / 'full' / 'box_000'
+    topics = summary(bag)
+    pushes = line['stage1_steps'] + line['stage2_steps']
+    assert topics['/push/command'][1] == topics['/push/result'][1] >= pushes
+    assert topics['/push/mask'][1] == topics['/push/object_state'][1] == topics['/sim/object_pose'][1]
+    assert topics['/push/goal'] == ('geometry_msgs/msg/PoseStamped', 1)
+    assert render_bag([str(bag), '--out', str(setup / 'render' / 'box')]) == 0
+    assert (setup / 'render' / 'box.gif').exists()
+    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags)) == 0   # replaced
+    assert [should_record(m, ok) for m in ('failed', 'all', None) for ok in (True, False)] == [
+        False, True, True, True, False, False]
+    with pytest.raises(SystemExit):
+        _run(setup, '--record', 'some', str(bags))
