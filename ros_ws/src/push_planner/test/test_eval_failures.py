@@ -28,6 +28,8 @@ def _result(record, reason, claimed=False):
     ('push rejected: start point (0.012, 0.030) inside the object', False, failures.REJECTED_PUSH),
     ('push 7 rejected by the driver: end point outside the workspace', False, failures.REJECTED_PUSH),
     ('push 7 failed by the driver: no IK solution', False, failures.REJECTED_PUSH),
+    ('push rejected: the object has tipped over (88 deg from upright): it is no longer a planar '
+     'pushing problem', False, failures.TIPPED),
     ('lost the object: no object pixels in the mask', False, failures.OUT_OF_VIEW),
     ('stage 1: no push toward the goal fits the workspace', False, failures.NO_CANDIDATE),
     ('stage 2: stage 1 step limit 30 reached at 3.0 cm; none of 500 cap candidates touches the '
@@ -59,7 +61,8 @@ def test_cause_counts_have_every_cause():
 def test_the_phrases_are_still_what_the_planner_and_drivers_write():
     """Every phrase the taxonomy looks for occurs in the code that writes the reasons, so a
     reworded reason fails here instead of turning into 'other'."""
-    source = '\n'.join(p.read_text() for sub in ('planning', 'nodes', 'evaluation')
-                       for p in (PACKAGE / sub).glob('*.py') if p.name != 'failures.py').lower()
+    files = [p for sub in ('planning', 'nodes', 'evaluation') for p in (PACKAGE / sub).glob('*.py')
+             if p.name != 'failures.py'] + [PACKAGE.parents[1] / 'push_sim' / 'push_sim' / 'world.py']
+    source = '\n'.join(p.read_text() for p in files).lower()
     missing = [p for _, phrases in _PHRASES for p in phrases if p not in source]
     assert not missing

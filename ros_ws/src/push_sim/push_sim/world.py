@@ -52,6 +52,7 @@ MOVE_SPEED = 0.1                  # arm: descent and lift speed of the tip (m/s)
 JOINT_SPEED = 1.0                 # arm: joint speed of free moves (rad/s)
 CLEARANCE = 0.06                  # arm: tip height above the object's top when moving over it
 MIN_LENGTH = 0.001                # shorter segments are rejected as zero length (m)
+MAX_TILT = np.deg2rad(15.0)       # an object tilted more has tipped over: pushes are refused
 SETTLE_MAX_STEPS = 60
 SETTLE_MIN_STEPS = 5
 SETTLE_SPEED = 1e-3               # m/s
@@ -358,12 +359,22 @@ class PushWorld:
                 return (f'{name} ({p[0]:.3f}, {p[1]:.3f}) outside the workspace '
                         f'|x|, |y| <= {PUSH_WORKSPACE} m')
         if self.body is not None:
+            tilt = self.tilt()
+            if tilt > MAX_TILT:
+                return (f'the object has tipped over ({np.degrees(tilt):.0f} deg from upright): it '
+                        'is no longer a planar pushing problem')
             poly = self.footprint()
             gap = shapes.distance_to_boundary(poly, start)
             if shapes.contains(poly, start) or gap < PUSHER_RADIUS + 0.001:
                 return (f'start point ({start[0]:.3f}, {start[1]:.3f}) inside the object '
                         f'(the pusher needs {(PUSHER_RADIUS + 0.001) * 1e3:.0f} mm clearance)')
         return ''
+
+    def tilt(self) -> float:
+        """Angle (rad) between the object's up axis and the table normal."""
+        _, q = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        up = np.asarray(pb.getMatrixFromQuaternion(q)).reshape(3, 3)[:, 2]
+        return float(np.arccos(np.clip(up[2], -1.0, 1.0)))
 
     def push(self, start, end, speed: float | None = None) -> PushOutcome:
         """Push along the straight segment start -> end (table x, y) at `speed` m/s."""

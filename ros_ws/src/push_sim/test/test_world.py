@@ -150,3 +150,14 @@ def test_camera_info_is_the_architecture_camera(world):
     # table +x is image +u, table +y is image -v; 3 mm per pixel at the table
     uv = world.camera.project(np.array([[0.0, 0.0, 0.0], [0.03, 0.0, 0.0], [0.0, 0.03, 0.0]]))
     np.testing.assert_allclose(uv, [[127.5, 127.5], [137.5, 127.5], [127.5, 117.5]])
+
+
+def test_a_tipped_object_is_refused_with_the_reason(world):
+    """An object lying on its side is not pushed: the driver says it has tipped over."""
+    spec = objects.ObjectSpec('box', 'polygon', 0.04, 0.3, 0.5, ((-0.04, -0.02), (0.04, -0.02), (0.04, 0.02), (-0.04, 0.02)))
+    world.reset(spec, (0.0, 0.0, 0.0))
+    assert world.tilt() < 0.01 and world.check_push((-0.1, 0.0), (0.0, 0.0)) == ''
+    pb.resetBasePositionAndOrientation(world.body, (0.0, 0.0, 0.03), pb.getQuaternionFromEuler((1.5708, 0, 0)),
+                                       physicsClientId=world.client)
+    reason = world.check_push((-0.1, 0.0), (0.0, 0.0))
+    assert 'has tipped over (90 deg from upright)' in reason

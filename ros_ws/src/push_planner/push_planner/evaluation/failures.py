@@ -5,7 +5,9 @@ A failed trial's cause comes from what the planner reported (`TrialResult.planne
 
 - `false success`: the planner claimed success, the ground truth says no;
 - `step limit`: the stage-2 step limit or the episode's step cap ended it;
-- `rejected push`: the driver rejected or failed a push;
+- `tipped over`: the object tipped over (the simulator refuses to push it then: a physics
+  failure of a PCOM drawn near the footprint's edge, not a planning one);
+- `rejected push`: the driver rejected or failed a push for another reason;
 - `object out of view`: the mask lost the object ('lost the object');
 - `no candidate`: no valid stage-2 candidate (none touches the object, none keeps it in view), or
   no stage-1 push fits;
@@ -21,11 +23,13 @@ OUT_OF_VIEW = 'object out of view'
 NO_CANDIDATE = 'no candidate'
 TIMEOUT = 'timeout'
 OTHER = 'other'
-CAUSES = (STEP_LIMIT, FALSE_SUCCESS, REJECTED_PUSH, OUT_OF_VIEW, NO_CANDIDATE, TIMEOUT, OTHER)
+TIPPED = 'tipped over'
+CAUSES = (STEP_LIMIT, FALSE_SUCCESS, TIPPED, REJECTED_PUSH, OUT_OF_VIEW, NO_CANDIDATE, TIMEOUT, OTHER)
 
 # (cause, phrases of the planner's and drivers' reasons, lower case); the first match wins.
 _PHRASES = (
     (STEP_LIMIT, ('stage 2 step limit', 'step cap')),
+    (TIPPED, ('has tipped over',)),
     (REJECTED_PUSH, ('push rejected', 'by the driver')),
     (OUT_OF_VIEW, ('lost the object',)),
     (NO_CANDIDATE, ('no push toward', 'candidates touches', 'no candidate keeps')),
