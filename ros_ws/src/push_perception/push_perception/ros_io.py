@@ -7,6 +7,19 @@ import numpy as np
 from sensor_msgs.msg import CameraInfo, Image
 
 
+def _image(pixels: np.ndarray, encoding: str, stamp, frame_id: str) -> Image:
+    """An Image of a contiguous uint8 (h, w) or (h, w, c) array, rows packed (step = w * c)."""
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(pixels.shape[0]), int(pixels.shape[1])
+    msg.encoding = encoding
+    msg.is_bigendian = 0
+    msg.step = msg.width * (pixels.shape[2] if pixels.ndim == 3 else 1)
+    msg.data = pixels.tobytes()
+    return msg
+
+
 def mask_to_image(mask: np.ndarray, stamp, frame_id: str = 'camera_optical') -> Image:
     """A 2-D 0/255 uint8 mask (or a bool mask, True -> 255) as a `mono8` Image (step = width)."""
     mask = np.asarray(mask)
@@ -14,15 +27,7 @@ def mask_to_image(mask: np.ndarray, stamp, frame_id: str = 'camera_optical') -> 
         mask = mask.astype(np.uint8) * 255
     if mask.ndim != 2:
         raise ValueError(f'mask must be 2-D, got shape {mask.shape}')
-    msg = Image()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.height, msg.width = int(mask.shape[0]), int(mask.shape[1])
-    msg.encoding = 'mono8'
-    msg.is_bigendian = 0
-    msg.step = msg.width
-    msg.data = np.ascontiguousarray(mask, dtype=np.uint8).tobytes()
-    return msg
+    return _image(np.ascontiguousarray(mask, dtype=np.uint8), 'mono8', stamp, frame_id)
 
 
 def image_to_mask(msg: Image) -> np.ndarray:
@@ -44,15 +49,7 @@ def rgb_to_image(rgb: np.ndarray, stamp, frame_id: str = 'scene_camera') -> Imag
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise ValueError(f'rgb image must be (h, w, 3) uint8, got {rgb.shape} {rgb.dtype}')
-    msg = Image()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.height, msg.width = int(rgb.shape[0]), int(rgb.shape[1])
-    msg.encoding = 'rgb8'
-    msg.is_bigendian = 0
-    msg.step = 3 * msg.width
-    msg.data = np.ascontiguousarray(rgb).tobytes()
-    return msg
+    return _image(np.ascontiguousarray(rgb), 'rgb8', stamp, frame_id)
 
 
 def image_to_rgb(msg: Image) -> np.ndarray:

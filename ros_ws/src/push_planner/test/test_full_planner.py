@@ -15,8 +15,9 @@ from push_planner.planning.presets import PRESETS, preset_config
 from push_planner.planning.stage2 import project_candidates, uniform_actions
 from push_planner.planning.two_stage import STAGE_TRANSLATE, TwoStagePlanner
 
+from synthetic_masks import K, place, polygon_mask, top_camera  # noqa: E402
+
 torch.set_num_threads(1)
-K = np.array([[500.0, 0, 127.5], [0, 500.0, 127.5], [0, 0, 1]])
 BOX = np.array([[-0.06, -0.02], [0.06, -0.02], [0.06, 0.02], [-0.06, 0.02]])
 SQUARE = np.array([[-0.035, -0.035], [0.035, -0.035], [0.035, 0.035], [-0.035, 0.035]])
 L_SHAPE = np.array([[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]])
@@ -26,18 +27,7 @@ THIN_BAR = np.array([[-0.07, -0.0125], [0.07, -0.0125], [0.07, 0.0125], [-0.07, 
 
 @pytest.fixture(scope='module')
 def camera():
-    return CameraModel(K, 256, 256, (0.0, 0.0, 1.5), (1.0, 0.0, 0.0, 0.0))
-
-
-def place(poly, x, y, yaw):
-    c, s = math.cos(yaw), math.sin(yaw)
-    return poly @ np.array([[c, s], [-s, c]]) + (x, y)
-
-
-def polygon_mask(camera, poly):
-    mask = np.zeros((camera.height, camera.width), np.uint8)
-    cv2.fillPoly(mask, [np.round(camera.table_to_pixels(poly) * 16).astype(np.int32)], 255, cv2.LINE_8, shift=4)
-    return mask
+    return top_camera()
 
 
 TRAPEZOID = np.array([[-0.045, -0.025], [0.045, -0.025], [0.04, 0.025], [-0.04, 0.025]])   # near-symmetric

@@ -17,28 +17,17 @@ from push_planner.planning.subgoal import bounded_change, make_subgoal
 from push_planner.planning.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, OUTCOME_SUCCEEDED, STAGE_DONE,
                                     STAGE_ORIENT, STAGE_TRANSLATE, PlannerConfig, TwoStagePlanner)
 
+from synthetic_masks import K, place, polygon_mask, top_camera  # noqa: E402
+
 torch.set_num_threads(1)
-K = np.array([[500.0, 0, 127.5], [0, 500.0, 127.5], [0, 0, 1]])
 L_SHAPE = np.array([[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]])
 RECT = np.array([[-0.04, -0.025], [0.04, -0.025], [0.04, 0.025], [-0.04, 0.025]])
-CLEARANCE = start_clearance(CameraModel(K, 256, 256, (0.0, 0.0, 1.5), (1.0, 0.0, 0.0, 0.0)))
+CLEARANCE = start_clearance(top_camera())
 
 
 @pytest.fixture(scope='module')
 def camera():
-    return CameraModel(K, 256, 256, (0.0, 0.0, 1.5), (1.0, 0.0, 0.0, 0.0))
-
-
-def place(poly, x, y, yaw):
-    c, s = math.cos(yaw), math.sin(yaw)
-    return poly @ np.array([[c, s], [-s, c]]) + (x, y)
-
-
-def polygon_mask(camera, poly):
-    mask = np.zeros((camera.height, camera.width), np.uint8)
-    uv = camera.table_to_pixels(poly)
-    cv2.fillPoly(mask, [np.round(uv * 16).astype(np.int32)], 255, cv2.LINE_8, shift=4)
-    return mask
+    return top_camera()
 
 
 def line_distance(p, a, b):
