@@ -60,7 +60,6 @@ CONFIG_DOCS = {
     'lookahead_depth': 'look-ahead: pushes per searched sequence',
     'lookahead_beam': 'look-ahead: predicted states expanded per depth',
     'lookahead_branch': 'look-ahead: uniform pushes tried from each expanded state',
-    'lookahead_uniform_roots': 'look-ahead: uniform first pushes searched beside the CAP candidates',
     'lookahead_target_position': 'look-ahead: position error it aims for (m, inside the goal region)',
     'lookahead_target_orientation_deg': 'look-ahead: orientation error it aims for (deg)',
     'seed': 'seed of the candidate sampling (reset for every goal)',

@@ -59,7 +59,6 @@ class PlannerConfig:
     lookahead_depth: int = 3               # pushes per searched sequence
     lookahead_beam: int = 6                # nodes expanded per depth
     lookahead_branch: int = 48             # uniform pushes per expanded node
-    lookahead_uniform_roots: int = 0       # uniform first pushes searched beside the CAP candidates
     lookahead_target_position: float = 0.025     # m: the look-ahead aims this far inside ...
     lookahead_target_orientation_deg: float = 5.0  # ... and this (deg)
     seed: int = 0
@@ -71,8 +70,8 @@ class PlannerConfig:
         if self.stage2_search not in SEARCHES:
             raise ValueError(f'stage2_search must be one of {SEARCHES}, got {self.stage2_search!r}')
         for name in ('candidates', 'stage1_max_steps', 'stage2_max_steps', 'lookahead_depth',
-                     'lookahead_beam', 'lookahead_branch', 'lookahead_uniform_roots'):
-            if int(getattr(self, name)) < (0 if name.endswith(('max_steps', 'roots')) else 1):
+                     'lookahead_beam', 'lookahead_branch'):
+            if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
@@ -239,11 +238,6 @@ class TwoStagePlanner:
         roots = candidate_pushes(self.cap, self.camera, mask, state, sub.mask, pcom, cfg.candidates,
                                  cfg.candidate_source, cfg.push_forward, self._rng, self._generator,
                                  self.clearance)
-        if cfg.lookahead_uniform_roots > 0:
-            extra = candidate_pushes(None, self.camera, mask, state, sub.mask, pcom,
-                                     cfg.lookahead_uniform_roots, 'uniform', cfg.push_forward,
-                                     self._rng, None, self.clearance)
-            roots = tuple(np.concatenate([a, b]) for a, b in zip(roots, extra))
         if len(roots[0]) == 0:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}none of {cfg.candidates} '
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
