@@ -5,7 +5,10 @@ uint8 REJECTED=1              # the command was refused before anything moved (s
 uint8 FAILED=2                # execution started but did not complete (see reason)
 
 std_msgs/Header header        # stamp: when the result was published; frame_id: "table"
-uint32 id                     # PushCommand.id this result answers
+uint64 id                     # PushCommand.id this result answers
+uint32 goal_id                # PushCommand.goal_id, echoed
+builtin_interfaces/Time command_stamp  # PushCommand.header.stamp, echoed
+bool world_reset              # the world was reset after the command was stamped (it is then REJECTED)
 uint8 status                  # EXECUTED, REJECTED or FAILED
 string reason                 # human-readable cause when status != EXECUTED; empty otherwise
 geometry_msgs/Point start     # the segment as executed (m, frame `table`), copied from the command

@@ -3,12 +3,12 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Point, PoseStamped, Vector3
 from push_msgs.msg import ObjectState
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import MaskState, mask_state
+from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import CameraTracker, image_to_mask
 from push_perception.spin import spin_until_shutdown
@@ -33,7 +33,7 @@ class Perception(Node):
         super().__init__('perception')
 
         def param(name, default, description):
-            return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+            return declare(self, name, default, description)
 
         self._cameras = CameraTracker(float(param('plane_height', 0.02,
                                                   'table-plane height (m) that pixel rays meet')))

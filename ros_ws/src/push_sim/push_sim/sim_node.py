@@ -1,8 +1,11 @@
 """The `sim` node: PushWorld behind the driver contract of docs/INTERFACES.md, plus the /sim/ services.
 
-Commands are queued and executed in order by one worker thread (the only thread that steps the
-physics, under a lock shared with the services); timers republish the last mask, the joint
-states and the true object pose from a cache that the world's observer refreshes while it moves.
+Commands wait in a bounded queue (`queue_depth`; a full queue refuses the command) and are executed
+in order by one worker thread (the only thread that steps the physics, under a lock shared with
+the services); `command_gate` refuses stale ones (before the last reset, older than
+`max_command_age`) on arrival and again just before execution. A reset has priority over the next
+queued command. Timers republish the last mask, the joint states and the true object pose from a
+cache that the world's observer refreshes while it moves.
 """
 import math
 import queue
@@ -20,10 +23,12 @@ from sensor_msgs.msg import CameraInfo, Image, JointState
 from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import GetGroundTruth, ResetEpisode
 from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
+from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
+from push_sim.command_gate import check_command
 from push_sim.world import PushWorld
 
 def pose_msg(x: float, y: float, yaw: float) -> Pose:
@@ -68,6 +73,9 @@ class SimNode(Node):
         p = self._declare_parameters()
         self._specs = objects.load_objects(p['object_file'] or objects.library_path('novel'))
         self._lock = threading.Lock()
+        self._reset_first = threading.Lock()   # held by a reset while it waits for self._lock
+        self._max_age = p['max_command_age']
+        self._last_reset_ns = 0
         self._cache_lock = threading.Lock()
         self._world = PushWorld(p['mode'], push_speed=p['push_speed'] or None,
                                 real_time=p['real_time'], observer=self._observe)
@@ -89,7 +97,7 @@ class SimNode(Node):
 
         services = MutuallyExclusiveCallbackGroup()
         timers = ReentrantCallbackGroup()
-        self._commands: queue.Queue = queue.Queue()
+        self._commands: queue.Queue = queue.Queue(maxsize=max(1, p['queue_depth']))
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
                                  callback_group=timers)
         self.create_service(ResetEpisode, '/sim/reset', self._on_reset, callback_group=services)
@@ -130,11 +138,10 @@ class SimNode(Node):
             'object_pose_rate': (10.0, 'rate of /sim/object_pose (Hz)'),
             'scene_image_rate': (2.0, 'rate of the RGB view /sim/scene_image (Hz), rendered only '
                                       'while it has a subscriber; 0 = never'),
+            'queue_depth': (8, 'commands that may wait for execution; more are refused'),
+            'max_command_age': (10.0, 'commands stamped longer ago are refused (s); 0 = no limit'),
         }
-        from rcl_interfaces.msg import ParameterDescriptor
-        return {name: self.declare_parameter(
-                    name, default, ParameterDescriptor(description=text)).value
-                for name, (default, text) in specs.items()}
+        return {name: declare(self, name, default, text) for name, (default, text) in specs.items()}
 
     # ---- world access (worker thread or services, always under self._lock) -----------------
     def _observe(self) -> None:
@@ -149,6 +156,7 @@ class SimNode(Node):
 
     def _reset_world(self, spec, pose, offset) -> None:
         self._world.reset(spec, pose, offset)
+        self._last_reset_ns = self.get_clock().now().nanoseconds
         self._episode_name = spec.name
         self._observe()
         self._publish_mask()
@@ -163,7 +171,33 @@ class SimNode(Node):
 
     # ---- commands ------------------------------------------------------------------------
     def _on_command(self, msg: PushCommand) -> None:
-        self._commands.put(msg)
+        refusal = self._refusal(msg)
+        if refusal is None:
+            try:
+                self._commands.put_nowait(msg)
+                return
+            except queue.Full:
+                refusal = self._result(msg, PushResult.REJECTED,
+                                       f'command queue full ({self._commands.maxsize} waiting)')
+        self._publish_result(msg, refusal)
+
+    def _refusal(self, msg: PushCommand) -> PushResult | None:
+        """A REJECTED result if the command is stale or malformed by command_gate, else None."""
+        verdict = check_command(msg.header.frame_id, msg.header.stamp.sec * 1_000_000_000
+                                + msg.header.stamp.nanosec, self.get_clock().now().nanoseconds,
+                                self._last_reset_ns, self._max_age)
+        if not verdict.reason:
+            return None
+        result = self._result(msg, PushResult.REJECTED, verdict.reason)
+        result.world_reset = verdict.world_reset
+        return result
+
+    def _result(self, msg: PushCommand, status: int, reason: str = '') -> PushResult:
+        """A result echoing the command's id, goal, stamp and segment."""
+        result = PushResult(id=msg.id, goal_id=msg.goal_id, command_stamp=msg.header.stamp,
+                            start=msg.start, end=msg.end, status=status, reason=reason)
+        result.header.frame_id = TABLE_FRAME
+        return result
 
     def _work(self) -> None:
         while self._running:
@@ -171,36 +205,43 @@ class SimNode(Node):
                 msg = self._commands.get(timeout=0.2)
             except queue.Empty:
                 continue
-            self._result_pub.publish(self._execute(msg))
+            t0 = time.monotonic()
+            with self._reset_first:
+                self._lock.acquire()
+            try:
+                result = self._refusal(msg) or self._execute(msg)
+            finally:
+                self._lock.release()
+            result.duration = time.monotonic() - t0
+            self._publish_result(msg, result)
 
     def _execute(self, msg: PushCommand) -> PushResult:
-        result = PushResult(id=msg.id, start=msg.start, end=msg.end)
-        result.header.frame_id = TABLE_FRAME
-        t0 = time.monotonic()
+        """Run the push (under self._lock)."""
+        result = self._result(msg, PushResult.EXECUTED)
         start, end = (msg.start.x, msg.start.y), (msg.end.x, msg.end.y)
         speed = None if msg.speed == 0.0 else msg.speed
         try:
-            with self._lock:
-                outcome = self._world.push(start, end, speed)
-                if outcome.executed:
-                    self._observe()
-                    result.mask_stamp = self._publish_mask()
+            outcome = self._world.push(start, end, speed)
+            if outcome.executed:
+                self._observe()
+                result.mask_stamp = self._publish_mask()
         except Exception as e:      # a broken command must not take the driver down
-            outcome = None
             result.status, result.reason = PushResult.FAILED, f'{type(e).__name__}: {e}'
-        if outcome is not None:
-            result.status = (PushResult.EXECUTED if outcome.ok else
-                             PushResult.FAILED if outcome.executed else PushResult.REJECTED)
-            result.reason = outcome.reason
-        result.duration = time.monotonic() - t0
+            return result
+        result.status = (PushResult.EXECUTED if outcome.ok else
+                         PushResult.FAILED if outcome.executed else PushResult.REJECTED)
+        result.reason = outcome.reason
+        return result
+
+    def _publish_result(self, msg: PushCommand, result: PushResult) -> None:
         result.header.stamp = self.get_clock().now().to_msg()
+        self._result_pub.publish(result)
         verdict = {PushResult.EXECUTED: 'executed', PushResult.REJECTED: 'rejected',
                    PushResult.FAILED: 'failed'}[result.status]
+        s, e = msg.start, msg.end
         self.get_logger().info(
-            f'push {msg.id} ({start[0]:.3f}, {start[1]:.3f}) -> ({end[0]:.3f}, {end[1]:.3f}) '
-            f'{verdict} in {result.duration:.2f} s'
-            + (f': {result.reason}' if result.reason else ''))
-        return result
+            f'push {msg.id} (goal {msg.goal_id}) ({s.x:.3f}, {s.y:.3f}) -> ({e.x:.3f}, {e.y:.3f}) '
+            f'{verdict} in {result.duration:.2f} s' + (f': {result.reason}' if result.reason else ''))
 
     # ---- services ------------------------------------------------------------------------
     def _on_reset(self, request, response):
@@ -214,7 +255,7 @@ class SimNode(Node):
             spec, offset = resolve_episode(
                 self._specs, request.object_name, request.object_yaml, request.randomize,
                 request.seed, list(request.pcom) if request.use_pcom else None)
-            with self._lock:
+            with self._reset_first, self._lock:
                 self._reset_world(spec, pose, offset)
                 x, y, yaw = self._world.object_pose()
                 pcom = self._world.true_pcom()
