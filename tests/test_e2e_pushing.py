@@ -4,13 +4,13 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import spin_until
+from conftest import spin_until, true_pose
 from geometry_msgs.msg import PointStamped, PoseStamped
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from support.processes import Processes, output_of
 
-DOMAIN = 13
+DOMAIN = 164
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 pytestmark = [pytest.mark.ros, pytest.mark.domain(DOMAIN), pytest.mark.timeout(280)]
 
@@ -48,6 +48,7 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
 
     # The planner may still be waiting for its first mask: resend until the goal is accepted.
     goal_id = 0
+    start = true_pose(ros_node)                   # nothing moves the object before a goal
     for _ in range(20):
         goals.publish(goal_msg(0.06, 0.04, math.radians(90)))
         goal_id += 1
@@ -59,8 +60,13 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     assert spin_until(ros_node, lambda: ended(goal_id), 240), 'the episode did not end'
     end = ended(goal_id)
     mine = [s for s in statuses if s.goal_id == goal_id]
+    # Success on ground truth: the true centroid within 5 cm of the goal, turned 90 deg +- 10 deg.
+    final = true_pose(ros_node)
+    miss = math.hypot(final[0] - 0.06, final[1] - 0.04)
+    turn_error = abs(math.remainder(final[2] - start[2] - math.radians(90), 2 * math.pi))
+    assert miss <= 0.05 and turn_error <= math.radians(10), \
+        f'true pose {final} from {start}: {miss * 100:.1f} cm, {math.degrees(turn_error):.1f} deg off'
     assert end.outcome == PlannerStatus.OUTCOME_SUCCEEDED, f'{end.reason} after {end.total_steps} pushes'
-    assert end.position_error <= 0.05 and abs(end.orientation_error) <= math.radians(10)
     stages = {s.stage for s in mine}
     assert {PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT} <= stages
     assert max(s.step for s in mine if s.stage == PlannerStatus.STAGE_ORIENT) <= 26

@@ -8,17 +8,17 @@ import time
 import numpy as np
 import pytest
 
-rclpy = pytest.importorskip('rclpy')
-from builtin_interfaces.msg import Time  # noqa: E402
-from geometry_msgs.msg import PoseStamped  # noqa: E402
-from push_msgs.msg import ObjectState  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
+import rclpy
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped
+from push_msgs.msg import ObjectState
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image
 
-from perception_synthetic import K, L_SHAPE, SQUARE, camera, centroid, place, polygon_mask  # noqa: E402
-from push_perception.ros_io import camera_info_msg, mask_to_image  # noqa: E402
+from perception_synthetic import K, L_SHAPE, SQUARE, camera, centroid, place, polygon_mask
+from push_perception.ros_io import camera_info_msg, mask_to_image
 
-DOMAIN_ID = 51
+DOMAIN_ID = 162
 PKG_DIR = pathlib.Path(__file__).resolve().parents[1]
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -27,7 +27,9 @@ LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, relia
 def node_process():
     env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID),
                PYTHONPATH=f"{PKG_DIR}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    proc = subprocess.Popen([sys.executable, '-m', 'push_perception.perception_node'], env=env,
+    # An integer for a double parameter is taken; a string for one is refused (default kept).
+    proc = subprocess.Popen([sys.executable, '-m', 'push_perception.perception_node', '--ros-args',
+                             '-p', 'warn_throttle_s:=2', '-p', 'normal_smoothing:=bogus'], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         yield proc
@@ -127,3 +129,6 @@ def test_node_measures_good_masks_and_rejects_bad_ones(node_process, ros_node):
     again = ask(good, 104)
     assert again.valid and abs(again.vcom.x - state.vcom.x) < 1e-9
     assert node_process.poll() is None, 'perception node died'
+    node_process.terminate()
+    out = node_process.communicate(timeout=10)[0]
+    assert "parameter 'normal_smoothing' takes a double, got string 'bogus': using the default 0.012" in out

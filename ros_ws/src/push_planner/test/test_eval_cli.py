@@ -1,17 +1,17 @@
 """The evaluator end to end in-process: untrained models, one small object, fast path."""
 import json
+import math
 
 import pytest
 import torch
 
-pytest.importorskip('pybullet')
-from push_planner.models.cap import CAP  # noqa: E402
-from push_planner.evaluation.evaluate import main  # noqa: E402
-from push_planner.evaluation.failures import CAUSES  # noqa: E402
-from push_planner.evaluation.methods import METHODS  # noqa: E402
-from push_planner.models.fde import FDE  # noqa: E402
-from push_planner.models.ppe import PPE  # noqa: E402
-from push_planner.models.weights import save_model  # noqa: E402
+from push_planner.models.cap import CAP
+from push_planner.evaluation.evaluate import main
+from push_planner.evaluation.failures import CAUSES
+from push_planner.evaluation.methods import METHODS
+from push_planner.models.fde import FDE
+from push_planner.models.ppe import PPE
+from push_planner.models.weights import save_model
 
 BOX = """objects:
   - name: box
@@ -52,7 +52,7 @@ def test_evaluate_writes_results_in_the_design_shape(setup):
     assert res['method'] == 'full' and res['seed'] == 0 and res['models_trained'] is False
     assert set(res['definitions']) >= {'rotation_effort', 'translation_effort'}
     obj = res['objects']['box']
-    assert obj['trials'] == 2 and 0.0 <= obj['acc'] <= 1.0
+    assert obj['trials'] == 2
     for key in ('rotation_effort', 'translation_effort', 'stage2_steps'):
         assert set(obj[key]) >= DESIGN_STATS
     assert set(obj['effort_readings']) == {'removed', 'path'}
@@ -63,6 +63,14 @@ def test_evaluate_writes_results_in_the_design_shape(setup):
         assert t['stage2_steps'] <= 26 and len(t['steps']) == t['stage1_steps'] + t['stage2_steps']
         assert t['steps'][0]['before'] == t['initial'] and t['steps'][-1]['after'] == t['final']
     assert obj['stage2_steps']['max'] == max(t['stage2_steps'] for t in lines)
+    # Success and acc from ground truth: the final true pose within 5 cm and 10 deg of the target.
+    for t in lines:
+        pos = math.hypot(t['final'][0] - t['target'][0], t['final'][1] - t['target'][1])
+        yaw = abs(math.remainder(t['final'][2] - t['target'][2], 2 * math.pi))
+        assert t['final_position_error'] == pytest.approx(pos, abs=1e-9)
+        assert t['final_orientation_error'] == pytest.approx(yaw, abs=1e-9)
+        assert t['success'] == (pos <= 0.05 and yaw <= math.radians(10))
+    assert obj['acc'] == sum(t['success'] for t in lines) / 2
     assert '| box |' in (out / 'results.md').read_text()
     # One cause per failed trial (none for a success), counted per object.
     for t in lines:

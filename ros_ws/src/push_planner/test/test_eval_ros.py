@@ -6,13 +6,11 @@ import pathlib
 import pytest
 import torch
 
-pytest.importorskip('rclpy')
-pytest.importorskip('pybullet')
-from push_planner.models.cap import CAP  # noqa: E402
-from push_planner.evaluation.evaluate import main  # noqa: E402
-from push_planner.models.fde import FDE  # noqa: E402
-from push_planner.models.ppe import PPE  # noqa: E402
-from push_planner.models.weights import save_model  # noqa: E402
+from push_planner.models.cap import CAP
+from push_planner.evaluation.evaluate import main
+from push_planner.models.fde import FDE
+from push_planner.models.ppe import PPE
+from push_planner.models.weights import save_model
 
 SRC = pathlib.Path(__file__).resolve().parents[3]
 BOX = """objects:
@@ -37,8 +35,9 @@ def test_compare_paths_runs_the_same_goal_through_both(tmp_path, monkeypatch):
                '--out', str(out), '--quiet'])
     assert rc == 0
     report = json.loads((out / 'compare.json').read_text())
-    assert report['n'] == 1 and report['agreement'] in (0.0, 1.0)
     row = report['trials'][0]
+    assert report['n'] == 1
+    assert report['agreement'] == float(row['success_fast'] == row['success_ros'])
     assert row['goal_fast'] == pytest.approx(row['goal_ros'], abs=1e-6)      # same trial, same goal
     for side in ('fast', 'ros'):
         assert row[f'pushes_{side}'] > 0 and row[f'reason_{side}']

@@ -13,26 +13,24 @@ import time
 
 import numpy as np
 import pytest
+import rclpy
+from geometry_msgs.msg import PointStamped, PoseStamped
+from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image
 
-rclpy = pytest.importorskip('rclpy')
-pytest.importorskip('pybullet')
-from geometry_msgs.msg import PointStamped, PoseStamped  # noqa: E402
-from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult  # noqa: E402
-from rclpy.executors import MultiThreadedExecutor  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
-
-from push_perception.ros_io import camera_info_msg, mask_to_image  # noqa: E402
-from push_planner.models.cap import CAP  # noqa: E402
-from push_planner.models.fde import FDE  # noqa: E402
-from push_planner.models.ppe import PPE  # noqa: E402
-from push_planner.models.weights import save_model  # noqa: E402
-from push_sim.objects import ObjectSpec  # noqa: E402
-from push_sim.world import PushWorld  # noqa: E402
+from push_perception.ros_io import camera_info_msg, mask_to_image
+from push_planner.models.cap import CAP
+from push_planner.models.fde import FDE
+from push_planner.models.ppe import PPE
+from push_planner.models.weights import save_model
+from push_sim.objects import ObjectSpec
+from push_sim.world import PushWorld
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
 sys.path.insert(0, str(REPO / 'tests'))
-from support.processes import Processes, output_of  # noqa: E402
+from support.processes import Processes, output_of
 
 SRC = REPO / 'ros_ws' / 'src'
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)

@@ -5,18 +5,17 @@ import numpy as np
 import pytest
 import torch
 
-pytest.importorskip('pybullet')
-from push_perception.geometry import CameraModel, MaskState, mask_state  # noqa: E402
-from push_planner.models.cap import CAP  # noqa: E402
-from push_planner.evaluation.episode import run_episode  # noqa: E402
-from push_planner.planning.frames import Frame, FrameBuffer, update_tracker  # noqa: E402
-from push_planner.models.fde import FDE  # noqa: E402
-from push_planner.planning.goal import Goal  # noqa: E402
-from push_planner.models.ppe import PPE, PpeTracker  # noqa: E402
-from push_planner.planning.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, OUTCOME_REJECTED, STAGE_DONE, STAGE_ORIENT,  # noqa: E402
+from push_perception.geometry import CameraModel, MaskState, mask_state
+from push_planner.models.cap import CAP
+from push_planner.evaluation.episode import run_episode
+from push_planner.planning.frames import Frame, FrameBuffer, update_tracker
+from push_planner.models.fde import FDE
+from push_planner.planning.goal import Goal
+from push_planner.models.ppe import PPE, PpeTracker
+from push_planner.planning.two_stage import (OUTCOME_FAILED, OUTCOME_NONE, OUTCOME_REJECTED, STAGE_DONE, STAGE_ORIENT,
                                     STAGE_TRANSLATE, PlannerConfig, TwoStagePlanner)
-from push_sim.objects import ObjectSpec  # noqa: E402
-from push_sim.world import PushWorld  # noqa: E402
+from push_sim.objects import ObjectSpec
+from push_sim.world import PushWorld
 
 torch.set_num_threads(1)
 L_BLOCK = ((0.0, 0.0), (0.08, 0.0), (0.08, 0.03), (0.03, 0.03), (0.03, 0.07), (0.0, 0.07))

@@ -3,7 +3,10 @@
 Reusable against a real-robot driver: start it with `start_driver(cmd, domain_id)`, make a
 `DriverProbe`, and call the `check_*` functions (each raises AssertionError with what is
 wrong). The checks need an object on the table in view; they only push it along +x by a few
-centimetres from where the mask shows it.
+centimetres from where the mask shows it, and push through free space in the workspace corner
+farthest from it, at 1 cm/s (a driver must take pushes at that speed as long as they last in wall
+time: the sim runs with real_time). `check_reset_rules` needs a way to reset the world (the sim's
+/sim/reset).
 """
 import contextlib
 import os
@@ -13,12 +16,14 @@ import subprocess
 import time
 
 import numpy as np
+import rclpy.duration
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from push_msgs.msg import PushCommand, PushResult
+from push_perception.command_id import CommandIds
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -67,7 +72,7 @@ class DriverProbe(Node):
                                  lambda m: setattr(self, 'camera_pose', m), LATCHED)
         self.create_subscription(JointState, '/joint_states', self._on_joints, 10)
         self.command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
-        self._next_id = 1000
+        self.ids = CommandIds()
 
     def _on_joints(self, msg: JointState) -> None:
         self.joint_times.append((time.monotonic(), msg))
@@ -81,21 +86,36 @@ class DriverProbe(Node):
             self.executor_.spin_once(timeout_sec=0.05)
         return bool(predicate())
 
-    def send(self, start, end, speed: float = 0.0) -> int:
-        """Publish a PushCommand; returns its id."""
-        self._next_id += 1
-        msg = PushCommand(id=self._next_id, speed=float(speed))
-        msg.header.frame_id = 'table'
-        msg.header.stamp = self.get_clock().now().to_msg()
+    def command(self, start, end, speed: float = 0.0, goal_id: int = 0, age: float = 0.0,
+                frame: str = 'table') -> PushCommand:
+        """A PushCommand with a fresh id, stamped `age` seconds ago (negative: in the future)."""
+        msg = PushCommand(id=self.ids.next(), goal_id=goal_id, speed=float(speed))
+        msg.header.frame_id = frame
+        msg.header.stamp = (self.get_clock().now()
+                            - rclpy.duration.Duration(nanoseconds=int(age * 1e9))).to_msg()
         msg.start.x, msg.start.y = float(start[0]), float(start[1])
         msg.end.x, msg.end.y = float(end[0]), float(end[1])
+        return msg
+
+    def send(self, start, end, speed: float = 0.0, **fields) -> int:
+        """Publish a PushCommand (fields as in command()); returns its id."""
+        msg = self.command(start, end, speed, **fields)
         self.command_pub.publish(msg)
-        return self._next_id
+        return msg.id
 
     def result_for(self, cmd_id: int, timeout: float) -> PushResult:
         assert self.spin_until(lambda: any(r.id == cmd_id for r in self.results), timeout), \
             f'no PushResult for command {cmd_id} within {timeout} s'
         return next(r for r in self.results if r.id == cmd_id)
+
+    def free_segment(self, length: float = 0.05):
+        """A segment along +y in the workspace corner farthest from the object: touches nothing."""
+        assert self.spin_until(lambda: self.masks and self.info and self.camera_pose, 10.0), \
+            'no mask, camera_info or camera_pose'
+        xy = self.object_xy(self.masks[-1])
+        corner = -np.sign(xy + 1e-9) * (WORKSPACE - 0.03)
+        start = (corner[0], corner[1] - length / 2)
+        return start, (corner[0], corner[1] + length / 2)
 
     def object_xy(self, mask_msg: Image) -> np.ndarray:
         """The mask's centroid on the table (z = 0.02 m), from CameraInfo and camera_pose."""
@@ -216,8 +236,13 @@ def check_push_moves_object(probe: DriverProbe, timeout: float = 60.0) -> None:
     before = probe.object_xy(probe.masks[-1])
     start = (max(before[0] - 0.12, -WORKSPACE + 0.01), before[1])
     end = (before[0] + 0.01, before[1])
-    result = probe.result_for(probe.send(start, end), timeout)
+    command = probe.command(start, end, goal_id=77)
+    probe.command_pub.publish(command)
+    result = probe.result_for(command.id, timeout)
     assert result.status == PushResult.EXECUTED, result.reason
+    assert result.goal_id == 77 and result.command_stamp == command.header.stamp, \
+        'PushResult must echo PushCommand.goal_id and header.stamp'
+    assert not result.world_reset
     stamp = result.mask_stamp
 
     def after_mask():
@@ -255,3 +280,72 @@ def check_no_truth_under_push(probe: DriverProbe) -> None:
             if pubs:
                 extra.append(name)
     assert not extra, f'the driver publishes non-contract topics under /push/: {extra}'
+
+
+def check_stale_commands(probe: DriverProbe, max_age: float, timeout: float = 30.0) -> None:
+    """Commands older than the driver's max command age, stamped in the future, unstamped or in
+    another frame than `table`: each REJECTED with a reason (world_reset only if the old one
+    predates a reset, e.g. the driver's start)."""
+    start, end = probe.free_segment()
+    zero = probe.command(start, end)
+    zero.header.stamp.sec = zero.header.stamp.nanosec = 0
+    cases = {'old': probe.command(start, end, age=max_age + 2.0),
+             'future': probe.command(start, end, age=-(max_age + 10.0)),
+             'unstamped': zero,
+             'frame map': probe.command(start, end, frame='map')}
+    for msg in cases.values():
+        probe.command_pub.publish(msg)
+    for name, msg in cases.items():
+        r = probe.result_for(msg.id, timeout)
+        assert r.status == PushResult.REJECTED, f'{name}: status {r.status}, {r.reason}'
+        assert r.reason.strip(), f'{name}: rejection without a reason'
+        assert name == 'old' or not r.world_reset, f'{name}: world_reset set without a reset'
+    fresh = probe.result_for(probe.send(start, end), timeout)
+    assert fresh.status == PushResult.EXECUTED, f'a fresh command after them: {fresh.reason}'
+
+
+def check_queue_overflow(probe: DriverProbe, depth: int, timeout: float = 120.0) -> None:
+    """A burst of depth + 4 slow pushes: one result each; at most depth + 1 (the queue and the one
+    in flight) are executed, in the order sent; the others are REJECTED naming the full queue."""
+    start, end = probe.free_segment(0.02)
+    ids = [probe.send(start, end, speed=0.01) for _ in range(depth + 4)]     # 2 s each
+    results = [probe.result_for(i, timeout) for i in ids]
+    executed = [r.id for r in results if r.status == PushResult.EXECUTED]
+    refused = [r for r in results if r.status != PushResult.EXECUTED]
+    assert len(executed) <= depth + 1, f'{len(executed)} executed from a queue of depth {depth}'
+    assert refused and all(r.status == PushResult.REJECTED and 'queue' in r.reason for r in refused), \
+        [(r.status, r.reason) for r in refused]
+    order = [r.id for r in sorted(probe.results, key=lambda r: (r.header.stamp.sec,
+                                                                 r.header.stamp.nanosec))]
+    assert [i for i in order if i in executed] == executed, 'executed out of order'
+    probe.spin_until(lambda: False, 0.5)
+    assert all(sum(r.id == i for r in probe.results) == 1 for i in ids), 'more than one result'
+
+
+def check_reset_rules(probe: DriverProbe, reset, timeout: float = 60.0) -> None:
+    """`reset(probe)` returns a future that completes when the world was reset. A command stamped
+    before a reset is REJECTED with world_reset set, whether it arrives after the reset or was
+    waiting in the queue while the reset happened; a fresh command afterwards executes."""
+    start, end = probe.free_segment(0.04)
+    before = probe.command(start, end)
+    future = reset(probe)
+    assert probe.spin_until(future.done, timeout), 'the reset did not finish'
+    probe.command_pub.publish(before)
+    late = probe.result_for(before.id, timeout)
+    assert late.status == PushResult.REJECTED and late.world_reset and late.reason, \
+        f'stale command after a reset: status {late.status}, {late.reason!r}'
+
+    start, end = probe.free_segment(0.02)
+    running = probe.send(start, end, speed=0.01)           # 2 s of pushing
+    waiting = probe.send(start, end, speed=0.01)
+    future = reset(probe)
+    assert probe.spin_until(future.done, timeout), 'the reset did not finish'
+    queued = probe.result_for(waiting, timeout)
+    assert queued.status == PushResult.REJECTED and queued.world_reset, \
+        f'a command queued across a reset: status {queued.status}, {queued.reason!r}'
+    first = probe.result_for(running, timeout)
+    assert first.world_reset == (first.status == PushResult.REJECTED), first
+
+    start, end = probe.free_segment(0.04)
+    fresh = probe.result_for(probe.send(start, end), timeout)
+    assert fresh.status == PushResult.EXECUTED and not fresh.world_reset, fresh.reason

@@ -1,23 +1,36 @@
-"""Runs the driver conformance checks against DRIVER_CMD (default: the sim in fast mode)."""
+"""Runs the driver conformance checks against DRIVER_CMD (default: the sim in fast mode).
+
+A custom driver states its queue depth and maximum command age in DRIVER_QUEUE_DEPTH and
+DRIVER_MAX_COMMAND_AGE, and its reset service (push_msgs/srv/ResetEpisode) in DRIVER_RESET.
+"""
 import os
 
 import pytest
 
-pytest.importorskip('rclpy')
+import driver_conformance as dc
+from push_msgs.srv import ResetEpisode
+from ros_helpers import sim_command, sim_env
 
-import driver_conformance as dc  # noqa: E402
-from ros_helpers import sim_command, sim_env  # noqa: E402
-
-DOMAIN_ID = 41
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
+DOMAIN_ID = 161
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
+CUSTOM = os.environ.get('DRIVER_CMD')
+QUEUE_DEPTH = int(os.environ.get('DRIVER_QUEUE_DEPTH', 2))
+MAX_AGE = float(os.environ.get('DRIVER_MAX_COMMAND_AGE', 5.0))
 
 
 @pytest.fixture(scope='module')
 def driver():
-    custom = os.environ.get('DRIVER_CMD')
-    with dc.probed_driver(custom or sim_command('mode:=fast', 'object:=j_hook'), DOMAIN_ID,
-                          env=None if custom else sim_env()) as probe_and_proc:
+    # initial_x:=0 is an integer for a double parameter: the driver must take it.
+    cmd = CUSTOM or sim_command('mode:=fast', 'real_time:=true', 'object:=j_hook', 'initial_x:=0',
+                                f'queue_depth:={QUEUE_DEPTH}', f'max_command_age:={MAX_AGE}')
+    with dc.probed_driver(cmd, DOMAIN_ID, env=None if CUSTOM else sim_env()) as probe_and_proc:
         yield probe_and_proc
+
+
+def reset(probe):
+    client = probe.create_client(ResetEpisode, os.environ.get('DRIVER_RESET', '/sim/reset'))
+    assert client.wait_for_service(timeout_sec=10.0), 'no reset service'
+    return client.call_async(ResetEpisode.Request(object_name='' if CUSTOM else 'j_hook'))
 
 
 def test_qos(driver):
@@ -42,6 +55,18 @@ def test_push_moves_object(driver):
 
 def test_rejections(driver):
     dc.check_rejections(*driver)
+
+
+def test_stale_commands(driver):
+    dc.check_stale_commands(driver[0], MAX_AGE)
+
+
+def test_queue_overflow(driver):
+    dc.check_queue_overflow(driver[0], QUEUE_DEPTH)
+
+
+def test_reset_rules(driver):
+    dc.check_reset_rules(driver[0], reset)
 
 
 def test_no_truth_under_push(driver):

@@ -4,15 +4,14 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip('rclpy')
-from geometry_msgs.msg import PoseStamped  # noqa: E402
+from geometry_msgs.msg import PoseStamped
 
-import driver_conformance as dc  # noqa: E402
-from push_msgs.msg import PushResult  # noqa: E402
-from push_msgs.srv import GetGroundTruth, ResetEpisode  # noqa: E402
-from ros_helpers import sim_command, sim_env  # noqa: E402
+import driver_conformance as dc
+from push_msgs.msg import PushResult
+from push_msgs.srv import GetGroundTruth, ResetEpisode
+from ros_helpers import sim_command, sim_env
 
-DOMAIN_ID = 40
+DOMAIN_ID = 163
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
 
 
