@@ -39,15 +39,16 @@ def spin_until(node, predicate, timeout: float) -> bool:
         executor.remove_node(node)
 
 
-def true_pose(node, timeout: float = 20.0) -> tuple[float, float, float]:
-    """The object's true (centroid x, centroid y, yaw) in `table`, from the sim's /sim/ground_truth."""
+def true_pose(node, timeout: float = 20.0, spin=spin_until) -> tuple[float, float, float]:
+    """The object's true (centroid x, centroid y, yaw) in `table`, from the sim's /sim/ground_truth
+    (`spin(node, predicate, timeout)` spins the node meanwhile)."""
     import math
     from push_msgs.srv import GetGroundTruth
     client = node.create_client(GetGroundTruth, '/sim/ground_truth')
     try:
         assert client.wait_for_service(timeout_sec=timeout), '/sim/ground_truth not available'
         future = client.call_async(GetGroundTruth.Request())
-        assert spin_until(node, future.done, timeout), '/sim/ground_truth did not answer'
+        assert spin(node, future.done, timeout), '/sim/ground_truth did not answer'
         gt = future.result()
     finally:
         node.destroy_client(client)

@@ -26,9 +26,14 @@ class Processes:
         """The current environment with this test's ROS domain."""
         return ros_env(self.domain_id)
 
-    def start(self, args, **kwargs) -> subprocess.Popen:
-        proc = subprocess.Popen(args, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    def start(self, args, log=None, **kwargs) -> subprocess.Popen:
+        """Start `args`; its output goes to a pipe read by output_of(), or to the file `log` (for
+        chatty processes: a full pipe would block them)."""
+        out = subprocess.PIPE if log is None else open(log, 'w')
+        proc = subprocess.Popen(args, env=self.env, stdout=out, stderr=subprocess.STDOUT,
                                 text=True, start_new_session=True, **kwargs)
+        if log is not None:
+            out.close()
         self._procs.append(proc)
         return proc
 

@@ -15,6 +15,8 @@ from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_perception.transforms import wrap_angle
 
 PUSH_FORWARD = 0.025
+MAX_CAMERA_DISTANCE = 100.0      # m from the table origin: farther cameras are refused
+MAX_OUTLINE = 100.0              # m: longer mask outlines on the table mean a wrong camera model
 
 
 def quat_to_matrix(q_xyzw) -> np.ndarray:
@@ -55,11 +57,16 @@ class CameraModel:
         R = quat_to_matrix(cam_quat_xyzw)
         if not np.all(np.isfinite(pos)) or pos[2] <= plane_height or R[2, 2] >= 0:
             raise ValueError(f'camera at {pos.tolist()} does not look down at the plane z={plane_height}')
+        if np.linalg.norm(pos) > MAX_CAMERA_DISTANCE:
+            raise ValueError(f'camera at {pos.tolist()} is more than {MAX_CAMERA_DISTANCE} m from the '
+                             'table origin')
         self.K, self.width, self.height = K, int(width), int(height)
         self.position, self.rotation, self.plane_height = pos, R, float(plane_height)
         M = np.array([[1.0, 0.0, -pos[0]], [0.0, 1.0, -pos[1]], [0.0, 0.0, plane_height - pos[2]]])
         self.H_pix_from_table = K @ R.T @ M
         self.H_table_from_pix = np.linalg.inv(self.H_pix_from_table)
+        if not (np.all(np.isfinite(self.H_pix_from_table)) and np.all(np.isfinite(self.H_table_from_pix))):
+            raise ValueError(f'camera at {pos.tolist()} gives no finite mapping to the plane')
 
     @classmethod
     def from_dict(cls, info: dict, plane_height: float = 0.02) -> 'CameraModel':
@@ -184,6 +191,13 @@ def mask_state(mask, camera: CameraModel, min_blob_area_px: int = 20, contour_sp
         return MaskState(False, reason, count)
     vcom, area = _vcom_area(blob, camera)
     pts = camera.pixels_to_table(_subpixel_outline(blob, edge_blur_px))
+    perimeter = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    if not (np.isfinite(perimeter) and np.isfinite(area) and area > 0):
+        return MaskState(False, 'the mask does not map to a finite area on the table plane '
+                                '(camera model degenerate for it)', 1)
+    if perimeter > MAX_OUTLINE:
+        return MaskState(False, f'the outline is {perimeter:.3g} m long on the table: more than '
+                                f'{MAX_OUTLINE} m (camera model implausible)', 1)
     if _signed_area(pts) < 0:
         pts = pts[::-1]
     pts = _resample_closed(pts, contour_spacing)

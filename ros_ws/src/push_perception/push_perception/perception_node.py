@@ -81,8 +81,11 @@ class Perception(Node):
         if mask.shape != (self._camera.height, self._camera.width):
             return MaskState(False, f'mask is {mask.shape[1]}x{mask.shape[0]} px, camera_info says '
                                     f'{self._camera.width}x{self._camera.height}', 0)
-        return mask_state(np.asarray(mask), self._camera, self._min_blob, self._spacing, self._smoothing,
-                          self._blur)
+        try:
+            return mask_state(np.asarray(mask), self._camera, self._min_blob, self._spacing,
+                              self._smoothing, self._blur)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:   # a mask never ends the node
+            return MaskState(False, f'mask not measurable: {type(e).__name__}: {e}', 0)
 
 
 def main(args=None):

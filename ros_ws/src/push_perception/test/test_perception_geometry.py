@@ -6,8 +6,8 @@ import pytest
 
 from perception_synthetic import (L_SHAPE, RECT, SQUARE, TRIANGLE, camera, centroid, disk_mask,
                                   place, polygon_mask)
-from push_perception.geometry import (clear_starts, fde_features, first_contacts, mask_state, push_end,
-                                      relative_pose, table_crop, transform_mask)
+from push_perception.geometry import (CameraModel, clear_starts, fde_features, first_contacts, mask_state,
+                                      push_end, relative_pose, table_crop, transform_mask)
 
 CAM = camera()
 PIX = 1.48 / 500  # metres per pixel on the plane z = 0.02
@@ -34,6 +34,23 @@ def test_camera_maps_centre_and_axes():
 def test_camera_rejects_a_camera_below_the_plane():
     with pytest.raises(ValueError):
         camera(plane_height=2.0)
+
+
+def test_camera_rejects_far_or_degenerate_poses():
+    down = (1.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match='more than 100.0 m from the table origin'):
+        CameraModel(CAM.K, 256, 256, (0.0, 0.0, 3e16), down)
+    with pytest.raises(ValueError, match='is not a rotation'):
+        CameraModel(CAM.K, 256, 256, (0.0, 0.0, 1.5), (float('nan'), 0.0, 0.0, 1.0))
+
+
+def test_a_camera_that_blows_the_mask_up_gives_an_invalid_state():
+    """fx = 1e-6 px/m-ish: a pixel covers kilometres, so the outline is implausibly long."""
+    K = CAM.K.copy()
+    K[0, 0] = K[1, 1] = 1e-6
+    huge = CameraModel(K, 256, 256, (0.0, 0.0, 1.5), (1.0, 0.0, 0.0, 0.0))
+    s = mask_state(polygon_mask(CAM, place(L_SHAPE, 0.0, 0.0, 0.0)), huge)
+    assert not s.valid and 'camera model implausible' in s.reason
 
 
 @pytest.mark.parametrize('shape,pose', [

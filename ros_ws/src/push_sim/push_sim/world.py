@@ -48,6 +48,7 @@ PUSHER_FRICTION = 0.5
 PUSH_HEIGHT = 0.005               # pusher's lower end above the table during a push (m)
 PUSH_SPEED = {'arm': 0.05, 'fast': 0.1}
 MAX_PUSH_SPEED = 0.2              # m/s: above this pushes are no longer quasi-static
+MIN_PUSH_SPEED = 0.005            # m/s: below this one push could tie the driver up for minutes
 MOVE_SPEED = 0.1                  # arm: descent and lift speed of the tip (m/s)
 JOINT_SPEED = 1.0                 # arm: joint speed of free moves (rad/s)
 CLEARANCE = 0.06                  # arm: tip height above the object's top when moving over it
@@ -349,8 +350,8 @@ class PushWorld:
         start, end = np.asarray(start, dtype=float)[:2], np.asarray(end, dtype=float)[:2]
         if not (np.all(np.isfinite(start)) and np.all(np.isfinite(end))):
             return f'NaN or infinite coordinate in start {start.tolist()} or end {end.tolist()}'
-        if speed is not None and not (np.isfinite(speed) and 0 < speed <= MAX_PUSH_SPEED):
-            return f'speed {speed} m/s outside (0, {MAX_PUSH_SPEED}] m/s'
+        if speed is not None and not (np.isfinite(speed) and MIN_PUSH_SPEED <= speed <= MAX_PUSH_SPEED):
+            return f'speed {speed} m/s outside [{MIN_PUSH_SPEED}, {MAX_PUSH_SPEED}] m/s'
         length = float(np.linalg.norm(end - start))
         if length < MIN_LENGTH:
             return f'zero length segment ({length * 1e3:.2f} mm < {MIN_LENGTH * 1e3:.0f} mm)'

@@ -101,6 +101,8 @@ def test_rejections_change_nothing(world, start, end, reason):
 def test_speed_is_checked(world):
     world.reset(BOX, (0.0, 0.0, 0.0))
     assert 'speed' in world.push((-0.1, 0.0), (-0.05, 0.0), speed=5.0).reason
+    slow = world.push((-0.1, 0.0), (-0.05, 0.0), speed=1e-300)     # would step for ~1e300 s
+    assert not slow.executed and 'speed 1e-300 m/s outside [0.005, 0.2] m/s' in slow.reason
 
 
 def test_save_and_restore_state(world):

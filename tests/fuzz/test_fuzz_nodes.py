@@ -1,0 +1,176 @@
+"""Fuzzing every subscribed topic of the node graph (sim, perception, ppe, planner) over DDS.
+
+One in-process node publishes at least FUZZ_MESSAGES hypothesis-generated messages per topic
+(fuzz_messages.py) as fast as the graph takes them; after each topic every node must still be
+up. Then every refused command and goal seen must carry a reason, and a normal episode, after a
+reset, must reach its goal on ground truth.
+"""
+import math
+import sys
+import time
+
+import pytest
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from hypothesis import HealthCheck, Phase, given, settings
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from conftest import true_pose
+from fuzz_messages import TOPICS
+from push_msgs.msg import PlannerStatus, PushResult
+from push_msgs.srv import ResetEpisode
+from rcl_interfaces.srv import ListParameters
+from support.processes import Processes
+
+DOMAIN = 165
+FUZZ_MESSAGES = 1000
+NODES = {'sim', 'perception', 'ppe', 'planner'}
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(200)]
+FUZZ = settings(max_examples=FUZZ_MESSAGES, deadline=None, database=None, derandomize=True,
+                phases=[Phase.generate], suppress_health_check=list(HealthCheck))
+published = {topic: 0 for topic in TOPICS}
+
+
+def result_key(msg: PushResult) -> tuple:
+    return msg.id, msg.header.stamp.sec, msg.header.stamp.nanosec, msg.status, msg.reason
+
+
+class Fuzzer:
+    """The graph's processes and one node that publishes to every topic and records the replies."""
+
+    def __init__(self, proc):
+        self.proc = proc
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN)
+        self.node = rclpy.create_node('fuzzer', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.pubs = {t: self.node.create_publisher(kind, t, LATCHED if t == '/push/camera_pose'
+                                                   else RELIABLE) for t, (kind, _) in TOPICS.items()}
+        self.results, self.statuses, self.camera_poses = [], [], []
+        self.node.create_subscription(PushResult, '/push/result', self.results.append, RELIABLE)
+        self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
+        self.node.create_subscription(PoseStamped, '/push/camera_pose', self.camera_poses.append,
+                                      LATCHED)
+        self.command_ids, self.fuzzed_results = set(), set()
+        self.clients = {}
+
+    def spin_until(self, predicate, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return bool(predicate())
+
+    def alive(self) -> set:
+        """The graph's nodes that are down or do not answer a parameter request within 10 s
+        (empty when all answer and bringup still runs)."""
+        if self.proc.poll() is not None:
+            return set(NODES) | {'bringup'}
+        futures = {}
+        for name in NODES:
+            client = self.clients.get(name) or self.node.create_client(
+                ListParameters, f'/{name}/list_parameters')
+            self.clients[name] = client
+            if client.wait_for_service(timeout_sec=5.0):
+                futures[name] = client.call_async(ListParameters.Request())
+        self.spin_until(lambda: all(f.done() for f in futures.values()), 10.0)
+        return {name for name in NODES if name not in futures or not futures[name].done()}
+
+    def true_pose(self):
+        return true_pose(self.node, spin=lambda _node, predicate, timeout: self.spin_until(predicate, timeout))
+
+    def close(self):
+        self.node.destroy_node()
+        self.executor.shutdown()
+        self.context.try_shutdown()
+
+
+@pytest.fixture(scope='module')
+def fuzzer(tmp_path_factory):
+    log = tmp_path_factory.mktemp('fuzz') / 'graph.log'
+    with Processes(DOMAIN) as procs:
+        proc = procs.start([sys.executable, '-m', 'push_planner.bringup', '--sim-args', 'mode:=fast',
+                            'object:=arrow', 'seed:=3'], log=log)
+        f = Fuzzer(proc)
+        try:
+            assert f.spin_until(lambda: not f.alive() and f.camera_poses, 90), 'graph did not come up'
+            f.true_camera_pose = f.camera_poses[0]
+            yield f
+        finally:
+            f.close()
+            procs.__exit__(None, None, None)
+            print(f'graph output: {log}\n', log.read_text()[-4000:])
+
+
+@pytest.mark.parametrize('topic', list(TOPICS))
+def test_every_node_survives_fuzzed_messages_on(fuzzer, topic):
+    kind, strategy = TOPICS[topic]
+
+    @FUZZ
+    @given(strategy)
+    def publish(msg):
+        if topic == '/push/command':
+            fuzzer.command_ids.add(msg.id)
+        elif topic == '/push/result':
+            fuzzer.fuzzed_results.add(result_key(msg))
+        fuzzer.pubs[topic].publish(msg)
+        published[topic] += 1
+        fuzzer.executor.spin_once(timeout_sec=0.0)
+
+    publish()
+    assert published[topic] >= FUZZ_MESSAGES
+    fuzzer.spin_until(lambda: False, 1.0)
+    missing = fuzzer.alive()
+    assert not missing, f'{sorted(missing)} died after {published[topic]} messages on {topic}'
+
+
+def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuzzer):
+    print('fuzzed messages per topic:', published)
+    assert all(n >= FUZZ_MESSAGES for n in published.values()), published
+    answered = [r for r in fuzzer.results if r.id in fuzzer.command_ids
+                and result_key(r) not in fuzzer.fuzzed_results]
+    assert answered, 'the sim answered none of the fuzzed commands'
+    silent = [r for r in answered if r.status != PushResult.EXECUTED and not r.reason.strip()]
+    assert not silent, silent[:3]
+    ended = [s for s in fuzzer.statuses if s.outcome not in (PlannerStatus.OUTCOME_NONE,
+                                                             PlannerStatus.OUTCOME_SUCCEEDED)]
+    assert any(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in ended), \
+        f'no goal was refused in {len(fuzzer.statuses)} statuses'
+    assert all(s.reason.strip() for s in ended), [s for s in ended if not s.reason.strip()]
+
+    # Undo what the fuzz may have left: the object moved by fuzzed pushes, a wrong latched camera pose.
+    fuzzer.pubs['/push/camera_pose'].publish(fuzzer.true_camera_pose)
+    client = fuzzer.node.create_client(ResetEpisode, '/sim/reset')
+    assert client.wait_for_service(timeout_sec=10.0)
+    future = client.call_async(ResetEpisode.Request(object_name='arrow', x=-0.08, y=-0.05, yaw=0.3,
+                                                    seed=3))
+    assert fuzzer.spin_until(future.done, 30.0) and future.result().success
+    fuzzer.spin_until(lambda: False, 2.0)       # fresh masks with the true camera; fuzzed goals done
+
+    start = fuzzer.true_pose()
+    goal = PoseStamped()
+    goal.header.frame_id = 'table'
+    goal.pose.position.x, goal.pose.position.y = 0.06, 0.04
+    goal.pose.orientation.z, goal.pose.orientation.w = math.sin(math.pi / 4), math.cos(math.pi / 4)
+    last = max((s.goal_id for s in fuzzer.statuses), default=0)
+    fuzzer.pubs['/push/goal'].publish(goal)
+    assert fuzzer.spin_until(lambda: fuzzer.statuses[-1].goal_id > last, 30.0), 'no status for the goal'
+    goal_id = max(s.goal_id for s in fuzzer.statuses)
+
+    def end():
+        return next((s for s in fuzzer.statuses[seen:] if s.goal_id == goal_id
+                     and s.outcome != PlannerStatus.OUTCOME_NONE), None)
+    assert fuzzer.spin_until(end, 120.0), 'the episode did not end'
+    final = fuzzer.true_pose()
+    miss = math.hypot(final[0] - 0.06, final[1] - 0.04)
+    turn_error = abs(math.remainder(final[2] - start[2] - math.pi / 2, 2 * math.pi))
+    assert miss <= 0.05 and turn_error <= math.radians(10), \
+        f'{end().reason}: true pose {miss * 100:.1f} cm, {math.degrees(turn_error):.1f} deg off'
+    assert end().outcome == PlannerStatus.OUTCOME_SUCCEEDED, end().reason
+    assert not fuzzer.alive()
