@@ -164,7 +164,7 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     goal_id = max(s.goal_id for s in fuzzer.statuses)
 
     def end():
-        return next((s for s in fuzzer.statuses[seen:] if s.goal_id == goal_id
+        return next((s for s in fuzzer.statuses if s.goal_id == goal_id
                      and s.outcome != PlannerStatus.OUTCOME_NONE), None)
     assert fuzzer.spin_until(end, 120.0), 'the episode did not end'
     final = fuzzer.true_pose()
