@@ -2,7 +2,9 @@
 
 Untrained models (saved to tmp_path): these tests check the protocol, not pushing success. The
 driver answers /push/command per its `mode`: 'execute' pushes and publishes the mask after it,
-then the PushResult; 'reject' refuses; 'hold' never answers.
+then the PushResult; 'slow' does the same 1.5 s later; 'reject' refuses; 'hold' never answers.
+`before_result(msg)`, when set, runs just before a result is published (a stale result, a
+teleported object).
 """
 import math
 import os
@@ -25,6 +27,7 @@ from push_planner.models.cap import CAP
 from push_planner.models.fde import FDE
 from push_planner.models.ppe import PPE
 from push_planner.models.weights import save_model
+from push_planner.nodes.ros_common import stamp_ns
 from push_sim.objects import ObjectSpec
 from push_sim.world import PushWorld
 
@@ -51,6 +54,8 @@ class Driver:
         self.world.reset(spec, (-0.05, -0.04, 0.2))
         self.mode, self.publishing = 'execute', False
         self.commands, self.results, self.statuses, self.pcoms = [], [], [], []
+        self.times = {}                  # ('command' | 'result', id) -> monotonic time
+        self.before_result = None
         self.lock = threading.Lock()
         n = self.node
         self.mask_pub = n.create_publisher(Image, '/push/mask', 10)
@@ -98,9 +103,16 @@ class Driver:
 
     def _on_command(self, msg: PushCommand):
         self._keep(self.commands, msg)
+        self.times['command', msg.id] = time.monotonic()
         if self.mode == 'hold':
             return
-        result = PushResult(id=msg.id, start=msg.start, end=msg.end)
+        if self.mode == 'slow':
+            threading.Timer(1.5, self._answer, (msg,)).start()
+            return
+        self._answer(msg)
+
+    def _answer(self, msg: PushCommand):
+        result = PushResult(id=msg.id, goal_id=msg.goal_id, start=msg.start, end=msg.end)
         result.header.frame_id = 'table'
         if self.mode == 'reject':
             result.status, result.reason = PushResult.REJECTED, 'test driver refuses every push'
@@ -110,6 +122,9 @@ class Driver:
                 result.status = PushResult.EXECUTED if out.ok else PushResult.REJECTED
                 result.reason = out.reason
                 result.mask_stamp = self._publish_mask()
+        if self.before_result is not None:
+            self.before_result(msg)
+        self.times['result', msg.id] = time.monotonic()
         self.result_pub.publish(result)
         self._keep(self.results, result)
 
@@ -196,8 +211,8 @@ def _accepted_goal(driver, x, y, yaw, timeout=20.0) -> int:
 @pytest.mark.ros
 @pytest.mark.timeout(150)
 def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
-    driver = Driver(61)
-    procs, nodes = _graph(61, models, monkeypatch, ['-p', 'result_timeout:=2.0'])
+    driver = Driver(166)
+    procs, nodes = _graph(166, models, monkeypatch, ['-p', 'result_timeout:=2.0'])
     try:
         _up(driver, nodes)
         driver.send_goal(0.1, 0.0, 0.0)                                   # 1: nothing seen yet
@@ -239,23 +254,34 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
 @pytest.mark.ros
 @pytest.mark.timeout(150)
 def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
-    driver = Driver(62)
+    driver = Driver(167)
     driver.publishing = True
-    procs, nodes = _graph(62, models, monkeypatch)
+    procs, nodes = _graph(167, models, monkeypatch)
     try:
         _up(driver, nodes)
         assert driver.wait(lambda: driver.valid_states > 0, 20.0)
         time.sleep(1.0)
-        driver.mode = 'hold'
-        g1 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # its push is held
+        driver.mode = 'slow'
+        g1 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # its push takes 1.5 s
         assert driver.wait(lambda: driver.commands, 20.0), 'no command for goal 1'
         first_pcom = driver.wait(lambda: driver.pcoms, 10.0)
         assert first_pcom, 'the PPE published no initial PCOM'
         driver.mode = 'execute'
-        driver.send_goal(-0.1, 0.1, 0.0)                                  # preempts g1
+        pcoms_before = len(driver.pcoms)
+        driver.send_goal(-0.1, 0.1, 0.0)                                  # preempts g1 mid-push
         g2 = driver.goals_sent
         pre = driver.wait(lambda: driver.status_of(g1, PlannerStatus.OUTCOME_PREEMPTED), 10.0)
         assert pre and pre.reason == f'preempted by goal {g2}' and pre.stage == PlannerStatus.STAGE_DONE
+        # The push in flight ended before goal 2's first push, and goal 2 started (in the planner and
+        # the PPE) from the frame after it: its first PCOM is stamped no earlier than that mask.
+        assert driver.wait(lambda: len(driver.commands) >= 2 and len(driver.pcoms) > pcoms_before, 20.0)
+        held, first = driver.commands[0], driver.commands[1]
+        assert (held.goal_id, first.goal_id) == (g1, g2)
+        assert driver.times['result', held.id] < driver.times['command', first.id], \
+            "goal 2 pushed before goal 1's push in flight ended"
+        after_held = stamp_ns(driver.results[0].mask_stamp)
+        assert stamp_ns(driver.pcoms[pcoms_before].header.stamp) >= after_held, \
+            "the PPE started goal 2 from a frame before goal 1's push in flight"
         # Goal 2 runs: executed pushes, a PCOM per push stamped like the mask after it.
         assert driver.wait(lambda: len(driver.results) >= 2, 30.0), 'goal 2 made no pushes'
         stamps = [r.mask_stamp for r in driver.results[:2]]
@@ -267,6 +293,85 @@ def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
         assert driver.commands[1].id > driver.commands[0].id
         assert np.isfinite(driver.pcoms[-1].point.x) and driver.pcoms[-1].header.frame_id == 'table'
         assert all(p.poll() is None for p in nodes.values()), 'a node died'
+    except AssertionError as err:
+        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
+    finally:
+        procs.__exit__(None, None, None)
+        driver.close()
+
+
+def _episode_test(domain_id, models, monkeypatch, planner_params=()):
+    """A driver publishing masks and the graph, both up; the caller closes them (see _closing)."""
+    driver = Driver(domain_id)
+    driver.publishing = True
+    procs, nodes = _graph(domain_id, models, monkeypatch, planner_params)
+    _up(driver, nodes)
+    assert driver.wait(lambda: driver.valid_states > 0, 20.0)
+    time.sleep(1.0)
+    return driver, procs, nodes
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_a_result_with_an_id_the_planner_did_not_issue_is_ignored(models, monkeypatch):
+    """A REJECTED result for id 1 (left over from an earlier run, whose ids also began at 1) comes
+    just before the real result of the first push: the episode must not take it as its own."""
+    driver, procs, nodes = _episode_test(168, models, monkeypatch)
+    try:
+        def stale(msg):
+            old = PushResult(id=1, status=PushResult.REJECTED, reason='left over from an earlier run')
+            old.header.frame_id = 'table'
+            driver.result_pub.publish(old)
+        driver.before_result = stale
+        g = _accepted_goal(driver, 0.1, 0.05, 0.5)
+        assert driver.wait(lambda: len(driver.results) >= 2, 30.0), 'the episode stopped pushing'
+        assert driver.commands[0].id != 1 and driver.commands[0].goal_id == g
+        assert not any('left over' in s.reason for s in driver.statuses), 'the stale result was taken'
+    except AssertionError as err:
+        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
+    finally:
+        procs.__exit__(None, None, None)
+        driver.close()
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_an_object_moved_between_pushes_ends_the_episode_and_resets_the_ppe(models, monkeypatch):
+    """Right after the first push the world is reset with the object 15 cm away (a /sim/reset, a
+    hand): the planner must end the episode FAILED saying so, and the PPE reset."""
+    driver, procs, nodes = _episode_test(169, models, monkeypatch)
+    try:
+        def teleport(msg):
+            with driver.lock:
+                x, y, yaw = driver.world.object_pose()
+                driver.world.reset(driver.world.spec, (x + 0.15, y, yaw))
+                driver._publish_mask()
+        driver.before_result = lambda msg: (setattr(driver, 'before_result', None), teleport(msg))
+        g = _accepted_goal(driver, 0.1, 0.05, 0.5)
+        end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 30.0)
+        assert end and 'moved by something else' in end.reason, end
+        assert len(driver.commands) == 1, 'the planner pushed on toward the old goal mask'
+        procs.__exit__(None, None, None)
+        ppe_log = output_of(nodes['ppe'])
+        assert f'goal {g} failed (the object moved' in ppe_log and 'PPE reset' in ppe_log
+    except AssertionError as err:
+        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
+    finally:
+        procs.__exit__(None, None, None)
+        driver.close()
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_masks_that_stop_coming_end_the_episode(models, monkeypatch):
+    driver, procs, nodes = _episode_test(170, models, monkeypatch, ['-p', 'mask_timeout:=0.5'])
+    try:
+        driver.publishing = False                      # the driver stops publishing masks
+        time.sleep(1.5)
+        g = _accepted_goal(driver, 0.1, 0.05, 0.5)     # the last frame is still a valid one
+        end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 20.0)
+        assert end and 'no mask for' in end.reason and 'mask_timeout 0.5 s' in end.reason, end
+        assert not driver.commands, 'the planner pushed without a fresh mask'
     except AssertionError as err:
         raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
     finally:

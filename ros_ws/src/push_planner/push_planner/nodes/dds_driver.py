@@ -1,10 +1,13 @@
 """The DDS side of `episode_loop.run_episode`: pushes over /push/command and /push/result, the
 frame after each from /push/mask + /push/object_state, and the PCOM from the PPE node's /push/pcom.
 
-Both wait through the planner node's `wait(get, timeout)`, which returns get()'s first value
-that is not None (None after timeout s) and raises `Preempted` when a newer goal arrives.
+Both wait through the planner node's `wait(get, timeout, preemptible)`, which returns get()'s
+first value that is not None (None after timeout s) and, when preemptible, raises `Preempted`
+once a newer goal has arrived.
 """
 from __future__ import annotations
+
+import time
 
 import numpy as np
 from push_msgs.msg import PushResult
@@ -12,6 +15,7 @@ from push_msgs.msg import PushResult
 from push_planner.nodes.ros_common import stamp_ns
 from push_planner.planning.episode_loop import PushReport
 from push_planner.planning.frames import Frame
+from push_planner.planning.surprise import unexplained_motion
 
 
 class Preempted(Exception):
@@ -19,17 +23,37 @@ class Preempted(Exception):
 
 
 class DdsDriver:
-    """Publishes each push as a PushCommand, waits for its PushResult and the frame after it."""
+    """Publishes each push as a PushCommand, waits for its PushResult and the frame after it.
 
-    def __init__(self, node, result_timeout: float, frame_timeout: float):
-        self.node = node
+    A push in flight is never abandoned: a newer goal (Preempted) is only raised once its result
+    and the frame after it are in (or their timeouts passed), so the next episode starts from a
+    frame that shows what the push did. Before each push the latest frame must be fresh (a mask
+    within `mask_timeout` s) and show the object where the episode last saw it; after each push the
+    object must not have moved farther than the push explains (`planning.surprise`).
+    """
+
+    def __init__(self, node, frame: Frame, result_timeout: float, frame_timeout: float,
+                 mask_timeout: float, move_tolerance: float):
+        self.node, self.frame = node, frame
         self.result_timeout, self.frame_timeout = result_timeout, frame_timeout
+        self.mask_timeout, self.move_tolerance = mask_timeout, move_tolerance
+
+    def _before_push(self) -> str:
+        """Why the episode cannot go on to the next push ('' when it can); under the node's lock."""
+        age = time.monotonic() - self.node.last_mask_time()
+        if age > self.mask_timeout:
+            return f'no mask for {age:.1f} s (mask_timeout {self.mask_timeout:.1f} s): the driver stopped publishing'
+        latest = self.node.frames.latest()
+        return unexplained_motion(self.frame.state, latest.state, 0.0, self.move_tolerance) if latest else ''
 
     def push(self, start, end) -> PushReport:
         node = self.node
         node.wait(lambda: True, 0.0)            # Preempted if a newer goal came during the decision
+        problem = node.wait(self._before_push, 0.0)
+        if problem:
+            return PushReport(False, problem=problem)
         cid = node.publish_command(start, end)
-        got = node.wait(lambda: node.results.pop(cid, None), self.result_timeout)
+        got = node.wait(lambda: node.results.pop(cid, None), self.result_timeout, preemptible=False)
         if got is None:
             return PushReport(False, problem=f'no PushResult for push {cid} within '
                                              f'{self.result_timeout:.1f} s')
@@ -41,10 +65,14 @@ class DdsDriver:
         stamp = stamp_ns(result.mask_stamp)
         frames = node.frames
         frame = node.wait(lambda: frames.get(stamp) if stamp else frames.first_after(count),
-                          self.frame_timeout)
+                          self.frame_timeout, preemptible=False)
         if frame is None:
             return PushReport(True, problem=f'no mask after push {cid} within {self.frame_timeout:.1f} s')
-        return PushReport(True, frame)
+        node.push_settled(frame)
+        length = float(np.hypot(end[0] - start[0], end[1] - start[1]))
+        moved = unexplained_motion(self.frame.state, frame.state, length, self.move_tolerance)
+        self.frame = frame
+        return PushReport(True, frame, problem=moved)
 
     def stop(self) -> None:
         """Nothing is in flight once run_episode returns."""
@@ -58,11 +86,15 @@ class RemotePpe:
         self.start_timeout, self.pcom_timeout = start_timeout, pcom_timeout
 
     def reset(self, frame: Frame) -> np.ndarray:
-        """Waits for the PPE's first estimate of the episode (it then has the episode's frames)."""
+        """Waits for the PPE's first estimate of the episode (it then has the episode's frames):
+        one received after the goal, stamped no earlier than the frame after a push that was in
+        flight when the goal came (the PPE starts the episode there too)."""
         node = self.node
         if self.start_timeout > 0:
-            started = node.wait(lambda: True if node.pcom_count > node.goal_pcom_count else None,
-                                self.start_timeout)
+            def started():
+                fresh = node.pcom_count > node.goal_pcom_count
+                return True if fresh and max(node.pcoms, default=-1) >= node.pcom_floor else None
+            started = node.wait(started, self.start_timeout)
             if started is None:
                 node.get_logger().warning(f'no PCOM from the PPE within {self.start_timeout:.1f} s; '
                                           'starting without it')

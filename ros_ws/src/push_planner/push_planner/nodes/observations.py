@@ -7,6 +7,7 @@ updates happen under `lock` (a threading.Condition, notified after each), then `
 from __future__ import annotations
 
 import threading
+import time
 from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
@@ -29,6 +30,7 @@ class Observations:
         self._on_update = on_update or (lambda: None)
         self.frames = FrameBuffer(buffer_size)
         self.camera = None
+        self.last_mask_time = time.monotonic()   # when the last /push/mask arrived (monotonic s)
         node.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
         node.create_subscription(ObjectState, '/push/object_state', self._on_state, RELIABLE)
         node.create_subscription(CameraInfo, '/push/camera_info', self._on_info, RELIABLE)
@@ -52,6 +54,7 @@ class Observations:
         except ValueError as err:
             self._node.get_logger().warning(f'mask ignored: {err}')
             return
+        self.last_mask_time = time.monotonic()
         self._changed(lambda: self.frames.add_mask(stamp_ns(msg.header.stamp), mask))
 
     def _on_state(self, msg: ObjectState) -> None:

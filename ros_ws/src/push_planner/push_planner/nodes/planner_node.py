@@ -2,13 +2,18 @@
 
 A goal is checked at once (frame `table`, finite, inside the object workspace, a camera model and
 a valid mask received): a bad one gets a REJECTED status with the reason and leaves a running
-episode alone. A good one preempts the running episode (PREEMPTED status for the old goal id).
+episode alone. A good one preempts the running episode (PREEMPTED status for the old goal id) once
+the push in flight, if any, has ended; the new episode starts from the frame after it.
 A worker thread runs the episode with `planning.episode_loop.run_episode` (the evaluator's loop),
 so callbacks keep flowing while it waits: per decision it publishes a /push/status; the
 `DdsDriver` sends the /push/command and waits for its /push/result and the frame after it (mask +
 object state stamped PushResult.mask_stamp, or the first after the result); `RemotePpe` waits for
 the PPE's /push/pcom stamped like that mask (falling back to the VCOM, logged). A rejected or
-failed push, a timeout or a lost mask ends the episode with that reason.
+failed push, a timeout, a lost mask, masks that stop coming, or an object that moved more than
+the pushes explain (`planning.surprise`) ends the episode FAILED with that reason.
+
+Every PushCommand carries an id unique across processes (`push_perception.command_id`) and the
+goal id; a PushResult for an id this planner did not issue is ignored (debug log).
 """
 from __future__ import annotations
 
@@ -24,6 +29,7 @@ from rclpy.node import Node
 
 from push_planner.models.cap import load_cap
 from push_planner.models.fde import load_fde
+from push_perception.command_id import CommandIds
 from push_perception.contract import TABLE_FRAME
 from push_perception.qos import RELIABLE
 from push_perception.transforms import yaw_from_quaternion
@@ -34,6 +40,7 @@ from push_planner.models.weights import default_model_path
 from push_planner.nodes.ros_common import param, run_node, stamp_ns
 from push_planner.planning.episode_loop import EpisodeListener, run_episode
 from push_planner.planning.presets import DEFAULT_PLANNER, PRESETS, preset_config
+from push_planner.planning.surprise import MOVE_TOLERANCE
 from push_planner.planning.two_stage import OUTCOME_REJECTED, PlannerConfig, TwoStagePlanner
 
 CONFIG_DOCS = {
@@ -88,6 +95,11 @@ class Planner(Node):
         self._ppe_start_timeout = float(param(self, 'ppe_start_timeout', 5.0,
                                               "wait this long for the PPE's first estimate of a new "
                                               'episode before the first push (s); 0 = do not wait'))
+        self._mask_timeout = float(param(self, 'mask_timeout', 5.0,
+                                         'an episode fails if no mask came for this long before a push (s)'))
+        self._move_tolerance = float(param(self, 'move_tolerance', MOVE_TOLERANCE,
+                                           'an episode fails if the object moved this much more than '
+                                           'the last push explains (m)'))
         self._speed = float(param(self, 'push_speed', 0.0, "pusher speed (m/s); 0 = the driver's default"))
         plane_height = float(param(self, 'plane_height', 0.02,
                                    'table-plane height (m) of the camera model (as perception)'))
@@ -101,10 +113,12 @@ class Planner(Node):
         self.pcoms: dict[int, np.ndarray] = {}                  # by mask stamp
         self.pcom_count = 0            # PCOM estimates received so far
         self.goal_pcom_count = 0       # ... when the current goal was accepted
+        self.pcom_floor = 0            # stamp of the frame after the push in flight at that goal
         self._goal_count = 0
         self._next: tuple[int, Goal] | None = None
         self._shutdown = False
-        self._command_id = 0
+        self._ids = CommandIds()
+        self._goal_id = 0              # the goal of the running episode
         self._status_pub = self.create_publisher(PlannerStatus, '/push/status', RELIABLE)
         self._command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
         self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
@@ -115,6 +129,10 @@ class Planner(Node):
 
     # ---- callbacks (executor thread) --------------------------------------------------------
     def _on_result(self, msg: PushResult) -> None:
+        if not self._ids.issued(msg.id):
+            self.get_logger().debug(f'PushResult {msg.id} (goal {msg.goal_id}) ignored: not a '
+                                    'command of this planner')
+            return
         with self._cond:
             self.results[msg.id] = (msg, self.frames.count)
             while len(self.results) > 32:
@@ -159,7 +177,7 @@ class Planner(Node):
             self.get_logger().info(f'goal {goal_id}: ({goal.x:.3f}, {goal.y:.3f}) m, '
                                    f'{math.degrees(goal.yaw):.1f} deg')
             self._next = (goal_id, goal)
-            self.goal_pcom_count = self.pcom_count
+            self.goal_pcom_count, self.pcom_floor = self.pcom_count, 0
             self._cond.notify_all()
 
     # ---- episodes (worker thread) -----------------------------------------------------------
@@ -183,25 +201,40 @@ class Planner(Node):
                 self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_PREEMPTED,
                              f'preempted by goal {new_id}')
 
-    def wait(self, get, timeout: float):
-        """get() under the lock until it is not None or timeout s pass (None); Preempted on a new goal."""
+    def wait(self, get, timeout: float, preemptible: bool = True):
+        """get() under the lock until it is not None or timeout s pass (None); Preempted on a new
+        goal (when preemptible) or on shutdown."""
         deadline = time.monotonic() + timeout
         with self._cond:
             while True:
-                if self._next is not None or self._shutdown:
+                if (preemptible and self._next is not None) or self._shutdown:
                     raise Preempted()
                 value = get()
                 if value is not None or time.monotonic() >= deadline:
                     return value
                 self._cond.wait(min(0.05, max(deadline - time.monotonic(), 0.0)))
 
+    def last_mask_time(self) -> float:
+        return self._obs.last_mask_time
+
+    def push_settled(self, frame) -> None:
+        """The frame after a push is in: a goal that came during the push starts from it."""
+        with self._cond:
+            if self._next is not None:
+                self.pcom_floor = frame.stamp
+
     def _run(self, goal_id: int, goal: Goal) -> None:
         with self._cond:
             frame, camera = self.frames.latest(), self._obs.camera
+            self._goal_id = goal_id
         planner = TwoStagePlanner(self._cap, self._fde, camera, dataclasses.replace(self._config))
-        driver = DdsDriver(self, self._result_timeout, self._frame_timeout)
+        driver = DdsDriver(self, frame, self._result_timeout, self._frame_timeout, self._mask_timeout,
+                           self._move_tolerance)
         ppe = RemotePpe(self, self._ppe_start_timeout, self._pcom_timeout)
         result = run_episode(driver, planner, ppe, goal, frame, _StatusListener(self, goal_id, goal))
+        with self._cond:
+            if self._next is not None and result.decisions and not result.decisions[-1].done:
+                raise Preempted()                # the push in flight ended badly after a newer goal
         if result.outcome == OUTCOME_REJECTED:
             self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_REJECTED,
                          result.reason)
@@ -216,17 +249,16 @@ class Planner(Node):
 
     # ---- outputs ----------------------------------------------------------------------------
     def publish_command(self, start, end) -> int:
-        """Sends one push; returns its command id."""
-        self._command_id += 1
+        """Sends one push for the running goal; returns its command id."""
         msg = PushCommand()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = TABLE_FRAME
-        msg.id = self._command_id
+        msg.id, msg.goal_id = self._ids.next(), self._goal_id
         msg.start.x, msg.start.y = float(start[0]), float(start[1])
         msg.end.x, msg.end.y = float(end[0]), float(end[1])
         msg.speed = self._speed
         self._command_pub.publish(msg)
-        return self._command_id
+        return msg.id
 
     def _status(self, goal_id: int, goal: Goal, stage: int, outcome: int, reason: str,
                 step: int = 0, total: int = 0, errors: tuple | None = None) -> None:

@@ -1,7 +1,11 @@
 """PPE node: tracks the PCOM of the current episode with the PPE's LSTM, publishes /push/pcom.
 
 A valid /push/goal starts an episode: the LSTM state is reset and the VCOM of the latest frame is
-published as the first estimate. After every EXECUTED push (/push/result) the tracker is fed the
+published as the first estimate; if a push was in flight when the goal came, the episode starts
+from the frame after it instead (that push is not fed to the fresh LSTM), as the planner's does.
+Only results of commands seen on /push/command since the goal count; others are ignored. A
+FAILED /push/status (e.g. the object moved without a push) resets the LSTM: its history no
+longer describes the object. After every EXECUTED push (/push/result) the tracker is fed the
 frame before it (the latest one when its /push/command arrived) and the frame after it (the mask
 stamped PushResult.mask_stamp, or the first one after the result when that stamp is zero); frames
 pair /push/mask with /push/object_state by stamp. Every estimate is a PointStamped in `table`
@@ -15,7 +19,7 @@ from __future__ import annotations
 import time
 
 from geometry_msgs.msg import PointStamped, PoseStamped
-from push_msgs.msg import PushCommand, PushResult
+from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rclpy.node import Node
 
 from push_planner.planning.frames import update_tracker
@@ -44,12 +48,16 @@ class PcomEstimator(Node):
         self._obs = Observations(self, plane_height, buffer_size, on_update=self._drain)
         self._frames = self._obs.frames
         self._episode_started = True  # False from a goal until its initial estimate is published
-        self._before = {}            # command id -> frame at command time
+        self._before = {}            # command id -> frame at command time (None: no valid one)
+        self._hold = set()           # commands in flight when the goal came: the episode starts after
+        self._start_after = None     # (mask stamp, arrival count) of the last such push's result
+        self._goal_time = 0.0
         self._waiting = []           # (result, arrival count at result time, wall time)
         self._pub = self.create_publisher(PointStamped, '/push/pcom', RELIABLE)
         self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
+        self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
 
     # ---- inputs -----------------------------------------------------------------------------
     def _on_goal(self, msg: PoseStamped) -> None:
@@ -59,14 +67,35 @@ class PcomEstimator(Node):
             self.get_logger().info(f'goal ignored: {reason}')
             return
         self._tracker.reset()
+        self._hold = set(self._before)
         self._before.clear()
         self._waiting.clear()
+        self._start_after, self._goal_time = None, time.monotonic()
         self._episode_started = False
         self._start_episode()
 
+    def _on_status(self, msg: PlannerStatus) -> None:
+        if msg.outcome == PlannerStatus.OUTCOME_FAILED:
+            self._tracker.reset()
+            self._before.clear()
+            self._waiting.clear()
+            self.get_logger().info(f'goal {msg.goal_id} failed ({msg.reason}): PPE reset')
+
+    def _start_frame(self):
+        """The frame to start the episode from, or None while it has not come."""
+        waited = time.monotonic() - self._goal_time
+        if self._hold and waited < self._after_timeout:
+            return None                  # a push is still in flight: start after it
+        if self._start_after is not None:
+            stamp, count = self._start_after
+            frame = self._frames.get(stamp) if stamp else self._frames.first_after(count)
+            if frame is not None or waited < self._after_timeout:
+                return frame
+        return self._frames.latest()
+
     def _start_episode(self) -> None:
         """Publish the episode's first estimate (the VCOM) once a valid frame is there."""
-        frame = self._frames.latest()
+        frame = self._start_frame()
         if frame is None or not frame.state.valid:
             self.get_logger().info('new episode: waiting for a valid frame for the initial PCOM',
                                    throttle_duration_sec=5.0)
@@ -81,12 +110,21 @@ class PcomEstimator(Node):
         if frame is None or not frame.state.valid:
             self.get_logger().info(f'command {msg.id}: no valid frame yet; the newest one before the '
                                    'mask after the push will be used')
-            return
+            frame = None
         self._before[msg.id] = frame
         while len(self._before) > 32:
             self._before.pop(next(iter(self._before)))
 
     def _on_result(self, msg: PushResult) -> None:
+        if msg.id in self._hold:          # the push in flight at the goal: the episode starts after it
+            self._hold.discard(msg.id)
+            if msg.status == PushResult.EXECUTED:
+                self._start_after = (stamp_ns(msg.mask_stamp), self._frames.count)
+            self._drain()
+            return
+        if msg.id not in self._before:
+            self.get_logger().debug(f'PushResult {msg.id} ignored: no command of this episode')
+            return
         if msg.status != PushResult.EXECUTED:
             self._before.pop(msg.id, None)
             return

@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import sys
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
+
+from push_perception.params import declare
 
 
 def stamp_ns(stamp) -> int:
@@ -12,8 +13,9 @@ def stamp_ns(stamp) -> int:
 
 
 def param(node: Node, name: str, default, description: str):
-    """Declare a parameter with its description and return its value."""
-    return node.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+    """Declare a parameter with its description and return its value (an integer given for a
+    double is taken; another type is refused with a logged reason and the default kept)."""
+    return declare(node, name, default, description)
 
 
 def run_node(make_node, name: str, args=None) -> None:
