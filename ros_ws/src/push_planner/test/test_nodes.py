@@ -276,9 +276,9 @@ def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
         # the PPE) from the frame after it: its first PCOM is stamped no earlier than that mask.
         assert driver.wait(lambda: len(driver.commands) >= 2 and len(driver.pcoms) > pcoms_before, 20.0)
         held, first = driver.commands[0], driver.commands[1]
-        assert (held.goal_id, first.goal_id) == (g1, g2)
         assert driver.times['result', held.id] < driver.times['command', first.id], \
             "goal 2 pushed before goal 1's push in flight ended"
+        assert (held.goal_id, first.goal_id) == (g1, g2)
         after_held = stamp_ns(driver.results[0].mask_stamp)
         assert stamp_ns(driver.pcoms[pcoms_before].header.stamp) >= after_held, \
             "the PPE started goal 2 from a frame before goal 1's push in flight"

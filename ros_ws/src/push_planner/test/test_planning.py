@@ -8,7 +8,8 @@ import torch
 
 from push_perception.geometry import PUSHER_RADIUS, CameraModel, first_contacts, mask_state, relative_pose
 from push_perception.transforms import yaw_from_quaternion
-from push_planner.planning.goal import Goal, goal_errors, goal_mask, in_goal_region, validate_goal
+from push_planner.planning.goal import (Goal, goal_errors, goal_mask, in_goal_region, truth_errors,
+                                        validate_goal)
 from push_planner.planning.greedy import greedy_push
 from push_planner.planning.limits import start_clearance
 from push_planner.planning.costs import change_cost
@@ -44,6 +45,14 @@ def test_goal_validation_names_the_reason():
     assert 'NaN' in validate_goal(0.0, 0.0, float('inf'))
     assert 'outside the object workspace' in validate_goal(0.26, 0.0, 0.0)
     assert 'outside the object workspace' in validate_goal(0.0, -0.3, 0.0)
+
+
+def test_truth_errors_measure_the_turn_from_the_pose_at_goal_time():
+    goal = Goal(0.1, 0.0, math.radians(90))
+    pos, yaw = truth_errors((0.0, 0.0, 3.0), (0.1, 0.03, 3.0 + math.radians(95)), goal)
+    assert pos == pytest.approx(0.03) and yaw == pytest.approx(math.radians(5))
+    _, wrapped = truth_errors((0.0, 0.0, 3.0), (0.1, 0.0, 3.0 + math.radians(90) - 2 * math.pi), goal)
+    assert wrapped == pytest.approx(0.0, abs=1e-12)
 
 
 def test_yaw_from_quaternion():

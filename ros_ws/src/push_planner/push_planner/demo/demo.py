@@ -5,7 +5,9 @@ graph, publishes one goal on /push/goal, prints the planner's progress from /pus
 the episode ends prints a summary and writes out/demo.gif (masks, goal outline, pushes, PCOM
 estimate against the truth, beside the sim's RGB view of the arm), out/demo.png (errors per push)
 and out/demo_summary.json; `--record DIR` also keeps every topic as a bag (README, "Recording").
-The demo is an observer like the evaluator: it alone reads the simulator's truth (/sim/).
+The demo is an observer like the evaluator: it alone reads the simulator's truth (/sim/). Its exit
+code says whether the goal was reached on ground truth (0) or not (3), from /sim/ground_truth at
+goal time and at the end; the planner's own belief is printed beside it.
 """
 from __future__ import annotations
 
@@ -33,9 +35,12 @@ from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
-from push_perception.transforms import quaternion_from_yaw
+from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
-from push_planner.planning.goal import Goal, goal_mask
+from push_planner.planning.goal import Goal, goal_mask, truth_errors
+from push_planner.planning.two_stage import PlannerConfig
+
+GOAL_REGION = PlannerConfig()      # the goal region: position_tolerance, orientation_tolerance_deg
 STAGES = {0: 'idle', 1: 'stage 1', 2: 'stage 2', 3: 'done'}
 OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED'}
 
@@ -48,6 +53,7 @@ class Observer(Node):
         self.lock = threading.Lock()
         self.trace = EpisodeTrace()
         self.info = self.camera_pose = None
+        self.true_pose = None          # (centroid x, y, yaw) from the last /sim/ground_truth
         self.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
         self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m), 10)
         self.create_subscription(PoseStamped, '/push/camera_pose', lambda m: setattr(self, 'camera_pose', m), LATCHED)
@@ -101,8 +107,10 @@ class Observer(Node):
     def _on_truth(self, future):
         res = future.result()
         if res is not None and res.success:
+            q = res.pose.orientation
             with self.lock:
                 self.trace.truth = np.array([res.pcom.x, res.pcom.y])
+                self.true_pose = (res.centroid.x, res.centroid.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
 
     def camera(self):
         return camera_model_from_msgs(self.info, self.camera_pose)
@@ -145,7 +153,9 @@ def run(args) -> int:
         wait_for(lambda: node.goal_pub.get_subscription_count() >= 2, 90, 'planner and ppe')
         wait_for(node.truth_client.service_is_ready, 30, '/sim/ground_truth')
         node.request_truth()
+        wait_for(lambda: node.true_pose is not None, 10, 'ground truth')
         time.sleep(1.0)
+        start_pose = node.true_pose
         goal = Goal(*args.goal)
         start_mask, camera = node.trace.mask.copy(), node.camera()
         target = goal_mask(start_mask, mask_state(start_mask, camera), camera, goal)
@@ -174,14 +184,22 @@ def run(args) -> int:
                 if s.outcome != PlannerStatus.OUTCOME_NONE:
                     break
             time.sleep(0.05)
-        time.sleep(1.0)                     # the last mask and truth
+        time.sleep(1.0)                     # the last mask
+        node.true_pose = None
+        node.request_truth()
+        wait_for(lambda: node.true_pose is not None, 10, 'ground truth')
         with node.lock:
             trace = node.trace
             final, steps = trace.status, list(trace.steps)
+        true_pos, true_yaw = truth_errors(start_pose, node.true_pose, goal)
+        reached = (true_pos <= GOAL_REGION.position_tolerance
+                   and true_yaw <= math.radians(GOAL_REGION.orientation_tolerance_deg))
         stage1 = sum(1 for st in steps if st.stage == 1)
         summary = {
-            'object': args.object, 'goal': list(args.goal), 'outcome': OUTCOMES[final.outcome],
-            'reason': final.reason, 'stage1_pushes': stage1, 'stage2_pushes': len(steps) - stage1,
+            'object': args.object, 'goal': list(args.goal),
+            'reached': reached, 'true_position_error_m': true_pos,
+            'true_orientation_error_deg': math.degrees(true_yaw),
+            'outcome': OUTCOMES[final.outcome], 'reason': final.reason, 'stage1_pushes': stage1, 'stage2_pushes': len(steps) - stage1,
             'final_position_error_m': final.position_error,
             'final_orientation_error_deg': math.degrees(final.orientation_error),
             'mean_pcom_error_mm': float(np.nanmean([np.linalg.norm(st.pcom_estimate - st.pcom_true) * 1000
@@ -191,12 +209,14 @@ def run(args) -> int:
         frames = write_gif(out / 'demo.gif', steps, trace.mask, target, camera, final_scene=trace.scene)
         write_plot(out / 'demo.png', steps, (final.position_error, final.orientation_error))
         (out / 'demo_summary.json').write_text(json.dumps(summary, indent=2))
-        print(f"demo: {summary['outcome']} after {stage1} + {summary['stage2_pushes']} pushes "
-              f"(stage 1 + stage 2) in {summary['wall_time_s']:.0f} s; final error "
-              f"{final.position_error * 100:.1f} cm, {summary['final_orientation_error_deg']:.1f} deg; "
+        print(f"demo: goal {'reached' if reached else 'NOT reached'} (ground truth: "
+              f"{true_pos * 100:.1f} cm, {math.degrees(true_yaw):.1f} deg off) after {stage1} + "
+              f"{summary['stage2_pushes']} pushes (stage 1 + stage 2) in {summary['wall_time_s']:.0f} s; "
+              f"the planner says {summary['outcome']} at {final.position_error * 100:.1f} cm, "
+              f"{summary['final_orientation_error_deg']:.1f} deg; "
               f"mean PCOM error {summary['mean_pcom_error_mm'] or float('nan'):.1f} mm")
         print(f'demo: wrote {out}/demo.gif ({frames} frames), {out}/demo.png, {out}/demo_summary.json')
-        return 0 if final.outcome == PlannerStatus.OUTCOME_SUCCEEDED else 3
+        return 0 if reached else 3
     finally:
         executor.shutdown()
         node.destroy_node()

@@ -41,6 +41,13 @@ def validate_goal(x: float, y: float, yaw: float, frame: str = TABLE_FRAME,
     return ''
 
 
+def truth_errors(start, final, goal: Goal) -> tuple[float, float]:
+    """(position m, |yaw| rad) of the true pose `final` (centroid x, y, yaw) from the goal, for an
+    object that was at `start` when the goal arrived (its yaw is relative to that)."""
+    yaw = math.remainder(final[2] - start[2] - goal.yaw, 2 * math.pi)
+    return math.hypot(final[0] - goal.x, final[1] - goal.y), abs(yaw)
+
+
 def goal_mask(mask: np.ndarray, state: MaskState, camera: CameraModel, goal: Goal) -> np.ndarray:
     """The mask at goal time rotated by goal.yaw about its VCOM, then its VCOM moved to (x, y)."""
     return transform_mask(mask, camera, goal.x - state.vcom[0], goal.y - state.vcom[1], goal.yaw)
