@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup setup-ray test test-unit demo bench models model-card eval results clean
+.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval results clean
 
 setup:
 	@bash scripts/setup.sh
@@ -35,6 +35,9 @@ results: setup
 
 bench: setup-ray
 	@$(ENV) python scripts/run_bench.py --out bench/results.json
+
+soak: setup
+	@$(ENV) python -m push_planner.bench.soak --episodes 100 --out bench/soak.json
 
 clean:
 	rm -rf ros_ws/build ros_ws/install ros_ws/log .venv/.stamps/colcon

@@ -1,0 +1,206 @@
+"""make soak: consecutive episodes through the node graph (sim in fast mode), with the resources
+each node holds before and after.
+
+Starts `bringup` on its own ROS domain, then for each episode resets the world (/sim/reset: a
+novel object at a random pose), sends a random goal on /push/goal and waits for the episode to
+end; success is judged on ground truth (/sim/ground_truth: true centroid within 5 cm of the goal,
+turn within 10 deg). Resident memory, threads and open file descriptors of every node are read
+from /proc after the first episode (the warm-up: models loaded, caches filled) and after the
+last. Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or more.
+
+    python -m push_planner.bench.soak --episodes 100 --out bench/soak.json
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+NODES = ('sim', 'perception', 'ppe', 'planner')
+OBJECTS = ('arrow', 'u_block', 'j_hook', 'half_disk')
+MAX_GROWTH = 0.10
+
+
+def process_stats(pid: int) -> dict:
+    """Resident memory (kB), threads and open file descriptors of a process, from /proc."""
+    fields = {}
+    with open(f'/proc/{pid}/status') as f:
+        for line in f:
+            key, _, value = line.partition(':')
+            fields[key] = value.split()
+    return {'rss_kb': int(fields['VmRSS'][0]), 'threads': int(fields['Threads'][0]),
+            'fds': len(os.listdir(f'/proc/{pid}/fd'))}
+
+
+def node_pids(parent: int) -> dict:
+    """{node name: pid} of bringup's children, named by their executable."""
+    pids = {}
+    for task in os.listdir(f'/proc/{parent}/task'):
+        with open(f'/proc/{parent}/task/{task}/children') as f:
+            for child in f.read().split():
+                with open(f'/proc/{child}/cmdline', 'rb') as c:
+                    argv = c.read().split(b'\0')
+                name = next((n for n in NODES for a in argv[:2] if a.decode().endswith(f'/{n}')), None)
+                if name:
+                    pids[name] = int(child)
+    return pids
+
+
+def growth(before: dict, after: dict) -> dict:
+    """Relative change of each node's memory, threads and descriptors."""
+    return {n: {k: (after[n][k] - before[n][k]) / before[n][k] for k in before[n]} for n in before}
+
+
+class Soak:
+    """The observer node: resets, goals, statuses and ground truth."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from geometry_msgs.msg import PoseStamped
+        from push_msgs.msg import PlannerStatus
+        from push_msgs.srv import GetGroundTruth, ResetEpisode
+
+        from push_perception.qos import RELIABLE
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('soak', context=self.context)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.statuses = []
+        self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
+        self.goals = self.node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
+        self.reset_client = self.node.create_client(ResetEpisode, '/sim/reset')
+        self.truth_client = self.node.create_client(GetGroundTruth, '/sim/ground_truth')
+        self._types = PoseStamped, ResetEpisode, GetGroundTruth, PlannerStatus
+
+    def spin_until(self, predicate, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.05)
+        return bool(predicate())
+
+    def call(self, client, request, timeout: float = 30.0):
+        assert client.wait_for_service(timeout_sec=timeout), f'{client.srv_name} not available'
+        future = client.call_async(request)
+        assert self.spin_until(future.done, timeout), f'{client.srv_name} did not answer'
+        return future.result()
+
+    def true_pose(self) -> tuple[float, float, float]:
+        gt = self.call(self.truth_client, self._types[2].Request())
+        q = gt.pose.orientation
+        return gt.centroid.x, gt.centroid.y, 2 * math.atan2(q.z, q.w)
+
+    def episode(self, rng, timeout: float) -> dict:
+        """One reset + goal; the outcome on ground truth and the planner's."""
+        from push_planner.planning.goal import Goal, truth_errors
+        PoseStamped, ResetEpisode, _, PlannerStatus = self._types
+        obj = str(rng.choice(OBJECTS))
+        start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-3, 3)))
+        reset = self.call(self.reset_client, ResetEpisode.Request(object_name=obj, x=start[0], y=start[1],
+                                                                  yaw=start[2], seed=int(rng.integers(1 << 30))))
+        assert reset.success, reset.message
+        self.spin_until(lambda: False, 1.0)                 # masks of the new scene reach the planner
+        before = self.true_pose()
+        goal = Goal(float(rng.uniform(-0.12, 0.12)), float(rng.uniform(-0.12, 0.12)),
+                    float(rng.uniform(-math.pi / 2, math.pi / 2)))
+        msg = PoseStamped()
+        msg.header.frame_id = 'table'
+        msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
+        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(goal.yaw / 2), math.cos(goal.yaw / 2)
+        last = max((s.goal_id for s in self.statuses), default=0)
+        t0 = time.monotonic()
+        self.goals.publish(msg)
+
+        def end():
+            return next((s for s in self.statuses if s.goal_id > last
+                         and s.outcome != PlannerStatus.OUTCOME_NONE), None)
+        ended = self.spin_until(end, timeout)
+        pos, yaw = truth_errors(before, self.true_pose(), goal)
+        status = end()
+        return {'object': obj, 'start': start, 'goal': [goal.x, goal.y, goal.yaw],
+                'reached': bool(ended and pos <= 0.05 and yaw <= math.radians(10)),
+                'true_position_error_m': pos, 'true_orientation_error_deg': math.degrees(yaw),
+                'planner_outcome': status.outcome if status else None,
+                'reason': status.reason if status else f'no end within {timeout:.0f} s',
+                'pushes': status.total_steps if status else None, 'seconds': time.monotonic() - t0}
+
+    def close(self):
+        self.node.destroy_node()
+        self.executor.shutdown()
+        self.context.try_shutdown()
+
+
+def run(args) -> int:
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(args.domain_id), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    with open(args.log, 'w') as log:
+        bringup = subprocess.Popen([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args',
+                                    'mode:=fast', 'object:=arrow'], env=env, stdout=log,
+                                   stderr=subprocess.STDOUT, start_new_session=True)
+    soak = Soak(args.domain_id)
+    rng = np.random.default_rng(args.seed)
+    episodes, before = [], None
+    try:
+        assert soak.spin_until(lambda: soak.goals.get_subscription_count() >= 2
+                               and soak.node.count_publishers('/push/object_state') >= 1, 120), 'graph not up'
+        soak.spin_until(lambda: False, 3.0)
+        pids = node_pids(bringup.pid)
+        assert set(pids) == set(NODES), f'nodes found: {pids}'
+        for k in range(args.episodes):
+            episodes.append(soak.episode(rng, args.timeout))
+            e = episodes[-1]
+            print(f"episode {k + 1}/{args.episodes}: {e['object']} {'reached' if e['reached'] else 'missed'} "
+                  f"({e['true_position_error_m'] * 100:.1f} cm, {e['true_orientation_error_deg']:.1f} deg, "
+                  f"{e['pushes']} pushes, {e['seconds']:.1f} s) {e['reason']}", flush=True)
+            if k == 0:
+                before = {n: process_stats(p) for n, p in pids.items()}
+            if bringup.poll() is not None:
+                break
+        alive = bringup.poll() is None
+        after = {n: process_stats(p) for n, p in pids.items()} if alive else None
+    finally:
+        soak.close()
+        os.killpg(bringup.pid, signal.SIGINT)
+        try:
+            bringup.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(bringup.pid, signal.SIGKILL)
+    change = growth(before, after) if alive and before else None
+    ok = alive and change is not None and all(c['rss_kb'] < MAX_GROWTH for c in change.values())
+    report = {'episodes': len(episodes), 'reached': sum(e['reached'] for e in episodes),
+              'success_rate': sum(e['reached'] for e in episodes) / max(len(episodes), 1),
+              'mean_seconds': float(np.mean([e['seconds'] for e in episodes])) if episodes else None,
+              'all_nodes_alive': alive, 'after_warmup_episode': before, 'after_last_episode': after,
+              'growth': change, 'max_rss_growth_allowed': MAX_GROWTH, 'ok': ok, 'seed': args.seed,
+              'per_episode': episodes}
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + '\n')
+    print(f"soak: {report['reached']}/{report['episodes']} reached on ground truth; nodes alive: {alive}; "
+          f"RSS growth {json.dumps({n: round(c['rss_kb'] * 100, 1) for n, c in (change or {}).items()})} %; "
+          f'wrote {out}')
+    return 0 if ok else 1
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--episodes', type=int, default=100)
+    parser.add_argument('--timeout', type=float, default=120.0, help='seconds one episode may take')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--domain-id', type=int, default=88)
+    parser.add_argument('--out', default='bench/soak.json')
+    parser.add_argument('--log', default='/tmp/soak_graph.log', help="the nodes' output")
+    return run(parser.parse_args(argv))
+
+
+if __name__ == '__main__':
+    sys.exit(main())
