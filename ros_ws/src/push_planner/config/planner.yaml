@@ -26,6 +26,8 @@ planner:
     # frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
     # ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't
     # pcom_timeout: 1.0               # s: wait this long for the PPE's estimate, then use the VCOM
+    # mask_timeout: 5.0               # s: the episode fails if no mask came for this long before a push
+    # move_tolerance: 0.01            # m: the episode fails if the object moved this much more than the last push explains
     # push_speed: 0.0                 # m/s: pusher speed in the commands; 0 = the driver's default
     # plane_height: 0.02              # m: table-plane height of the camera model (same as perception)
     # frame_buffer: 16                # masks and object states kept for matching by stamp

@@ -16,3 +16,5 @@ sim:
     joint_state_rate: 30.0   # /joint_states rate (Hz), idle and during pushes
     object_pose_rate: 10.0   # /sim/object_pose (ground truth, evaluation only) rate (Hz)
     scene_image_rate: 2.0    # /sim/scene_image (RGB, 3/4 view of arm and object) rate (Hz), only while subscribed; 0 = off
+    queue_depth: 8           # commands that may wait for execution; a command finding it full is refused
+    max_command_age: 10.0    # commands stamped longer ago are refused (s); 0 = no limit
