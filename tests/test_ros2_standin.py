@@ -80,7 +80,7 @@ def test_echo_once_prints_ros2cli_yaml(procs, peer):
     result = procs.run([ROS2, 'topic', 'echo', '--once', '/rt/PushCommand'], timeout=40)
     assert result.returncode == 0, result.stderr
     assert result.stdout == (
-        'header:\n  stamp:\n    sec: 12\n    nanosec: 345\n  frame_id: table\nid: 7\n'
+        'header:\n  stamp:\n    sec: 12\n    nanosec: 345\n  frame_id: table\nid: 7\ngoal_id: 0\n'
         'start:\n  x: 0.1\n  y: -0.2\n  z: 0.0\nend:\n  x: 0.15\n  y: -0.18\n  z: 0.0\n'
         'speed: 0.05\n---\n')
 
