@@ -16,9 +16,10 @@ from hypothesis import strategies as st
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
-from push_msgs.msg import ObjectState, PushCommand, PushResult
+from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult
 
 UINT32, UINT64 = 2 ** 32 - 1, 2 ** 64 - 1
+FUZZ_TAG = 'fuzz:'   # starts the reason of fuzzed results and statuses, which the fuzzer also hears
 SPECIAL = [math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324, -0.0, 0.0]
 numbers = st.one_of(st.floats(-0.4, 0.4), st.sampled_from(SPECIAL),
                     st.floats(allow_nan=True, allow_infinity=True))
@@ -126,7 +127,7 @@ def push_results(draw) -> PushResult:
     return PushResult(header=draw(headers()), id=draw(st.integers(0, UINT64)),
                       goal_id=draw(st.integers(0, UINT32)), command_stamp=draw(stamps()),
                       world_reset=draw(st.booleans()), status=draw(st.integers(0, 255)),
-                      reason=draw(texts), start=draw(points()), end=draw(points()),
+                      reason=FUZZ_TAG + draw(texts), start=draw(points()), end=draw(points()),
                       mask_stamp=draw(stamps()), duration=draw(numbers))
 
 
@@ -142,6 +143,17 @@ def pcoms(draw) -> PointStamped:
     return PointStamped(header=draw(headers()), point=draw(points()))
 
 
+@st.composite
+def statuses(draw) -> PlannerStatus:
+    msg = PlannerStatus(header=draw(headers()), goal_id=draw(st.integers(0, UINT32)),
+                        stage=draw(st.integers(0, 255)), outcome=draw(st.integers(0, 255)),
+                        reason=FUZZ_TAG + draw(texts), step=draw(st.integers(0, UINT32)),
+                        total_steps=draw(st.integers(0, UINT32)), position_error=draw(numbers),
+                        orientation_error=draw(numbers), orientation_ambiguous=draw(st.booleans()))
+    msg.goal.x, msg.goal.y, msg.goal.theta = draw(numbers), draw(numbers), draw(numbers)
+    return msg
+
+
 # topic -> (message type, strategy); camera_pose is latched (TRANSIENT_LOCAL) on every node.
 TOPICS = {'/push/command': (PushCommand, push_commands()),
           '/push/mask': (Image, images()),
@@ -150,4 +162,5 @@ TOPICS = {'/push/command': (PushCommand, push_commands()),
           '/push/object_state': (ObjectState, object_states()),
           '/push/result': (PushResult, push_results()),
           '/push/pcom': (PointStamped, pcoms()),
-          '/push/goal': (PoseStamped, poses())}
+          '/push/goal': (PoseStamped, poses()),
+          '/push/status': (PlannerStatus, statuses())}

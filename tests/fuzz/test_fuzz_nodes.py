@@ -17,7 +17,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from conftest import true_pose
-from fuzz_messages import TOPICS
+from fuzz_messages import FUZZ_TAG, TOPICS
 from push_msgs.msg import PlannerStatus, PushResult
 from push_msgs.srv import ResetEpisode
 from rcl_interfaces.srv import ListParameters
@@ -33,10 +33,6 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(200)]
 FUZZ = settings(max_examples=FUZZ_MESSAGES, deadline=None, database=None, derandomize=True,
                 phases=[Phase.generate], suppress_health_check=list(HealthCheck))
 published = {topic: 0 for topic in TOPICS}
-
-
-def result_key(msg: PushResult) -> tuple:
-    return msg.id, msg.header.stamp.sec, msg.header.stamp.nanosec, msg.status, msg.reason
 
 
 class Fuzzer:
@@ -56,7 +52,7 @@ class Fuzzer:
         self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
         self.node.create_subscription(PoseStamped, '/push/camera_pose', self.camera_poses.append,
                                       LATCHED)
-        self.command_ids, self.fuzzed_results = set(), set()
+        self.command_ids = set()
         self.clients = {}
 
     def spin_until(self, predicate, timeout: float) -> bool:
@@ -82,6 +78,9 @@ class Fuzzer:
         self.spin_until(lambda: all(f.done() for f in futures.values()), 10.0)
         return {name for name in NODES if name not in futures or not futures[name].done()}
 
+    def planner_statuses(self) -> list:
+        return [s for s in self.statuses if not s.reason.startswith(FUZZ_TAG)]
+
     def true_pose(self):
         return true_pose(self.node, spin=lambda _node, predicate, timeout: self.spin_until(predicate, timeout))
 
@@ -95,11 +94,12 @@ class Fuzzer:
 def fuzzer(tmp_path_factory):
     log = tmp_path_factory.mktemp('fuzz') / 'graph.log'
     with Processes(DOMAIN) as procs:
-        proc = procs.start([sys.executable, '-m', 'push_planner.bringup', '--sim-args', 'mode:=fast',
+        proc = procs.start([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', 'mode:=fast',
                             'object:=arrow', 'seed:=3'], log=log)
         f = Fuzzer(proc)
         try:
-            assert f.spin_until(lambda: not f.alive() and f.camera_poses, 90), 'graph did not come up'
+            assert f.spin_until(lambda: proc.poll() is not None or (f.camera_poses and not f.alive()),
+                                90) and proc.poll() is None, 'graph did not come up'
             f.true_camera_pose = f.camera_poses[0]
             yield f
         finally:
@@ -117,8 +117,6 @@ def test_every_node_survives_fuzzed_messages_on(fuzzer, topic):
     def publish(msg):
         if topic == '/push/command':
             fuzzer.command_ids.add(msg.id)
-        elif topic == '/push/result':
-            fuzzer.fuzzed_results.add(result_key(msg))
         fuzzer.pubs[topic].publish(msg)
         published[topic] += 1
         fuzzer.executor.spin_once(timeout_sec=0.0)
@@ -134,14 +132,15 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     print('fuzzed messages per topic:', published)
     assert all(n >= FUZZ_MESSAGES for n in published.values()), published
     answered = [r for r in fuzzer.results if r.id in fuzzer.command_ids
-                and result_key(r) not in fuzzer.fuzzed_results]
+                and not r.reason.startswith(FUZZ_TAG)]
     assert answered, 'the sim answered none of the fuzzed commands'
     silent = [r for r in answered if r.status != PushResult.EXECUTED and not r.reason.strip()]
     assert not silent, silent[:3]
-    ended = [s for s in fuzzer.statuses if s.outcome not in (PlannerStatus.OUTCOME_NONE,
+    statuses = fuzzer.planner_statuses()
+    ended = [s for s in statuses if s.outcome not in (PlannerStatus.OUTCOME_NONE,
                                                              PlannerStatus.OUTCOME_SUCCEEDED)]
     assert any(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in ended), \
-        f'no goal was refused in {len(fuzzer.statuses)} statuses'
+        f'no goal was refused in {len(statuses)} statuses'
     assert all(s.reason.strip() for s in ended), [s for s in ended if not s.reason.strip()]
 
     # Undo what the fuzz may have left: the object moved by fuzzed pushes, a wrong latched camera pose.
@@ -158,13 +157,14 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     goal.header.frame_id = 'table'
     goal.pose.position.x, goal.pose.position.y = 0.06, 0.04
     goal.pose.orientation.z, goal.pose.orientation.w = math.sin(math.pi / 4), math.cos(math.pi / 4)
-    last = max((s.goal_id for s in fuzzer.statuses), default=0)
+    last = max((s.goal_id for s in fuzzer.planner_statuses()), default=0)
     fuzzer.pubs['/push/goal'].publish(goal)
-    assert fuzzer.spin_until(lambda: fuzzer.statuses[-1].goal_id > last, 30.0), 'no status for the goal'
-    goal_id = max(s.goal_id for s in fuzzer.statuses)
+    assert fuzzer.spin_until(lambda: fuzzer.planner_statuses()[-1].goal_id > last, 30.0), \
+        f'no status for the goal after goal {last}: {[s.goal_id for s in fuzzer.planner_statuses()[-5:]]}'
+    goal_id = fuzzer.planner_statuses()[-1].goal_id
 
     def end():
-        return next((s for s in fuzzer.statuses if s.goal_id == goal_id
+        return next((s for s in fuzzer.planner_statuses() if s.goal_id == goal_id
                      and s.outcome != PlannerStatus.OUTCOME_NONE), None)
     assert fuzzer.spin_until(end, 120.0), 'the episode did not end'
     final = fuzzer.true_pose()
