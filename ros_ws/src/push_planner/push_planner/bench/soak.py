@@ -5,8 +5,11 @@ Starts `bringup` on its own ROS domain, then for each episode resets the world (
 novel object at a random pose), sends a random goal on /push/goal and waits for the episode to
 end; success is judged on ground truth (/sim/ground_truth: true centroid within 5 cm of the goal,
 turn within 10 deg). Resident memory, threads and open file descriptors of every node are read
-from /proc after the first episode (the warm-up: models loaded, caches filled) and after the
-last. Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or more.
+from /proc after the warm-up episodes (`--warmup`, 10: models loaded, and the sim's memory,
+which grows over its first ~50 resets by ~20 MB and then stays flat, mostly settled) and after
+the last; the report also gives the growth from the first episode and every node's memory after
+each episode. Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or
+more after the warm-up.
 
     python -m push_planner.bench.soak --episodes 100 --out bench/soak.json
 """
@@ -148,7 +151,7 @@ def run(args) -> int:
                                    stderr=subprocess.STDOUT, start_new_session=True)
     soak = Soak(args.domain_id)
     rng = np.random.default_rng(args.seed)
-    episodes, before = [], None
+    episodes, first, before, trace = [], None, None, []
     try:
         assert soak.spin_until(lambda: soak.goals.get_subscription_count() >= 2
                                and soak.node.count_publishers('/push/object_state') >= 1, 120), 'graph not up'
@@ -161,10 +164,13 @@ def run(args) -> int:
             print(f"episode {k + 1}/{args.episodes}: {e['object']} {'reached' if e['reached'] else 'missed'} "
                   f"({e['true_position_error_m'] * 100:.1f} cm, {e['true_orientation_error_deg']:.1f} deg, "
                   f"{e['pushes']} pushes, {e['seconds']:.1f} s) {e['reason']}", flush=True)
-            if k == 0:
-                before = {n: process_stats(p) for n, p in pids.items()}
             if bringup.poll() is not None:
                 break
+            trace.append({n: process_stats(p)['rss_kb'] for n, p in pids.items()})
+            if k == 0:
+                first = {n: process_stats(p) for n, p in pids.items()}
+            if k == min(args.warmup, args.episodes) - 1:
+                before = {n: process_stats(p) for n, p in pids.items()}
         alive = bringup.poll() is None
         after = {n: process_stats(p) for n, p in pids.items()} if alive else None
     finally:
@@ -179,8 +185,10 @@ def run(args) -> int:
     report = {'episodes': len(episodes), 'reached': sum(e['reached'] for e in episodes),
               'success_rate': sum(e['reached'] for e in episodes) / max(len(episodes), 1),
               'mean_seconds': float(np.mean([e['seconds'] for e in episodes])) if episodes else None,
-              'all_nodes_alive': alive, 'after_warmup_episode': before, 'after_last_episode': after,
-              'growth': change, 'max_rss_growth_allowed': MAX_GROWTH, 'ok': ok, 'seed': args.seed,
+              'all_nodes_alive': alive, 'warmup_episodes': args.warmup, 'after_warmup': before,
+              'after_last_episode': after, 'growth': change,
+              'growth_from_first_episode': growth(first, after) if alive and first else None, 'max_rss_growth_allowed': MAX_GROWTH, 'ok': ok, 'seed': args.seed,
+              'rss_kb_after_each_episode': trace,
               'per_episode': episodes}
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -195,6 +203,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--episodes', type=int, default=100)
     parser.add_argument('--timeout', type=float, default=120.0, help='seconds one episode may take')
+    parser.add_argument('--warmup', type=int, default=10, help='episodes before the first reading')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--domain-id', type=int, default=88)
     parser.add_argument('--out', default='bench/soak.json')
