@@ -6,7 +6,7 @@ novel object at a random pose), sends a random goal on /push/goal and waits for 
 end; success is judged on ground truth (/sim/ground_truth: true centroid within 5 cm of the goal,
 turn within 10 deg). Resident memory, threads and open file descriptors of every node are read
 from /proc after the warm-up episodes (`--warmup`, 10: models loaded, and the sim's memory,
-which grows over its first ~50 resets by ~20 MB and then stays flat, mostly settled) and after
+which grows by ~20 MB over its first ~20 resets and then stays flat, mostly settled) and after
 the last; the report also gives the growth from the first episode and every node's memory after
 each episode. Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or
 more after the warm-up.
