@@ -64,7 +64,9 @@ def record_pushes(bag, ros_node) -> None:
         assert spin_until(ros_node, lambda: any(s.valid for s in states)
                           and pub.get_subscription_count() > 0, 60)
         for k, end_x in enumerate((-0.02, 0.0)):
-            cmd = PushCommand(id=k)
+            cmd = PushCommand(id=k + 1)
+            cmd.header.frame_id = 'table'                  # drivers refuse unstamped commands
+            cmd.header.stamp = ros_node.get_clock().now().to_msg()
             cmd.start.x, cmd.end.x = -0.15, end_x
             pub.publish(cmd)
             assert spin_until(ros_node, lambda: len(results) > k, 60)
