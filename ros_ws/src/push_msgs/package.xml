@@ -2,7 +2,7 @@
 <package format="3">
   <name>push_msgs</name>
   <version>0.1.0</version>
-  <description>Interfaces of the planar pushing node graph: push commands and results, object state, planner status, and the simulator's services.</description>
+  <description>Interfaces of the planar pushing node graph: push commands and results, object state, planner status, the PushToPose action, and the simulator's services.</description>
   <maintainer email="dev@push.local">push dev</maintainer>
   <license>Apache-2.0</license>
   <buildtool_depend>ament_cmake</buildtool_depend>
@@ -10,6 +10,7 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>builtin_interfaces</depend>
+  <depend>action_msgs</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
   <export>

@@ -2,7 +2,8 @@
 import argparse
 import sys
 
-from ros2_standin import verb_interface, verb_node, verb_pkg, verb_run, verb_topic
+from ros2_standin import (verb_action, verb_interface, verb_node, verb_param, verb_pkg, verb_run,
+                          verb_service, verb_topic)
 
 COMMANDS = {
     'run': verb_run,
@@ -10,6 +11,9 @@ COMMANDS = {
     'interface': verb_interface,
     'node': verb_node,
     'pkg': verb_pkg,
+    'param': verb_param,
+    'service': verb_service,
+    'action': verb_action,
 }
 
 
@@ -37,6 +41,6 @@ def main(argv=None) -> int:
         return args.main(args)
     except KeyboardInterrupt:
         return 0
-    except (ValueError, LookupError) as error:
+    except (ValueError, LookupError, TimeoutError) as error:
         print(f'ros2 {args.command}: error: {error}', file=sys.stderr)
         return 1

@@ -15,11 +15,6 @@ def add_arguments(parser) -> None:
 def _list(args) -> int:
     with graph.cli_node() as node:
         graph.spin_for(node, args.spin_time)
-        names = set()
-        for name, namespace in node.get_node_names_and_namespaces():
-            if name.startswith('_') and not args.all:
-                continue
-            names.add(namespace.rstrip('/') + '/' + name)
-        for name in sorted(names):
+        for name in graph.node_names(node, include_hidden=args.all):
             print(name)
     return 0

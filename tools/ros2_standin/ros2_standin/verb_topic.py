@@ -25,20 +25,22 @@ def add_arguments(parser) -> None:
     p.add_argument('--field', help='Echo a selected field of a message (e.g. pose.position)')
     p.add_argument('-f', '--full-length', action='store_true', help='Do not truncate long arrays')
     p.add_argument('--truncate-length', type=int, default=msg_yaml.TRUNCATE_LENGTH)
+    graph.add_qos_arguments(p, 'matched to the publishers', 'matched to the publishers')
     p.set_defaults(main=_echo)
 
     p = verbs.add_parser('pub', help='Publish a message to a topic')
     p.add_argument('topic_name')
     p.add_argument('message_type')
     p.add_argument('values', nargs='?', default='{}', help='Values to fill the message with, in YAML')
+    p.add_argument('-r', '--rate', type=float, default=1.0, help='Publishing rate in Hz (default 1)')
     group = p.add_mutually_exclusive_group()
-    group.add_argument('-r', '--rate', type=float, default=1.0, help='Publishing rate in Hz')
     group.add_argument('-1', '--once', action='store_true', help='Publish one message and exit')
     group.add_argument('-t', '--times', type=int, default=0, help='Publish this many messages and exit')
     p.add_argument('-w', '--wait-matching-subscriptions', type=int, default=None,
                    help='Wait for this many matching subscriptions (default 1 with --once/--times)')
     p.add_argument('--keep-alive', type=float, default=0.1,
                    help='Seconds to keep the publisher alive after the last message')
+    graph.add_qos_arguments(p, 'reliable', 'volatile')
     p.set_defaults(main=_pub)
 
     p = verbs.add_parser('info', help='Print information about a topic')
@@ -98,8 +100,8 @@ def _echo(args) -> int:
             sys.stdout.flush()
             done.append(True)
 
-        node.create_subscription(cls, args.topic_name, on_message,
-                                 graph.subscriber_qos(node, args.topic_name))
+        qos = graph.apply_qos_arguments(graph.subscriber_qos(node, args.topic_name), args)
+        node.create_subscription(cls, args.topic_name, on_message, qos)
         while rclpy.ok() and not (args.once and done):
             rclpy.spin_once(node, timeout_sec=0.1)
     return 0
@@ -107,6 +109,9 @@ def _echo(args) -> int:
 
 def _pub(args) -> int:
     import rclpy
+    from rclpy.qos import QoSProfile
+    if args.rate <= 0:
+        raise ValueError('rate must be greater than zero')
     cls = msg_yaml.message_class(args.message_type)
     try:
         values = yaml.safe_load(args.values)
@@ -114,7 +119,8 @@ def _pub(args) -> int:
         raise ValueError(f'the passed value needs to be a dictionary in YAML format: {error}') from None
     with graph.cli_node() as node:
         msg = msg_yaml.set_fields(cls(), values, clock=node.get_clock)
-        publisher = node.create_publisher(cls, args.topic_name, 10)
+        qos = graph.apply_qos_arguments(QoSProfile(depth=10), args)
+        publisher = node.create_publisher(cls, args.topic_name, qos)
         times = 1 if args.once else args.times
         wait = args.wait_matching_subscriptions
         wait = (1 if times else 0) if wait is None else wait
@@ -124,7 +130,7 @@ def _pub(args) -> int:
                 graph.spin_for(node, 0.1)
         print('publisher: beginning loop')
         count = 0
-        period = 1.0 / args.rate if args.rate > 0 else 1.0
+        period = 1.0 / args.rate
         while rclpy.ok():
             count += 1
             if values and 'header' in values and values['header'] == 'auto':
