@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from push_perception.cli import parse_strict
 from push_sim import objects
 from push_sim.world import PUSHER_RADIUS, PushWorld
 
@@ -50,7 +51,7 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--pushes', type=int, default=20, help='pushes per mode')
     parser.add_argument('--masks', type=int, default=50, help='masks to render')
-    args = parser.parse_args(argv)
+    args = parse_strict(parser, argv)
     spec = {s.name: s for s in objects.load_objects(objects.library_path('train'))}['box_long']
     results = []
     for mode in ('fast', 'arm'):

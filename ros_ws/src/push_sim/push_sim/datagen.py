@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from push_perception import geometry
+from push_perception.cli import parse_strict
 from push_perception.contract import PUSH_WORKSPACE
 from push_perception.dataset_schema import CROP_SIZE, T_MAX
 from push_perception.transforms import wrap_angle
@@ -213,7 +214,7 @@ def main(argv=None) -> None:
     parser.add_argument('--ray-address', default=None,
                         help="Ray cluster to join ('auto', 'ray://HOST:10001'); default: start a "
                              'local Ray instance with --workers CPUs')
-    args, _ros_args = parser.parse_known_args(argv)
+    args = parse_strict(parser, argv)
     if parallel.unavailable(args.backend):
         parser.error(parallel.unavailable(args.backend))
     cfg = GenConfig(sequences=args.sequences, shard_size=args.shard_size, seed=args.seed,

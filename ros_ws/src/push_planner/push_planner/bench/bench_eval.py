@@ -19,6 +19,7 @@ import time
 
 import torch
 
+from push_perception.cli import parse_strict
 from push_planner.evaluation.evaluate import models_trained, run_fast
 from push_planner.evaluation.methods import METHODS
 from push_planner.models.weights import models_dir
@@ -50,7 +51,7 @@ def main(argv=None) -> None:
     parser.add_argument('--candidates', type=int, default=500)
     parser.add_argument('--throughput-trials', type=int, default=5,
                         help='trials per object of the local-vs-Ray throughput run')
-    args = parser.parse_args(argv)
+    args = parse_strict(parser, argv)
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory(prefix='bench_eval_') as tmp:
         folder = models_dir() if models_trained(models_dir()) else _untrained_models(pathlib.Path(tmp))

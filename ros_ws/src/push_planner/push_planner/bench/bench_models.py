@@ -18,6 +18,7 @@ import time
 import numpy as np
 import torch
 
+from push_perception.cli import parse_strict
 from push_planner.training import train_cap, train_encoder, train_fde, train_ppe
 from push_planner.models.cap import load_cap
 from push_planner.training.dataset import PushDataset
@@ -95,7 +96,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--sequences', type=int, default=2000)
     parser.add_argument('--threads', type=int, default=1, help='torch CPU threads')
-    args = parser.parse_args(argv)
+    args = parse_strict(parser, argv)
     torch.set_num_threads(args.threads)
     with tempfile.TemporaryDirectory() as tmp:
         data, models = pathlib.Path(tmp) / 'data', pathlib.Path(tmp) / 'models'

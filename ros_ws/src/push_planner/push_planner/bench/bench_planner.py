@@ -16,6 +16,7 @@ import time
 import numpy as np
 import torch
 
+from push_perception.cli import parse_strict
 from push_perception.geometry import CameraModel, mask_state
 from push_planner.models.cap import CAP
 from push_planner.planning.frames import Frame, update_tracker
@@ -69,7 +70,7 @@ def main(argv=None) -> None:
     parser.add_argument('--candidates', type=int, default=500)
     parser.add_argument('--threads', type=int, default=1, help='torch CPU threads')
     parser.add_argument('--repeats', type=int, default=30)
-    args = parser.parse_args(argv)
+    args = parse_strict(parser, argv)
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     camera, mask, mask_after, start, end = _scene()

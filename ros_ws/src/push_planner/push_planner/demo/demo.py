@@ -29,6 +29,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
+from push_perception.cli import parse_strict
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE
@@ -221,7 +222,7 @@ def main(argv=None) -> int:
     parser.add_argument('--quiet', action='store_true', help="hide the nodes' own logs")
     parser.add_argument('--record', metavar='DIR', default=None,
                         help='record the episode into the new bag directory DIR (bringup --record)')
-    args, _ros = parser.parse_known_args(argv)
+    args = parse_strict(parser, argv)
     try:
         return run(args)
     except TimeoutError as error:

@@ -29,6 +29,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from push_perception.cli import parse_strict
 from push_perception.transforms import wrap_angle
 from push_planner.evaluation import failures, metrics
 from push_planner.evaluation.journal import TrialJournal, result_from_json, trial_key
@@ -319,7 +320,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help='fast path: write the failed (or all) trials as bags DIR/<method>/'
                         '<object>_<trial>, to open in Foxglove or render_bag')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
-    args = p.parse_args(argv)
+    args = parse_strict(p, argv)
     if args.trials < 1 or args.workers < 1 or args.candidates < 1:
         p.error('--trials, --workers and --candidates must be positive')
     if parallel.unavailable(args.backend):

@@ -15,6 +15,8 @@ import subprocess
 import sys
 import time
 
+from push_perception.cli import parse_strict
+
 NODES = [('push_sim', 'sim'), ('push_perception', 'perception'), ('push_planner', 'ppe'),
          ('push_planner', 'planner')]
 
@@ -72,7 +74,7 @@ def main(argv=None) -> int:
                             help=f'parameters of the {name} node')
     parser.add_argument('--record', metavar='DIR', default=None,
                         help='also record every topic into the new bag directory DIR')
-    args, _ros = parser.parse_known_args(argv)
+    args = parse_strict(parser, argv)
     try:
         cmds = commands(args)
     except (FileNotFoundError, ValueError) as error:
