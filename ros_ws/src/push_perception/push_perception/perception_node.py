@@ -9,7 +9,7 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import MaskState, mask_state
-from push_perception.qos import LATCHED, RELIABLE
+from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_perception.ros_io import CameraTracker, image_to_mask
 from push_perception.spin import spin_until_shutdown
 
@@ -44,8 +44,8 @@ class Perception(Node):
         self._throttle = float(param('warn_throttle_s', 2.0, 'at most one rejection warning per period (s)'))
         self._camera = None
         self._pub = self.create_publisher(ObjectState, '/push/object_state', RELIABLE)
-        self.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
-        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, RELIABLE)
+        self.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA)
+        self.create_subscription(CameraInfo, '/push/camera_info', self._on_info, SENSOR_DATA)
         self.create_subscription(PoseStamped, '/push/camera_pose', self._on_pose, LATCHED)
 
     def _on_info(self, msg: CameraInfo) -> None:

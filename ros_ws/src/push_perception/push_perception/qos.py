@@ -1,6 +1,12 @@
-"""The QoS profiles of the topic contract (docs/INTERFACES.md), one home for every node."""
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+"""The QoS profiles of the topic contract (docs/INTERFACES.md), one home for every node.
+
+Camera-like streams follow REP 2003: the driver publishes them RELIABLE (system default) and
+every consumer subscribes with SENSOR_DATA (best effort), which matches a reliable or a
+best-effort publisher alike.
+"""
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)   # commands, results, goals, state
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                      reliability=ReliabilityPolicy.RELIABLE)              # the camera pose
+SENSOR_DATA = qos_profile_sensor_data   # best effort, volatile, keep last 5: subscribers of the mask and camera info

@@ -131,3 +131,15 @@ def test_frame_buffer_pairs_by_stamp_and_orders_by_arrival():
     assert buf.first_after(count).stamp == 40 and buf.first_after(buf.count) is None
     assert buf.get(10) is None                                          # evicted (size 3)
     assert buf.latest_before(40).stamp == 20 and buf.latest_before(20) is None
+
+
+def test_frame_buffer_first_from_skips_a_mask_that_never_came():
+    buf = FrameBuffer(size=4)
+    state = MaskState(False, 'test', 0)
+    for stamp in (10, 30, 40):                  # the mask of stamp 20 was dropped (best effort)
+        buf.add_mask(stamp, np.zeros((2, 2)))
+    buf.add_state(40, state)
+    assert buf.first_from(20).stamp == 40       # 30 has no state yet
+    buf.add_state(30, state)
+    assert buf.first_from(20).stamp == 30 and buf.first_from(30).stamp == 30
+    assert buf.first_from(41) is None

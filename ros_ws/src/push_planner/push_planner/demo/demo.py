@@ -32,7 +32,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from push_perception.cli import parse_strict
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
-from push_perception.qos import LATCHED, RELIABLE
+from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
 from push_perception.transforms import quaternion_from_yaw
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
@@ -49,8 +49,9 @@ class Observer(Node):
         self.lock = threading.Lock()
         self.trace = EpisodeTrace()
         self.info = self.camera_pose = None
-        self.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
-        self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m), 10)
+        self.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA)
+        self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m),
+                                 SENSOR_DATA)
         self.create_subscription(PoseStamped, '/push/camera_pose', lambda m: setattr(self, 'camera_pose', m), LATCHED)
         self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)

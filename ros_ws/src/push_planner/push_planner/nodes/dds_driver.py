@@ -40,7 +40,7 @@ class DdsDriver:
                               problem=f'push {cid} {kind} by the driver: {result.reason}')
         stamp = stamp_ns(result.mask_stamp)
         frames = node.frames
-        frame = node.wait(lambda: frames.get(stamp) if stamp else frames.first_after(count),
+        frame = node.wait(lambda: frames.first_from(stamp) if stamp else frames.first_after(count),
                           self.frame_timeout)
         if frame is None:
             return PushReport(True, problem=f'no mask after push {cid} within {self.frame_timeout:.1f} s')

@@ -16,7 +16,7 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from push_perception.ros_io import CameraTracker, image_to_mask, state_from_msg
 from push_planner.planning.frames import FrameBuffer
-from push_perception.qos import LATCHED, RELIABLE
+from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_planner.nodes.ros_common import stamp_ns
 
 
@@ -29,9 +29,9 @@ class Observations:
         self._on_update = on_update or (lambda: None)
         self.frames = FrameBuffer(buffer_size)
         self.camera = None
-        node.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
+        node.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA)
         node.create_subscription(ObjectState, '/push/object_state', self._on_state, RELIABLE)
-        node.create_subscription(CameraInfo, '/push/camera_info', self._on_info, RELIABLE)
+        node.create_subscription(CameraInfo, '/push/camera_info', self._on_info, SENSOR_DATA)
         node.create_subscription(PoseStamped, '/push/camera_pose', self._on_camera_pose, LATCHED)
 
     def _on_info(self, msg: CameraInfo) -> None:

@@ -101,7 +101,7 @@ class PcomEstimator(Node):
         while self._waiting:
             result, count, since = self._waiting[0]
             stamp = stamp_ns(result.mask_stamp)
-            after = self._frames.get(stamp) if stamp else self._frames.first_after(count)
+            after = self._frames.first_from(stamp) if stamp else self._frames.first_after(count)
             if after is None or self._obs.camera is None:      # wait for them (while starting up)
                 if time.monotonic() - since > self._after_timeout:
                     what = 'mask after it' if after is None else 'camera model'

@@ -60,6 +60,14 @@ class FrameBuffer:
             return Frame(self._masks[stamp], self._states[stamp], stamp)
         return None
 
+    def first_from(self, stamp: int) -> Frame | None:
+        """The oldest complete frame stamped `stamp` or later (the masks are best effort: the one
+        of that stamp may never come)."""
+        for s in sorted(self._masks):
+            if s >= stamp and s in self._states:
+                return self.get(s)
+        return None
+
     def latest(self) -> Frame | None:
         """The newest complete frame."""
         for stamp in reversed(self._masks):
