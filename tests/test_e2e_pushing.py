@@ -40,7 +40,7 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
     pcom_sub = ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, RELIABLE)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2 and pcom_sub.get_publisher_count() >= 1
+    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1 and pcom_sub.get_publisher_count() >= 1
                       and ros_node.count_publishers('/push/object_state') >= 1, 90), 'graph did not come up'
 
     def ended(goal_id):
@@ -75,7 +75,8 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
     statuses = []
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 2, 90)
+    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1
+                      and ros_node.count_publishers('/push/pcom') >= 1, 90)
     sent = 0                                  # the planner numbers the goals it receives from 1
     for msg in (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map')):
         goals.publish(msg)
@@ -113,17 +114,14 @@ def test_readme_user_flow_with_ros2_commands(graph):
             'orientation: {z: 0.7071068, w: 0.7071068}}}')
     with Processes(DOMAIN) as procs:
         echo = procs.start([ros2, 'topic', 'echo', '--once', '/push/pcom', 'geometry_msgs/msg/PointStamped'])
+        # The planner holds a goal that comes before the graph is ready: one is enough.
+        pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped', goal],
+                        timeout=90)
+        assert pub.returncode == 0, pub.stderr
+        assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
         deadline = time.monotonic() + 150
         while echo.poll() is None and time.monotonic() < deadline:
-            # Until the graph is up a goal may be refused ("no mask yet"): publish again.
-            pub = procs.run([ros2, 'topic', 'pub', '--once', '-w', '2', '/push/goal',
-                             'geometry_msgs/msg/PoseStamped', goal], timeout=60)
-            assert pub.returncode == 0, pub.stderr
-            assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
-            for _ in range(50):
-                if echo.poll() is not None:
-                    break
-                time.sleep(0.1)
+            time.sleep(0.1)
         assert echo.poll() == 0, 'ros2 topic echo /push/pcom printed no estimate'
         text = output_of(echo)
         assert text.startswith('header:\n  stamp:\n') and '  frame_id: table\npoint:\n  x: ' in text

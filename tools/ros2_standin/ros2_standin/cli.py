@@ -37,9 +37,10 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    from rclpy.executors import ExternalShutdownException
     try:
         return args.main(args)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):     # Ctrl-C, or SIGTERM through rclpy
         return 0
     except (ValueError, LookupError, TimeoutError) as error:
         print(f'ros2 {args.command}: error: {error}', file=sys.stderr)

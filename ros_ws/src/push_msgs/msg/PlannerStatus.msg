@@ -1,6 +1,6 @@
 # Progress of the planner on the current goal (planner -> user, /push/status).
 
-uint8 STAGE_IDLE=0            # no goal
+uint8 STAGE_IDLE=0            # no goal, or a goal held until the graph is ready (see reason)
 uint8 STAGE_TRANSLATE=1       # stage 1: greedy translation toward the goal position
 uint8 STAGE_ORIENT=2          # stage 2: CAP + FDE pushes toward position and orientation
 uint8 STAGE_DONE=3            # the episode has ended (see outcome)
@@ -10,6 +10,7 @@ uint8 OUTCOME_SUCCEEDED=1     # position and orientation inside the goal region
 uint8 OUTCOME_FAILED=2        # ended without reaching the goal (step limit, lost mask, rejected push, timeout)
 uint8 OUTCOME_REJECTED=3      # the goal itself was refused (NaN, outside the workspace, unknown frame)
 uint8 OUTCOME_PREEMPTED=4     # a newer goal replaced this one
+uint8 OUTCOME_CANCELED=5      # the PushToPose action goal was cancelled (after the push in flight)
 
 std_msgs/Header header        # stamp: when the status was published; frame_id: "table"
 uint32 goal_id                # counts goals received by this planner, starting at 1
@@ -21,4 +22,4 @@ uint32 total_steps            # pushes executed for this goal, both stages
 float64 position_error        # distance from the VCOM to the goal position (m)
 float64 orientation_error     # |yaw error| to the goal orientation (rad)
 bool orientation_ambiguous    # the shape is (near) symmetric: the orientation error is not unique
-geometry_msgs/Pose2D goal     # the goal being pursued (m, rad, frame `table`)
+geometry_msgs/Pose2D goal     # the goal being pursued: VCOM (m) and tracked yaw (rad, as /push/object_pose), `table`

@@ -33,7 +33,8 @@ class Perception(Node):
         super().__init__('perception')
 
         def param(name, default, description):
-            return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+            descriptor = ParameterDescriptor(description=description, read_only=True)
+            return self.declare_parameter(name, default, descriptor).value
 
         self._cameras = CameraTracker(float(param('plane_height', 0.02,
                                                   'table-plane height (m) that pixel rays meet')))

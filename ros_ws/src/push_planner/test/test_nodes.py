@@ -169,7 +169,7 @@ def _graph(domain_id, models, monkeypatch, planner_params=()):
 
 def _up(driver, nodes, timeout=60.0):
     n = driver.node
-    ok = driver.wait(lambda: n.count_subscribers('/push/goal') >= 2 and n.count_publishers('/push/status') >= 1
+    ok = driver.wait(lambda: n.count_subscribers('/push/goal') >= 1 and n.count_publishers('/push/status') >= 1
                      and n.count_publishers('/push/pcom') >= 1 and n.count_publishers('/push/object_state') >= 1,
                      timeout)
     if not ok:
@@ -202,12 +202,14 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
     procs, nodes = _graph(61, models, monkeypatch, ['-p', 'result_timeout:=2.0'])
     try:
         _up(driver, nodes)
-        driver.send_goal(0.1, 0.0, 0.0)                                   # 1: nothing seen yet
+        driver.send_goal(0.1, 0.0, 0.0)                                   # 1: nothing seen yet: held
         first = driver.wait(lambda: driver.status_of(1), 10.0)
-        assert first and first.outcome == PlannerStatus.OUTCOME_REJECTED and 'no camera model' in first.reason
+        assert first and first.stage == PlannerStatus.STAGE_IDLE and first.outcome == PlannerStatus.OUTCOME_NONE
+        assert first.reason.startswith('goal held: waiting for a camera model')
         driver.publishing = True
         assert driver.wait(lambda: driver.valid_states > 0, 20.0)
-        time.sleep(1.0)
+        held = driver.wait(lambda: driver.status_of(1, PlannerStatus.OUTCOME_SUCCEEDED), 30.0)
+        assert held, 'the held goal 1 was not pursued once the graph was ready'
         driver.send_goal(0.1, 0.0, 0.0, frame='map')                      # 2
         driver.send_goal(float('nan'), 0.0, 0.0)                          # 3
         driver.send_goal(0.3, 0.0, 0.0)                                   # 4
@@ -219,7 +221,7 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert 'outside the object workspace' in reasons[4].reason
 
         driver.mode = 'reject'
-        g5 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # the driver refuses
+        g5 = _accepted_goal(driver, -0.1, 0.05, 0.5)                      # the driver refuses
         end5 = driver.wait(lambda: driver.status_of(g5, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end5 and 'rejected by the driver: test driver refuses' in end5.reason
         running = driver.status_of(g5)
@@ -227,7 +229,7 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert running.position_error > 0.1 and end5.total_steps == 0
 
         driver.mode = 'hold'
-        driver.send_goal(0.1, 0.05, 0.5)                                  # no result comes
+        driver.send_goal(-0.1, 0.05, 0.5)                                 # no result comes
         end6 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
         assert all(p.poll() is None for p in nodes.values()), 'a node died'

@@ -38,7 +38,7 @@ from push_perception.transforms import quaternion_from_yaw
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
 from push_planner.planning.goal import Goal, goal_mask
 STAGES = {0: 'idle', 1: 'stage 1', 2: 'stage 2', 3: 'done'}
-OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED'}
+OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED', 5: 'CANCELED'}
 
 
 class Observer(Node):
@@ -144,7 +144,8 @@ def run(args) -> int:
     threading.Thread(target=executor.spin, daemon=True).start()
     try:
         wait_for(lambda: node.trace.mask is not None and node.info and node.camera_pose, 90, 'mask and camera')
-        wait_for(lambda: node.goal_pub.get_subscription_count() >= 2, 90, 'planner and ppe')
+        wait_for(lambda: node.goal_pub.get_subscription_count() >= 1
+                 and node.count_publishers('/push/pcom') >= 1, 90, 'planner and ppe')
         wait_for(node.truth_client.service_is_ready, 30, '/sim/ground_truth')
         node.request_truth()
         time.sleep(1.0)

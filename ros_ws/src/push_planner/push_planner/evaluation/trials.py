@@ -9,7 +9,9 @@ the target centroid and the target yaw minus the true yaw when the goal is sent.
 
 `RosTrialRunner` runs trials through the real node graph: sim (fast mode), perception, PPE and
 planner as subprocesses on their own ROS domain; per trial it resets the sim over /sim/reset,
-sends /push/goal, follows /push/status to the end, and reads the truth from /sim/ground_truth.
+sends /push/goal as a user would (absolute: the yaw of /push/object_pose, the planner's tracked
+pose, plus the turn asked for), follows /push/status to the end, and reads the truth from
+/sim/ground_truth.
 """
 from __future__ import annotations
 
@@ -33,8 +35,6 @@ from push_planner.planning.goal import Goal
 from push_sim.objects import ObjectSpec, sample_pcom
 
 SEED_STRIDE = 1_000_003
-GOAL_RETRIES = 20
-NOT_READY = ('no camera model', 'no mask')    # planner rejections that a retry cures
 MAX_TARGET_DRAWS = 100
 
 
@@ -139,7 +139,7 @@ class RosTrialRunner:
         from push_msgs.msg import ObjectState, PlannerStatus, PushResult
         from push_msgs.srv import GetGroundTruth, ResetEpisode
         from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         self._msgs = {'PoseStamped': PoseStamped, 'PlannerStatus': PlannerStatus,
                       'PushResult': PushResult, 'GetGroundTruth': GetGroundTruth,
                       'ResetEpisode': ResetEpisode}
@@ -164,6 +164,10 @@ class RosTrialRunner:
         n.create_subscription(PushResult, '/push/result', self._events.append, reliable)
         n.create_subscription(ObjectState, '/push/object_state',
                               lambda m: self._state_stamps.append(m.header.stamp), 10)
+        self._poses = []                               # /push/object_pose, the planner's tracked pose
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        n.create_subscription(PoseStamped, '/push/object_pose', self._poses.append, latched)
         self._reset = n.create_client(ResetEpisode, '/sim/reset')
         self._truth = n.create_client(GetGroundTruth, '/sim/ground_truth')
         self._goals_sent = 0
@@ -189,7 +193,8 @@ class RosTrialRunner:
                                                  start_new_session=True)
         n = self.node
         ready = self._spin_until(lambda: self._reset.service_is_ready() and self._truth.service_is_ready()
-                                 and n.count_subscribers('/push/goal') >= (2 if use_ppe else 1)
+                                 and n.count_subscribers('/push/goal') >= 1
+                                 and (n.count_publishers('/push/pcom') >= 1 or not use_ppe)
                                  and n.count_publishers('/push/status') >= 1
                                  and n.count_publishers('/push/object_state') >= 1, timeout)
         if not ready:
@@ -269,16 +274,26 @@ class RosTrialRunner:
         self._state_stamps.clear()
         initial = self._ground_truth()
         goal = planner_goal(trial, initial[2])
+        # As a user would: the goal is absolute in the planner's tracked yaw (/push/object_pose).
+        tracked = self._tracked_yaw(requested)
+        sent = Goal(goal.x, goal.y, tracked + goal.yaw)
         PS = self._msgs['PlannerStatus']
-        for _ in range(GOAL_RETRIES):
-            steps, done = self._follow(trial, goal, initial)
-            if not (done.outcome == PS.OUTCOME_REJECTED and done.reason.startswith(NOT_READY)):
-                break
-            self._spin_until(lambda: False, 0.5)      # the planner has not heard the camera yet
+        steps, done = self._follow(trial, sent, initial)
         final = self._ground_truth()
         record = TrialRecord(initial, trial.target, final, steps)
         return TrialResult(record, goal, done.outcome == PS.OUTCOME_SUCCEEDED, done.reason,
                            time.perf_counter() - t0)
+
+    def _tracked_yaw(self, after_ns: int) -> float:
+        """The planner's tracked yaw of a mask stamped after `after_ns`."""
+        def newest():
+            fresh = [p for p in self._poses if p.header.stamp.sec * 10**9 + p.header.stamp.nanosec > after_ns]
+            return fresh[-1] if fresh else None
+        if not self._spin_until(lambda: newest() is not None, 10.0):
+            raise RuntimeError('no /push/object_pose after /sim/reset within 10 s')
+        q = newest().pose.orientation
+        self._poses.clear()
+        return yaw_from_quaternion(q.x, q.y, q.z, q.w)
 
     def _follow(self, trial: TrialSpec, goal: Goal, initial: tuple) -> tuple[list, object]:
         """Sends the goal and follows its episode: (step records, the final PlannerStatus).
@@ -306,7 +321,7 @@ class RosTrialRunner:
                 if msg.stage == PS.STAGE_DONE:
                     done = msg
                     deadline = min(deadline, time.monotonic() + 5.0)
-                else:
+                elif msg.stage != PS.STAGE_IDLE:          # IDLE: held until the graph is ready
                     stages[int(msg.total_steps)] = int(msg.stage)
             elif isinstance(msg, PR) and msg.status == PR.EXECUTED:
                 afters.append(self._ground_truth())

@@ -1,14 +1,23 @@
-"""Planner node: pushes the object to each /push/goal with the hybrid 2-stage planner.
+"""Planner node: pushes the object to each goal with the hybrid 2-stage planner.
 
-A goal is checked at once (frame `table`, finite, inside the object workspace, a camera model and
-a valid mask received): a bad one gets a REJECTED status with the reason and leaves a running
-episode alone. A good one preempts the running episode (PREEMPTED status for the old goal id).
-A worker thread runs the episode with `planning.episode_loop.run_episode` (the evaluator's loop),
-so callbacks keep flowing while it waits: per decision it publishes a /push/status; the
-`DdsDriver` sends the /push/command and waits for its /push/result and the frame after it (mask +
-object state stamped PushResult.mask_stamp, or the first after the result); `RemotePpe` waits for
-the PPE's /push/pcom stamped like that mask (falling back to the VCOM, logged). A rejected or
-failed push, a timeout or a lost mask ends the episode with that reason.
+Goals come from /push/goal (geometry_msgs/PoseStamped) and from the PushToPose action on
+/push/push_to_pose (push_action.py); both become a GoalRequest. A goal is absolute in `table`:
+the VCOM position and the tracked yaw that /push/object_pose publishes for every mask
+(planning.pose_tracker). A bad goal (frame, NaN, workspace) gets a REJECTED status at once and
+leaves a running episode alone; a /push/goal repeating the goal pursued (or the last one
+reached) changes nothing; any other goal preempts the running or held one (PREEMPTED). A goal
+that arrives before the graph is ready (camera model, object state, PPE) is held, the newest
+one, for `goal_hold_timeout` s, with a /push/status saying what it waits for.
+
+A worker thread runs each episode with `planning.episode_loop.run_episode` (the evaluator's
+loop), so callbacks keep flowing while it waits: per decision it publishes a /push/status, the
+action's feedback and /push/markers; the `DdsDriver` sends the /push/command and waits for its
+/push/result and the frame after it; `RemotePpe` waits for the PPE's /push/pcom stamped like
+that mask (falling back to the VCOM, logged). A rejected or failed push, a timeout or a lost mask
+ends the episode with that reason; a cancel ends it after the push in flight.
+
+Parameters of the planner config (CONFIG_DOCS) and `goal_hold_timeout` can be set at run time
+(validated, applied from the next decision); the others are read-only.
 """
 from __future__ import annotations
 
@@ -19,22 +28,33 @@ import time
 
 import numpy as np
 from geometry_msgs.msg import PointStamped, PoseStamped
+from push_msgs.action import PushToPose
 from push_msgs.msg import PlannerStatus, PushCommand, PushResult
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
+from visualization_msgs.msg import MarkerArray
 
+from push_perception.contract import TABLE_FRAME
+from push_perception.geometry import mask_state
+from push_perception.qos import LATCHED, RELIABLE
+from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.models.cap import load_cap
 from push_planner.models.fde import load_fde
-from push_perception.contract import TABLE_FRAME
-from push_perception.qos import RELIABLE
-from push_perception.transforms import yaw_from_quaternion
-from push_planner.planning.goal import Goal, validate_goal
-from push_planner.nodes.dds_driver import DdsDriver, Preempted, RemotePpe
-from push_planner.nodes.observations import Observations
 from push_planner.models.weights import default_model_path
+from push_planner.nodes.dds_driver import DdsDriver, Preempted, RemotePpe
+from push_planner.nodes.markers import decision_markers
+from push_planner.nodes.observations import Observations
+from push_planner.nodes.push_action import PushToPoseServer
 from push_planner.nodes.ros_common import param, run_node, stamp_ns
 from push_planner.planning.episode_loop import EpisodeListener, run_episode
+from push_planner.planning.goal import Goal, validate_goal
+from push_planner.planning.goal_requests import (CANCELED, FAILED, PREEMPTED, REJECTED, SUCCEEDED,
+                                                 GoalRequest, episode_config, is_repeat,
+                                                 relative_goal, waiting_for)
+from push_planner.planning.pose_tracker import PoseTracker
 from push_planner.planning.presets import DEFAULT_PLANNER, PRESETS, preset_config
-from push_planner.planning.two_stage import OUTCOME_REJECTED, PlannerConfig, TwoStagePlanner
+from push_planner.planning.two_stage import OUTCOME_REJECTED, OUTCOME_SUCCEEDED, PlannerConfig, TwoStagePlanner
 
 CONFIG_DOCS = {
     'candidates': 'stage-2 candidate pushes sampled per decision',
@@ -66,54 +86,86 @@ CONFIG_DOCS = {
 }
 
 
+class Canceled(Exception):
+    """The action goal was cancelled: no further push."""
+
+
+STATUS_OUTCOMES = {SUCCEEDED: PlannerStatus.OUTCOME_SUCCEEDED, FAILED: PlannerStatus.OUTCOME_FAILED,
+                   REJECTED: PlannerStatus.OUTCOME_REJECTED, PREEMPTED: PlannerStatus.OUTCOME_PREEMPTED,
+                   CANCELED: PlannerStatus.OUTCOME_CANCELED}
+
+
 class Planner(Node):
     def __init__(self):
         super().__init__('planner')
         planner = str(param(self, 'planner', DEFAULT_PLANNER,
                             f"planner preset: {' or '.join(PRESETS)} (the paper's method); the "
-                            'parameters below override single fields of it'))
+                            'parameters below override single fields of it', read_only=True))
         defaults = preset_config(planner)
         values = {f.name: param(self, f.name, getattr(defaults, f.name), CONFIG_DOCS[f.name])
                   for f in dataclasses.fields(PlannerConfig)}
         self._config = PlannerConfig(**values)
         self._config.check()
-        cap_path = param(self, 'cap_path', default_model_path('cap.pt'), 'CAP weights (.pt + .json)')
-        fde_path = param(self, 'fde_path', default_model_path('fde.pt'), 'FDE weights (.pt + .json)')
+        cap_path = param(self, 'cap_path', default_model_path('cap.pt'), 'CAP weights (.pt + .json)',
+                         read_only=True)
+        fde_path = param(self, 'fde_path', default_model_path('fde.pt'), 'FDE weights (.pt + .json)',
+                         read_only=True)
         self._result_timeout = float(param(self, 'result_timeout', 30.0,
-                                           'an episode fails if a PushResult takes longer (s)'))
+                                           'an episode fails if a PushResult takes longer (s)', read_only=True))
         self._frame_timeout = float(param(self, 'frame_timeout', 5.0,
-                                          'an episode fails if the mask after a push takes longer (s)'))
+                                          'an episode fails if the mask after a push takes longer (s)',
+                                          read_only=True))
         self._pcom_timeout = float(param(self, 'pcom_timeout', 1.0,
-                                         'wait this long for the PPE after a push, then use the VCOM (s)'))
+                                         'wait this long for the PPE after a push, then use the VCOM (s)',
+                                         read_only=True))
         self._ppe_start_timeout = float(param(self, 'ppe_start_timeout', 5.0,
                                               "wait this long for the PPE's first estimate of a new "
-                                              'episode before the first push (s); 0 = do not wait'))
-        self._speed = float(param(self, 'push_speed', 0.0, "pusher speed (m/s); 0 = the driver's default"))
+                                              'episode before the first push (s); 0 = do not wait',
+                                              read_only=True))
+        self._speed = float(param(self, 'push_speed', 0.0, "pusher speed (m/s); 0 = the driver's default",
+                                  read_only=True))
+        self._hold_timeout = float(param(self, 'goal_hold_timeout', 30.0,
+                                         'a goal that arrives before the graph is ready is held this '
+                                         'long (s) before it is refused'))
         plane_height = float(param(self, 'plane_height', 0.02,
-                                   'table-plane height (m) of the camera model (as perception)'))
+                                   'table-plane height (m) of the camera model (as perception)', read_only=True))
         self._cap, self._fde = load_cap(cap_path), load_fde(fde_path)
         self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
         self._cond = threading.Condition()
+        self._tracker = PoseTracker()
+        self._tracked_stamp = None
+        self._pose_msg: PoseStamped | None = None
         self._obs = Observations(self, plane_height, int(param(self, 'frame_buffer', 16,
-                                 'masks and object states kept for matching')), lock=self._cond)
+                                 'masks and object states kept for matching', read_only=True)),
+                                 lock=self._cond, on_update=self._publish_pose)
         self.frames = self._obs.frames
         self.results: dict[int, tuple[PushResult, int]] = {}   # by id: (result, frames.count then)
         self.pcoms: dict[int, np.ndarray] = {}                  # by mask stamp
         self.pcom_count = 0            # PCOM estimates received so far
-        self.goal_pcom_count = 0       # ... when the current goal was accepted
+        self.goal_pcom_count = 0       # ... when the current episode started
+        self._last_pcom: np.ndarray | None = None
         self._goal_count = 0
-        self._next: tuple[int, Goal] | None = None
-        self._shutdown = False
+        self._next: GoalRequest | None = None         # the newest goal, held or about to start
+        self._current: GoalRequest | None = None      # the goal of the running episode
+        self._last: GoalRequest | None = None         # the goal of the last episode that ended
+        self._episode: TwoStagePlanner | None = None
+        self._errors = (math.nan, math.nan)           # of the running episode's last decision
+        self._feedback = {}                           # GoalRequest id() -> publish_feedback
+        self.shutting_down = False
         self._command_id = 0
         self._status_pub = self.create_publisher(PlannerStatus, '/push/status', RELIABLE)
         self._command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
+        self._pose_pub = self.create_publisher(PoseStamped, '/push/object_pose', LATCHED)
+        self._marker_pub = self.create_publisher(MarkerArray, '/push/markers', RELIABLE)
         self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
+        self._action = PushToPoseServer(self)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self._worker = threading.Thread(target=self._work, name='planner_episodes', daemon=True)
         self._worker.start()
 
-    # ---- callbacks (executor thread) --------------------------------------------------------
+    # ---- callbacks (executor threads) -------------------------------------------------------
     def _on_result(self, msg: PushResult) -> None:
         with self._cond:
             self.results[msg.id] = (msg, self.frames.count)
@@ -127,92 +179,198 @@ class Planner(Node):
                                       f'({msg.point.x}, {msg.point.y})')
             return
         with self._cond:
-            self.pcoms[stamp_ns(msg.header.stamp)] = np.array([msg.point.x, msg.point.y])
+            self._last_pcom = np.array([msg.point.x, msg.point.y])
+            self.pcoms[stamp_ns(msg.header.stamp)] = self._last_pcom
             self.pcom_count += 1
             while len(self.pcoms) > 32:
                 self.pcoms.pop(next(iter(self.pcoms)))
             self._cond.notify_all()
 
+    def _track(self):
+        """The tracked pose of the newest frame (under the lock); None without camera or object."""
+        frame = self.frames.latest()
+        if frame is None or self._obs.camera is None:
+            return None
+        if frame.stamp != self._tracked_stamp:
+            self._tracked_stamp = frame.stamp
+            pose = self._tracker.update(frame.mask, frame.state, self._obs.camera)
+            if pose is not None and pose.reason:
+                self.get_logger().info(f'object pose: new track {pose.track} ({pose.reason}): yaw 0 '
+                                       f'at ({pose.x:.3f}, {pose.y:.3f})')
+            if pose is not None:
+                msg = PoseStamped()
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(frame.stamp, 1_000_000_000)
+                msg.header.frame_id = TABLE_FRAME
+                msg.pose.position.x, msg.pose.position.y = pose.x, pose.y
+                o = msg.pose.orientation
+                o.x, o.y, o.z, o.w = quaternion_from_yaw(pose.yaw)
+                self._pose_msg = msg
+                self._pose_pub.publish(msg)
+        return self._tracker.pose if frame.state.valid else None
+
+    def _publish_pose(self) -> None:
+        with self._cond:
+            self._track()
+
     def _on_goal(self, msg: PoseStamped) -> None:
         q, p = msg.pose.orientation, msg.pose.position
-        goal = Goal(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        request = GoalRequest(Goal(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)), 'topic',
+                              received=time.monotonic())
+        self.submit(request, msg.header.frame_id)
+
+    def submit(self, request: GoalRequest, frame: str, feedback=None) -> None:
+        """Queue a goal (preempting the held or running one), or end it at once as REJECTED."""
+        goal = request.goal
         with self._cond:
-            self._goal_count += 1
-            goal_id = self._goal_count
-            reason = validate_goal(goal.x, goal.y, goal.yaw, msg.header.frame_id)
-            frame = self.frames.latest()
-            if not reason and self._obs.camera is None:
-                reason = 'no camera model yet (camera_info and camera_pose)'
-            elif not reason and frame is None:
-                reason = 'no mask with its object state received yet'
-            elif not reason and not frame.state.valid:
-                reason = f'the latest mask shows no object: {frame.state.reason}'
-            if reason:
-                self.get_logger().warning(f'goal {goal_id} rejected: {reason}')
-                self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_REJECTED,
-                             reason)
+            reason = validate_goal(goal.x, goal.y, goal.yaw, frame)
+            if not reason:
+                try:
+                    episode_config(self._config, request)
+                except ValueError as err:
+                    reason = f'bad tolerances: {err}'
+            if not reason and is_repeat(request, self._next or self._current, self._last):
+                self.get_logger().debug('goal repeated: nothing changes')
                 return
+            self._goal_count += 1
+            request.goal_id = self._goal_count
+            if reason:
+                self.get_logger().warning(f'goal {request.goal_id} rejected: {reason}')
+                self._finish(request, REJECTED, reason)
+                return
+            if feedback is not None:
+                self._feedback[id(request)] = feedback
             if self._next is not None:
-                old_id, old_goal = self._next
-                self._status(old_id, old_goal, PlannerStatus.STAGE_DONE,
-                             PlannerStatus.OUTCOME_PREEMPTED, f'preempted by goal {goal_id}')
-            self.get_logger().info(f'goal {goal_id}: ({goal.x:.3f}, {goal.y:.3f}) m, '
-                                   f'{math.degrees(goal.yaw):.1f} deg')
-            self._next = (goal_id, goal)
-            self.goal_pcom_count = self.pcom_count
+                self._finish(self._next, PREEMPTED, f'preempted by goal {request.goal_id}')
+            self.get_logger().info(f'goal {request.goal_id} ({request.source}): ({goal.x:.3f}, {goal.y:.3f}) m, '
+                                   f'yaw {math.degrees(goal.yaw):.1f} deg')
+            self._next = request
             self._cond.notify_all()
 
+    def request_cancel(self, request: GoalRequest) -> None:
+        with self._cond:
+            request.cancel_requested = True
+            self._cond.notify_all()
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        fields = {f.name for f in dataclasses.fields(PlannerConfig)}
+        changes = {p.name: p.value for p in params if p.name in fields}
+        hold = next((float(p.value) for p in params if p.name == 'goal_hold_timeout'), None)
+        if hold is not None and not (math.isfinite(hold) and hold >= 0):
+            return SetParametersResult(successful=False, reason='goal_hold_timeout must be >= 0 (s)')
+        with self._cond:
+            try:
+                config = dataclasses.replace(self._config, **changes)
+                config.check()
+                episode = self._current and episode_config(config, self._current)
+            except (TypeError, ValueError) as err:
+                return SetParametersResult(successful=False, reason=str(err))
+            self._config = config
+            if self._episode is not None and episode:
+                self._episode.config = episode          # from its next decision
+            if hold is not None:
+                self._hold_timeout = hold
+        if changes:
+            self.get_logger().info(f'parameters set: {changes}')
+        return SetParametersResult(successful=True)
+
     # ---- episodes (worker thread) -----------------------------------------------------------
+    def _next_ready(self) -> GoalRequest | None:
+        """The newest goal once the graph is ready for it (None on shutdown); refuses a goal held
+        past goal_hold_timeout and ends a cancelled one."""
+        told = None
+        with self._cond:
+            while not self.shutting_down:
+                request = self._next
+                if request is None:
+                    self._cond.wait(0.5)
+                    continue
+                if request.cancel_requested:
+                    self._next = None
+                    self._finish(request, CANCELED, 'cancelled before it started')
+                    continue
+                frame = self.frames.latest()
+                missing = waiting_for(self._obs.camera is not None, frame and frame.state,
+                                      self.count_publishers('/push/pcom') > 0)
+                if not missing:
+                    self._next, self._current = None, request
+                    return request
+                held = time.monotonic() - request.received
+                if held > self._hold_timeout:
+                    self._next = None
+                    self._finish(request, REJECTED, f'the graph was not ready within '
+                                 f'{self._hold_timeout:.0f} s: no {", no ".join(missing)}')
+                    continue
+                text = f'goal held: waiting for {", ".join(missing)}'
+                if text != told:
+                    told = text
+                    self.get_logger().info(f'goal {request.goal_id}: {text}')
+                    self._status(request, PlannerStatus.STAGE_IDLE, PlannerStatus.OUTCOME_NONE, text)
+                self._cond.wait(0.2)
+        return None
+
     def _work(self) -> None:
         while True:
-            with self._cond:
-                while self._next is None and not self._shutdown:
-                    self._cond.wait(0.5)
-                if self._shutdown:
-                    return
-                goal_id, goal = self._next
-                self._next = None
+            request = self._next_ready()
+            if request is None:
+                return
             try:
-                self._run(goal_id, goal)
+                self._run(request)
             except Preempted:
                 with self._cond:
-                    if self._shutdown:
+                    if self.shutting_down:
                         return
-                    new_id = self._next[0]
-                self.get_logger().info(f'goal {goal_id} preempted by goal {new_id}')
-                self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_PREEMPTED,
-                             f'preempted by goal {new_id}')
+                    newer = self._next.goal_id if self._next else 0
+                self.get_logger().info(f'goal {request.goal_id} preempted by goal {newer}')
+                self._finish(request, PREEMPTED, f'preempted by goal {newer}', self._errors)
+            except Canceled:
+                self.get_logger().info(f'goal {request.goal_id} cancelled')
+                self._finish(request, CANCELED, f'cancelled after {sum(request.pushes.values())} pushes',
+                             self._errors)
+            finally:
+                with self._cond:
+                    self._current, self._episode, self._last = None, None, request
 
     def wait(self, get, timeout: float):
         """get() under the lock until it is not None or timeout s pass (None); Preempted on a new goal."""
         deadline = time.monotonic() + timeout
         with self._cond:
             while True:
-                if self._next is not None or self._shutdown:
+                if self._next is not None or self.shutting_down:
                     raise Preempted()
                 value = get()
                 if value is not None or time.monotonic() >= deadline:
                     return value
                 self._cond.wait(min(0.05, max(deadline - time.monotonic(), 0.0)))
 
-    def _run(self, goal_id: int, goal: Goal) -> None:
+    def _run(self, request: GoalRequest) -> None:
+        self._errors = (math.nan, math.nan)
         with self._cond:
             frame, camera = self.frames.latest(), self._obs.camera
-        planner = TwoStagePlanner(self._cap, self._fde, camera, dataclasses.replace(self._config))
+            pose = self._track()
+            config = episode_config(self._config, request)
+            self.goal_pcom_count = self.pcom_count
+        if pose is None:
+            self._finish(request, FAILED, 'the object is not tracked in the latest mask')
+            return
+        goal = relative_goal(request.goal, pose.yaw)
+        planner = TwoStagePlanner(self._cap, self._fde, camera, config)
+        with self._cond:
+            self._episode = planner
         driver = DdsDriver(self, self._result_timeout, self._frame_timeout)
         ppe = RemotePpe(self, self._ppe_start_timeout, self._pcom_timeout)
-        result = run_episode(driver, planner, ppe, goal, frame, _StatusListener(self, goal_id, goal))
+        result = run_episode(driver, planner, ppe, goal, frame, _EpisodeListener(self, request, camera))
+        last = result.decisions[-1] if result.decisions else None
         if result.outcome == OUTCOME_REJECTED:
-            self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_REJECTED,
-                         result.reason)
-        elif not result.decisions[-1].done:       # ended by the driver, a lost mask or the step cap
-            d = result.decisions[-1]
-            self.get_logger().warning(f'goal {goal_id} failed: {result.reason}')
+            self._finish(request, REJECTED, result.reason)
+        elif not last.done:       # ended by the driver, a lost mask or the step cap
+            self.get_logger().warning(f'goal {request.goal_id} failed: {result.reason}')
             uncounted = planner.total_steps - result.pushes
-            self._status(goal_id, goal, PlannerStatus.STAGE_DONE, PlannerStatus.OUTCOME_FAILED,
-                         result.reason, d.step - uncounted, result.pushes, decision_errors(d))
-        else:
-            self.get_logger().info(f'goal {goal_id} ended after {result.pushes} pushes: {result.reason}')
+            self._finish(request, FAILED, result.reason, decision_errors(last), last.step - uncounted,
+                         result.pushes)
+        else:                     # the listener published the final status
+            self.get_logger().info(f'goal {request.goal_id} ended after {result.pushes} pushes: {result.reason}')
+            outcome = SUCCEEDED if last.outcome == OUTCOME_SUCCEEDED else FAILED
+            self._finish(request, outcome, result.reason, decision_errors(last), publish=False)
 
     # ---- outputs ----------------------------------------------------------------------------
     def publish_command(self, start, end) -> int:
@@ -228,47 +386,92 @@ class Planner(Node):
         self._command_pub.publish(msg)
         return self._command_id
 
-    def _status(self, goal_id: int, goal: Goal, stage: int, outcome: int, reason: str,
+    def _finish(self, request: GoalRequest, outcome: str, reason: str, errors=None, step: int = 0,
+                total: int = 0, publish: bool = True) -> None:
+        """End a request: its last status (unless the listener published it) and the action result."""
+        if publish:
+            self._status(request, PlannerStatus.STAGE_DONE, STATUS_OUTCOMES[outcome], reason, step,
+                         total, errors and (errors[0], errors[1], False))
+        self._feedback.pop(id(request), None)
+        request.finish(outcome, reason, errors)
+
+    def _status(self, request: GoalRequest, stage: int, outcome: int, reason: str,
                 step: int = 0, total: int = 0, errors: tuple | None = None) -> None:
         msg = PlannerStatus()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = TABLE_FRAME
-        msg.goal_id, msg.stage, msg.outcome, msg.reason = goal_id, stage, outcome, reason
+        msg.goal_id, msg.stage, msg.outcome, msg.reason = request.goal_id, stage, outcome, reason
         msg.step, msg.total_steps = int(step), int(total)
         if errors is not None:
             msg.position_error, msg.orientation_error = float(errors[0]), float(errors[1])
             msg.orientation_ambiguous = bool(errors[2])
         else:
             msg.position_error = msg.orientation_error = float('nan')
+        goal = request.goal
         msg.goal.x, msg.goal.y, msg.goal.theta = float(goal.x), float(goal.y), float(goal.yaw)
         self._status_pub.publish(msg)
 
+    def publish_feedback(self, request: GoalRequest, d, step: int, total: int) -> None:
+        """The action's feedback for a decision (nothing for a /push/goal request)."""
+        send = self._feedback.get(id(request))
+        if send is None:
+            return
+        fb = PushToPose.Feedback(stage=d.stage, step=int(step), total_steps=int(total),
+                                 position_error=float(d.position_error),
+                                 orientation_error=float(d.orientation_error))
+        with self._cond:
+            if self._pose_msg is not None:
+                fb.object_pose = self._pose_msg
+            pcom = self._last_pcom
+        fb.pcom.header.frame_id = TABLE_FRAME
+        fb.pcom.header.stamp = self.get_clock().now().to_msg()
+        if pcom is not None:
+            fb.pcom.point.x, fb.pcom.point.y = float(pcom[0]), float(pcom[1])
+        send(fb)
+
+    def publish_markers(self, goal_contour, frame, d, pcom) -> None:
+        self._marker_pub.publish(decision_markers(self.get_clock().now().to_msg(), goal_contour,
+                                                  frame.state.contour, frame.state.vcom, d, pcom))
+
     def destroy_node(self):
         with self._cond:
-            self._shutdown = True
+            self.shutting_down = True
             self._cond.notify_all()
         self._worker.join(timeout=5.0)
+        self._action.destroy()
         return super().destroy_node()
 
 
-class _StatusListener(EpisodeListener):
-    """Publishes a /push/status for the start and for every decision of an episode."""
+class _EpisodeListener(EpisodeListener):
+    """Per decision of an episode: a /push/status, the action's feedback, /push/markers; a
+    requested cancel ends the episode before the next push; pushes are counted per stage."""
 
-    def __init__(self, node: Planner, goal_id: int, goal: Goal):
-        self.node, self.goal_id, self.goal = node, goal_id, goal
+    def __init__(self, node: Planner, request: GoalRequest, camera):
+        self.node, self.request, self.camera = node, request, camera
+        self.goal_contour = None
 
     def on_start(self, planner, frame) -> None:
         self.planner = planner
+        self.goal_contour = mask_state(planner.goal_mask, self.camera).contour
         if self.node._ppe_start_timeout > 0:
             err = planner.errors(frame.mask, frame.state)
-            self.node._status(self.goal_id, self.goal, PlannerStatus.STAGE_TRANSLATE,
-                              PlannerStatus.OUTCOME_NONE, "waiting for the PPE's first estimate",
+            self.node._status(self.request, PlannerStatus.STAGE_TRANSLATE, PlannerStatus.OUTCOME_NONE,
+                              "waiting for the PPE's first estimate",
                               errors=(err.position, err.orientation, err.ambiguous))
 
     def on_decision(self, d, frame, pcom) -> None:
+        self.node._errors = (d.position_error, d.orientation_error)
+        if self.request.cancel_requested and not d.done:
+            raise Canceled()
         executed = self.planner.total_steps - (0 if d.done else 1)     # d's own push not yet
-        self.node._status(self.goal_id, self.goal, d.stage, d.outcome, d.reason,
-                          d.step if d.done else d.step - 1, executed, decision_errors(d))
+        step = d.step if d.done else d.step - 1
+        self.node._status(self.request, d.stage, d.outcome, d.reason, step, executed, decision_errors(d))
+        self.node.publish_feedback(self.request, d, step, executed)
+        self.node.publish_markers(self.goal_contour, frame, d, pcom)
+
+    def on_push(self, decision, report, pcom_seconds: float) -> None:
+        if report.executed:
+            self.request.pushes[decision.stage] += 1
 
 
 def decision_errors(d) -> tuple[float, float, bool]:
@@ -277,7 +480,7 @@ def decision_errors(d) -> tuple[float, float, bool]:
 
 
 def main(args=None):
-    run_node(Planner, 'planner', args)
+    run_node(Planner, 'planner', args, lambda: MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == '__main__':

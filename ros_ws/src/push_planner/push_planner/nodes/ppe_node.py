@@ -1,7 +1,8 @@
 """PPE node: tracks the PCOM of the current episode with the PPE's LSTM, publishes /push/pcom.
 
-A valid /push/goal starts an episode: the LSTM state is reset and the VCOM of the latest frame is
-published as the first estimate. After every EXECUTED push (/push/result) the tracker is fed the
+An episode starts with the first /push/status of a new goal id in stage 1 or 2 (the planner's,
+whether the goal came from /push/goal or the PushToPose action; a repeated goal starts nothing):
+the LSTM state is reset and the VCOM of the latest frame is published as the first estimate. After every EXECUTED push (/push/result) the tracker is fed the
 frame before it (the latest one when its /push/command arrived) and the frame after it (the mask
 stamped PushResult.mask_stamp, or the first one after the result when that stamp is zero); frames
 pair /push/mask with /push/object_state by stamp. Every estimate is a PointStamped in `table`
@@ -14,15 +15,13 @@ from __future__ import annotations
 
 import time
 
-from geometry_msgs.msg import PointStamped, PoseStamped
-from push_msgs.msg import PushCommand, PushResult
+from geometry_msgs.msg import PointStamped
+from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rclpy.node import Node
 
 from push_planner.planning.frames import update_tracker
 from push_perception.contract import TABLE_FRAME
 from push_perception.qos import RELIABLE
-from push_perception.transforms import yaw_from_quaternion
-from push_planner.planning.goal import validate_goal
 from push_planner.nodes.observations import Observations
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.models.weights import default_model_path
@@ -33,12 +32,13 @@ class PcomEstimator(Node):
     def __init__(self):
         super().__init__('ppe')
         model_path = param(self, 'model_path', default_model_path('ppe.pt'),
-                           'PPE weights (.pt with its .json beside it)')
+                           'PPE weights (.pt with its .json beside it)', read_only=True)
         plane_height = float(param(self, 'plane_height', 0.02,
-                                   'table-plane height (m) of the camera model (as perception)'))
+                                   'table-plane height (m) of the camera model (as perception)', read_only=True))
         self._after_timeout = float(param(self, 'after_mask_timeout', 5.0,
-                                          'give up on a push whose mask after it has not come (s)'))
-        buffer_size = int(param(self, 'frame_buffer', 16, 'masks and object states kept for matching'))
+                                          'give up on a push whose mask after it has not come (s)', read_only=True))
+        buffer_size = int(param(self, 'frame_buffer', 16, 'masks and object states kept for matching',
+                                read_only=True))
         self._tracker = PpeTracker(load_ppe(model_path))
         self.get_logger().info(f'PPE loaded from {model_path}')
         self._obs = Observations(self, plane_height, buffer_size, on_update=self._drain)
@@ -47,17 +47,17 @@ class PcomEstimator(Node):
         self._before = {}            # command id -> frame at command time
         self._waiting = []           # (result, arrival count at result time, wall time)
         self._pub = self.create_publisher(PointStamped, '/push/pcom', RELIABLE)
-        self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
+        self._goal_id = 0            # the goal of the current episode
+        self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
 
     # ---- inputs -----------------------------------------------------------------------------
-    def _on_goal(self, msg: PoseStamped) -> None:
-        q, p = msg.pose.orientation, msg.pose.position
-        reason = validate_goal(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.header.frame_id)
-        if reason:
-            self.get_logger().info(f'goal ignored: {reason}')
+    def _on_status(self, msg: PlannerStatus) -> None:
+        running = msg.stage in (PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT)
+        if not running or msg.goal_id == self._goal_id:
             return
+        self._goal_id = msg.goal_id
         self._tracker.reset()
         self._before.clear()
         self._waiting.clear()

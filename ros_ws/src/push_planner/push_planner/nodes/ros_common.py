@@ -11,14 +11,16 @@ def stamp_ns(stamp) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def param(node: Node, name: str, default, description: str):
-    """Declare a parameter with its description and return its value."""
-    return node.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+def param(node: Node, name: str, default, description: str, read_only: bool = False):
+    """Declare a parameter with its description and return its value; a read-only one cannot be
+    set at run time (`ros2 param set` says so)."""
+    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    return node.declare_parameter(name, default, descriptor).value
 
 
-def run_node(make_node, name: str, args=None) -> None:
+def run_node(make_node, name: str, args=None, make_executor=None) -> None:
     """A node's main(): init, construct (a bad model file or parameter ends it with exit code 1 and
-    the reason), spin until Ctrl-C or shutdown, then clean up."""
+    the reason), spin (on make_executor() if given) until Ctrl-C or shutdown, then clean up."""
     import rclpy
 
     from push_perception.spin import spin_until_shutdown
@@ -30,4 +32,4 @@ def run_node(make_node, name: str, args=None) -> None:
         print(f'[{name}] cannot start: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         sys.exit(1)
-    spin_until_shutdown(node)
+    spin_until_shutdown(node, make_executor() if make_executor else None)
