@@ -9,6 +9,7 @@ from push_perception.cli import parse_strict
 def _parser():
     parser = argparse.ArgumentParser(prog='tool')
     parser.add_argument('--record', default='')
+    parser.add_argument('--sim-args', nargs='*', default=[])
     return parser
 
 
@@ -27,3 +28,9 @@ def test_an_unknown_option_exits_2_with_its_name(capsys):
         parse_strict(_parser(), ['--recrod', 'x', '--ros-args', '-p', 'a:=1'])
     assert exit_info.value.code == 2
     assert 'unrecognized arguments: --recrod x' in capsys.readouterr().err
+
+
+def test_name_value_pairs_before_the_ros_args_are_the_programs():
+    args = parse_strict(_parser(), ['--sim-args', 'mode:=fast', 'object:=arrow', '--ros-args', '-p', 'a:=1'])
+    assert args.sim_args == ['mode:=fast', 'object:=arrow']
+    assert parse_strict(_parser(), ['--sim-args', 'mode:=fast']).sim_args == ['mode:=fast']
