@@ -3,6 +3,9 @@ planner:
   ros__parameters:
     planner: full                   # full (this project's planner) | paper (the seed paper's method)
     # The fields below override single fields of the preset; uncommented, a value applies to both.
+    # The planner fields (candidates .. seed) and goal_hold_timeout can also be set at run time
+    # (`ros2 param set /planner candidates 100`: validated, applied from the next decision); the
+    # others (planner, the paths, the timeouts, push_speed, plane_height, frame_buffer) are read-only.
     # cap_path: <models>/cap.pt    # CAP weights (.pt + .json); <models> = $PUSH_MODELS_DIR or the repo's models/
     # fde_path: <models>/fde.pt    # FDE weights (.pt + .json)
     # candidates: 500                 # stage-2 candidate pushes sampled per decision
@@ -26,6 +29,7 @@ planner:
     # frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
     # ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't
     # pcom_timeout: 1.0               # s: wait this long for the PPE's estimate, then use the VCOM
+    # goal_hold_timeout: 30.0        # s: a goal that comes before the graph is ready is held this long
     # push_speed: 0.0                 # m/s: pusher speed in the commands; 0 = the driver's default
     # plane_height: 0.02              # m: table-plane height of the camera model (same as perception)
     # frame_buffer: 16                # masks and object states kept for matching by stamp

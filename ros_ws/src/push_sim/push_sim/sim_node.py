@@ -133,7 +133,7 @@ class SimNode(Node):
         }
         from rcl_interfaces.msg import ParameterDescriptor
         return {name: self.declare_parameter(
-                    name, default, ParameterDescriptor(description=text)).value
+                    name, default, ParameterDescriptor(description=text, read_only=True)).value
                 for name, (default, text) in specs.items()}
 
     # ---- world access (worker thread or services, always under self._lock) -----------------
