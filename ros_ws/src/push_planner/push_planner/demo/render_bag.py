@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from rclpy.serialization import deserialize_message
 
+from push_perception.cli import parse_strict
 from push_perception.geometry import mask_state
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
 from push_perception.transforms import yaw_from_quaternion
@@ -85,7 +86,7 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('bag', help='bag directory (or its .mcap file)')
     parser.add_argument('--out', default=None, help='output stem (default out/<bag name>)')
-    args = parser.parse_args(argv)
+    args = parse_strict(parser, argv)
     bag = pathlib.Path(args.bag)
     try:
         ep = episode_from_bag(bag)

@@ -21,6 +21,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
+from push_perception.cli import parse_strict
 from push_planner.recording.bag import BagWriter, Topic
 from push_planner.recording.msgdefs import message_class
 
@@ -105,13 +106,14 @@ def main(argv=None) -> int:
     parser.add_argument('-o', '--output', default=None, help='new bag directory (default bags/push_<time>)')
     parser.add_argument('--topics', nargs='+', default=list(DEFAULT_TOPICS), metavar='PATTERN',
                         help='topic names or shell patterns (default: %(default)s)')
-    args, ros_args = parser.parse_known_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parse_strict(parser, argv)
     try:
         bag = BagWriter(args.output or default_bag_dir())
     except FileExistsError as error:
         print(f'record: {error}', file=sys.stderr)
         return 1
-    rclpy.init(args=ros_args)
+    rclpy.init(args=['record', *argv])
     node = Recorder(bag, args.topics)
     try:
         rclpy.spin(node)

@@ -18,6 +18,7 @@ import rclpy
 import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from push_perception.cli import parse_strict
 from push_planner.recording.bag import bag_topics, read_messages
 from push_planner.recording.msgdefs import message_class
 
@@ -79,10 +80,11 @@ def main(argv=None) -> int:
     parser.add_argument('--topics', nargs='+', default=None, help='only these topics')
     parser.add_argument('--wait', type=float, default=2.0,
                         help='seconds to wait for subscribers before the first message')
-    args, ros_args = parser.parse_known_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parse_strict(parser, argv)
     if args.rate <= 0:
         parser.error('--rate must be positive')
-    rclpy.init(args=ros_args)
+    rclpy.init(args=['replay', *argv])
     node = rclpy.create_node('replay')
     try:
         sent = replay(node, args.bag, args.rate, args.topics, args.wait)
