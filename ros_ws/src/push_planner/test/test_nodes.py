@@ -206,10 +206,11 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         first = driver.wait(lambda: driver.status_of(1), 10.0)
         assert first and first.stage == PlannerStatus.STAGE_IDLE and first.outcome == PlannerStatus.OUTCOME_NONE
         assert first.reason.startswith('goal held: waiting for a camera model')
+        driver.mode = 'reject'                     # goal 1 is pursued once the graph is ready ...
         driver.publishing = True
         assert driver.wait(lambda: driver.valid_states > 0, 20.0)
-        held = driver.wait(lambda: driver.status_of(1, PlannerStatus.OUTCOME_SUCCEEDED), 30.0)
-        assert held, 'the held goal 1 was not pursued once the graph was ready'
+        held = driver.wait(lambda: driver.status_of(1, PlannerStatus.OUTCOME_FAILED), 30.0)
+        assert held and 'rejected by the driver' in held.reason   # ... and leaves the object in place
         driver.send_goal(0.1, 0.0, 0.0, frame='map')                      # 2
         driver.send_goal(float('nan'), 0.0, 0.0)                          # 3
         driver.send_goal(0.3, 0.0, 0.0)                                   # 4
@@ -220,8 +221,7 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert "frame 'map'" in reasons[2].reason and 'NaN' in reasons[3].reason
         assert 'outside the object workspace' in reasons[4].reason
 
-        driver.mode = 'reject'
-        g5 = _accepted_goal(driver, -0.1, 0.05, 0.5)                      # the driver refuses
+        g5 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # the driver refuses
         end5 = driver.wait(lambda: driver.status_of(g5, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end5 and 'rejected by the driver: test driver refuses' in end5.reason
         running = driver.status_of(g5)
@@ -229,7 +229,7 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert running.position_error > 0.1 and end5.total_steps == 0
 
         driver.mode = 'hold'
-        driver.send_goal(-0.1, 0.05, 0.5)                                 # no result comes
+        driver.send_goal(0.1, 0.05, 0.5)                                  # no result comes
         end6 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
         assert all(p.poll() is None for p in nodes.values()), 'a node died'

@@ -277,7 +277,7 @@ class Planner(Node):
     def _next_ready(self) -> GoalRequest | None:
         """The newest goal once the graph is ready for it (None on shutdown); refuses a goal held
         past goal_hold_timeout and ends a cancelled one."""
-        told = None
+        told, told_at = None, 0.0
         with self._cond:
             while not self.shutting_down:
                 request = self._next
@@ -302,8 +302,9 @@ class Planner(Node):
                     continue
                 text = f'goal held: waiting for {", ".join(missing)}'
                 if text != told:
-                    told = text
                     self.get_logger().info(f'goal {request.goal_id}: {text}')
+                if text != told or time.monotonic() - told_at >= 1.0:    # again each second
+                    told, told_at = text, time.monotonic()
                     self._status(request, PlannerStatus.STAGE_IDLE, PlannerStatus.OUTCOME_NONE, text)
                 self._cond.wait(0.2)
         return None
