@@ -8,6 +8,7 @@ import yaml
 from ros2_standin import graph, msg_yaml
 
 HELP = 'Various topic related sub-commands'
+ACK_TIMEOUT = 5.0      # s: `pub` waits at most this long for reliable readers to acknowledge
 
 
 def add_arguments(parser) -> None:
@@ -109,7 +110,8 @@ def _echo(args) -> int:
 
 def _pub(args) -> int:
     import rclpy
-    from rclpy.qos import QoSProfile
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
     if args.rate <= 0:
         raise ValueError('rate must be greater than zero')
     cls = msg_yaml.message_class(args.message_type)
@@ -141,6 +143,10 @@ def _pub(args) -> int:
             if times and count >= times:
                 break
             graph.spin_for(node, period)
+        if qos.reliability == ReliabilityPolicy.RELIABLE:
+            # A reader that the writer matched may not have matched the writer yet (discovery is
+            # not symmetric): stay until every reader acknowledged, or it would miss the message.
+            publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
         graph.spin_for(node, args.keep_alive)
     return 0
 
