@@ -36,12 +36,21 @@ def ros2(procs, *argv, timeout=40.0):
     return procs.run([ROS2, *argv], timeout=timeout)
 
 
+def ros2_until(procs, predicate, *argv, timeout=40.0):
+    """Run `ros2 argv` until predicate(its stdout) holds (discovery may lag on a loaded machine)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        result = ros2(procs, *argv)
+        if predicate(result.stdout) or time.monotonic() > deadline:
+            return result
+
+
 def test_param_list_get_dump(procs, peer):
     listing = ros2(procs, 'param', 'list', '/cli_peer', '--param-type')
     assert listing.returncode == 0, listing.stderr
     assert '  candidates (type: integer)' in listing.stdout.splitlines()
     assert '  gains.weights (type: double array)' in listing.stdout.splitlines()
-    everything = ros2(procs, 'param', 'list', '--spin-time', '3')
+    everything = ros2_until(procs, lambda out: '/cli_peer:' in out, 'param', 'list')
     assert '/cli_peer:\n  candidates\n  gains.weights\n  model_path\n' in everything.stdout
     assert ros2(procs, 'param', 'get', '/cli_peer', 'model_path').stdout == 'String value is: models/ppe.pt\n'
     assert ros2(procs, 'param', 'get', '/cli_peer', 'nothing').stdout == 'Parameter not set.\n'
@@ -68,7 +77,7 @@ def test_param_of_an_unknown_node_fails(procs):
 
 
 def test_service_list_type_call(procs, peer):
-    listing = ros2(procs, 'service', 'list', '-t', '--spin-time', '3')
+    listing = ros2_until(procs, lambda out: '/cli/reset [' in out, 'service', 'list', '-t')
     assert '/cli/reset [push_msgs/srv/ResetEpisode]' in listing.stdout.splitlines()
     assert '/cli_peer/set_parameters [rcl_interfaces/srv/SetParameters]' in listing.stdout.splitlines()
     assert not any('/_action/' in line for line in listing.stdout.splitlines())   # hidden
@@ -82,14 +91,16 @@ def test_service_list_type_call(procs, peer):
 
 
 def test_action_list_info_send_goal_with_feedback(procs, peer):
-    assert '/cli/push_to_pose [push_msgs/action/PushToPose]' in \
-        ros2(procs, 'action', 'list', '-t', '--spin-time', '3').stdout.splitlines()
-    info = ros2(procs, 'action', 'info', '/cli/push_to_pose', '--spin-time', '3')
+    listed = ros2_until(procs, lambda out: '/cli/push_to_pose [' in out, 'action', 'list', '-t')
+    assert '/cli/push_to_pose [push_msgs/action/PushToPose]' in listed.stdout.splitlines()
+    info = ros2_until(procs, lambda out: 'servers: 1' in out, 'action', 'info', '/cli/push_to_pose')
     assert info.stdout == 'Action: /cli/push_to_pose\nAction clients: 0\nAction servers: 1\n    /cli_peer\n'
     sent = ros2(procs, 'action', 'send_goal', '/cli/push_to_pose', 'push_msgs/action/PushToPose',
                 '{target: {pose: {position: {x: 0.25}}}}', '--feedback')
     assert sent.returncode == 0, sent.stderr
-    assert sent.stdout.count('Feedback:\n    stage: 1\nstep: ') == 3
+    # three feedbacks are sent; the first may go out before the server has matched our reader
+    assert 1 <= sent.stdout.count('Feedback:\n    stage: 1\nstep: ') <= 3, sent.stdout
+    assert 'Feedback:\n    stage: 1\nstep: 3\n' in sent.stdout
     assert 'Result:\n    outcome: 1\nreason: \'\'\nposition_error: 0.25\n' in sent.stdout
     assert sent.stdout.rstrip().endswith('Goal finished with status: SUCCEEDED')
 
