@@ -26,15 +26,16 @@ def coerce(value, default):
                   f'{_TYPE_NAMES.get(type(value), type(value).__name__)} {value!r}')
 
 
-def declare(node, name: str, default, description: str):
-    """Declare `name` with `default` and its description; returns the value to use."""
-    descriptor = ParameterDescriptor(description=description, dynamic_typing=True)
+def declare(node, name: str, default, description: str, read_only: bool = False):
+    """Declare `name` with `default` and its description; returns the value to use. A read-only
+    parameter cannot be set at run time (`ros2 param set` says so)."""
+    descriptor = ParameterDescriptor(description=description, dynamic_typing=True, read_only=read_only)
     given = node.declare_parameter(name, default, descriptor).value
     value, problem = coerce(given, default)
     if problem:
         node.get_logger().error(f"parameter '{name}' {problem}: using the default {default!r}")
         value = default
-    if type(given) is not type(value) or given != value:
+    if not read_only and (type(given) is not type(value) or given != value):
         node.set_parameters([Parameter(name, value=value)])
     _typed_defaults(node)[name] = default
     return value

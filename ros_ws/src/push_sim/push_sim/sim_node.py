@@ -141,7 +141,8 @@ class SimNode(Node):
             'queue_depth': (8, 'commands that may wait for execution; more are refused'),
             'max_command_age': (10.0, 'commands stamped longer ago are refused (s); 0 = no limit'),
         }
-        return {name: declare(self, name, default, text) for name, (default, text) in specs.items()}
+        return {name: declare(self, name, default, text, read_only=True)
+                for name, (default, text) in specs.items()}
 
     # ---- world access (worker thread or services, always under self._lock) -----------------
     def _observe(self) -> None:

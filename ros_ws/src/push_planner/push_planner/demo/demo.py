@@ -31,9 +31,10 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
+from push_perception.cli import parse_strict
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
-from push_perception.qos import LATCHED, RELIABLE
+from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
@@ -42,7 +43,7 @@ from push_planner.planning.two_stage import PlannerConfig
 
 GOAL_REGION = PlannerConfig()      # the goal region: position_tolerance, orientation_tolerance_deg
 STAGES = {0: 'idle', 1: 'stage 1', 2: 'stage 2', 3: 'done'}
-OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED'}
+OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED', 5: 'CANCELED'}
 
 
 class Observer(Node):
@@ -54,8 +55,9 @@ class Observer(Node):
         self.trace = EpisodeTrace()
         self.info = self.camera_pose = None
         self.true_pose = None          # (centroid x, y, yaw) from the last /sim/ground_truth
-        self.create_subscription(Image, '/push/mask', self._on_mask, RELIABLE)
-        self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m), 10)
+        self.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA)
+        self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m),
+                                 SENSOR_DATA)
         self.create_subscription(PoseStamped, '/push/camera_pose', lambda m: setattr(self, 'camera_pose', m), LATCHED)
         self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
@@ -150,7 +152,8 @@ def run(args) -> int:
     threading.Thread(target=executor.spin, daemon=True).start()
     try:
         wait_for(lambda: node.trace.mask is not None and node.info and node.camera_pose, 90, 'mask and camera')
-        wait_for(lambda: node.goal_pub.get_subscription_count() >= 2, 90, 'planner and ppe')
+        wait_for(lambda: node.goal_pub.get_subscription_count() >= 1
+                 and node.count_publishers('/push/pcom') >= 1, 90, 'planner and ppe')
         wait_for(node.truth_client.service_is_ready, 30, '/sim/ground_truth')
         node.request_truth()
         wait_for(lambda: node.true_pose is not None, 10, 'ground truth')
@@ -241,7 +244,7 @@ def main(argv=None) -> int:
     parser.add_argument('--quiet', action='store_true', help="hide the nodes' own logs")
     parser.add_argument('--record', metavar='DIR', default=None,
                         help='record the episode into the new bag directory DIR (bringup --record)')
-    args, _ros = parser.parse_known_args(argv)
+    args = parse_strict(parser, argv)
     try:
         return run(args)
     except TimeoutError as error:
