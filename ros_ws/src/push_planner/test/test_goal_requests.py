@@ -61,13 +61,16 @@ def test_waiting_for_names_what_is_missing():
 
 def test_markers_of_a_decision():
     d = Decision(2, 1, np.array([-0.05, 0.0]), np.array([-0.01, 0.0]), 0.03, 0.2, False, False, 0, '',
-                 subgoal=np.array([0.01, 0.0, math.pi / 2]))
+                 subgoal=np.array([0.01, 0.0, math.pi / 2]),
+                 alternatives=np.array([[-0.05, 0.01, -0.01, 0.01], [0.0, -0.05, 0.0, -0.01]]))
     vcom = SQUARE.mean(axis=0)
     markers = decision_markers(Time(),
                                SQUARE + 0.1, SQUARE, vcom, d, np.array([0.02, 0.02])).markers
-    goal, contour, subgoal, push, pcom = markers
+    goal, contour, subgoal, push, pcom, others = markers
     assert all(m.header.frame_id == 'table' and m.ns == 'push' for m in markers)
-    assert [m.id for m in markers] == [0, 1, 2, 3, 4]
+    assert [m.id for m in markers] == [0, 1, 2, 3, 4, 5]
+    assert others.type == others.LINE_LIST and len(others.points) == 4 and others.color.a < push.color.a
+    assert (others.points[2].y, others.points[3].y) == (-0.05, -0.01)     # the second alternative
     assert len(goal.points) == len(SQUARE) + 1 and goal.points[0] == goal.points[-1]   # closed outline
     assert (push.points[0].x, push.points[1].x) == (-0.05, -0.01)
     assert (pcom.pose.position.x, pcom.pose.position.y) == (0.02, 0.02)
@@ -75,4 +78,4 @@ def test_markers_of_a_decision():
     assert subgoal.action == subgoal.ADD
     done = Decision(3, 1, None, None, 0.01, 0.01, False, True, 1, 'done')
     ended = decision_markers(goal.header.stamp, SQUARE, SQUARE, vcom, done, None).markers
-    assert [m.action for m in ended[2:]] == [ended[2].DELETE] * 3
+    assert [m.action for m in ended[2:]] == [ended[2].DELETE] * 4

@@ -2,7 +2,8 @@
 
 One array per decision, every marker in namespace `push` with a fixed id (each replaces its
 predecessor in RViz or Foxglove): the goal outline, the current contour, the sub-goal outline,
-the chosen push as an arrow, the PCOM estimate. A marker with nothing to show is a DELETE.
+the chosen push as an arrow, the PCOM estimate, and the next-best stage-2 pushes as faded lines.
+A marker with nothing to show is a DELETE.
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from push_perception.contract import TABLE_FRAME
 
-GOAL, CONTOUR, SUBGOAL, PUSH, PCOM = range(5)
+GOAL, CONTOUR, SUBGOAL, PUSH, PCOM, CANDIDATES = range(6)
 Z = 0.001                                        # m above the table, so the lines are not hidden
 
 
@@ -64,4 +65,12 @@ def decision_markers(stamp, goal_contour, contour, vcom, decision, pcom) -> Mark
         estimate.pose.position.x, estimate.pose.position.y, estimate.pose.position.z = \
             float(pcom[0]), float(pcom[1]), Z
         estimate.scale.x = estimate.scale.y = estimate.scale.z = 0.01
-    return MarkerArray(markers=[goal, current, subgoal, push, estimate])
+    others = _marker(CANDIDATES, Marker.LINE_LIST, stamp, (1.0, 0.1, 0.1, 0.25))
+    alternatives = getattr(decision, 'alternatives', None)
+    if alternatives is None or len(alternatives) == 0:
+        others.action = Marker.DELETE
+    else:
+        others.scale.x = 0.002
+        others.points = [Point(x=float(x), y=float(y), z=Z) for row in alternatives
+                         for x, y in (row[:2], row[2:])]
+    return MarkerArray(markers=[goal, current, subgoal, push, estimate, others])

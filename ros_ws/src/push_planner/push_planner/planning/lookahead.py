@@ -23,7 +23,7 @@ object at all (a push is discontinuous in where it starts).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -70,6 +70,7 @@ class SearchResult:
     index: int               # root candidate chosen (-1: none)
     value: float             # its sequence value (pushes to the target region, or depth + cost-to-go)
     evaluated: int           # FDE predictions made
+    ranking: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # roots by value, finite ones
 
 
 def cost_to_go(error: np.ndarray, cfg: SearchConfig) -> np.ndarray:
@@ -141,8 +142,10 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
         for r, v in zip(nodes.root[keep], value[keep]):
             best[r] = min(best[r], v)
         frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam, state.area)
-    index = int(np.argmin(best))
-    return SearchResult(index if math.isfinite(best[index]) else -1, float(best[index]), evaluated), predicted
+    ranking = np.argsort(best, kind='stable')
+    ranking = ranking[np.isfinite(best[ranking])]
+    index = int(ranking[0]) if len(ranking) else -1
+    return SearchResult(index, float(best[index]) if index >= 0 else math.inf, evaluated, ranking), predicted
 
 
 def _children(parent: tuple, pcom, changes, goal_xy, yaw_errors, order, roots) -> _Nodes:

@@ -37,6 +37,7 @@ class Stage2Choice:
     sampled: int
     valid: int
     reason: str                        # '' or why nothing was chosen
+    alternatives: np.ndarray | None = None   # (K, 4) the next-best pushes (start, end), best first
 
 
 def uniform_actions(state: MaskState, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -126,5 +127,7 @@ def choose_push(cap, fde, camera: CameraModel, mask: np.ndarray, state: MaskStat
                             f'none of {n} {source} candidates touches the object inside the workspace')
     predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
     cost = change_cost(predicted, required, deg_per_cm)
-    best = int(np.argmin(cost))
-    return Stage2Choice(starts[best], ends[best], predicted[best], float(cost[best]), n, len(starts), '')
+    order = np.argsort(cost, kind='stable')
+    best, others = int(order[0]), order[1:6]
+    return Stage2Choice(starts[best], ends[best], predicted[best], float(cost[best]), n, len(starts), '',
+                        np.hstack([starts[others], ends[others]]))

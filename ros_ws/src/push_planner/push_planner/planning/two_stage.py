@@ -29,6 +29,7 @@ from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
 SEARCHES = ('subgoal', 'lookahead')
+ALTERNATIVES = 5            # next-best stage-2 pushes a Decision carries (for /push/markers)
 OUTCOME_NONE, OUTCOME_SUCCEEDED, OUTCOME_FAILED, OUTCOME_REJECTED = 0, 1, 2, 3
 
 
@@ -99,6 +100,7 @@ class Decision:
     subgoal: np.ndarray | None = None     # stage 2: the required change (dx, dy, dyaw)
     predicted: np.ndarray | None = None   # stage 2: FDE's prediction for the chosen push
     planning_time: float = 0.0            # s spent in decide()
+    alternatives: np.ndarray | None = None  # stage 2: (K, 4) the next-best pushes (start, end)
 
 
 class TwoStagePlanner:
@@ -231,7 +233,7 @@ class TwoStagePlanner:
         self.steps[STAGE_ORIENT] += 1
         return self._push(STAGE_ORIENT, choice.start, choice.end, err,
                           f'{note}{choice.valid}/{choice.sampled} candidates valid', t0,
-                          sub.change, choice.predicted)
+                          sub.change, choice.predicted, choice.alternatives)
 
     def _lookahead(self, mask, state, err: GoalErrors, pcom, sub, note: str, t0) -> Decision:
         cfg = self.config
@@ -251,10 +253,11 @@ class TwoStagePlanner:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}no candidate keeps the object in view', t0)
         self.steps[STAGE_ORIENT] += 1
         i = result.index
+        others = result.ranking[1:ALTERNATIVES + 1]
         return self._push(STAGE_ORIENT, roots[0][i], roots[1][i], err,
                           f'{note}look-ahead: {len(roots[0])}/{cfg.candidates} candidates valid, '
                           f'{result.evaluated} predictions, {result.value:.1f} pushes to go', t0,
-                          sub.change, predicted[i])
+                          sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]))
 
     def _predict(self, start, end) -> np.ndarray:
         """The FDE's (dx, dy, dyaw) for one push from the state of the current decision."""
@@ -269,14 +272,15 @@ class TwoStagePlanner:
         """The forward model of the look-ahead's first push: the FDE (oracle-model: the simulator)."""
         return predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area)
 
-    def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None):
+    def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
+              alternatives=None):
         if self._yaw is not None:
             if predicted is None:
                 predicted = self._predict(start, end)
             self._expected_turn = float(predicted[2])
         return Decision(stage, self.steps[stage], np.asarray(start, float), np.asarray(end, float),
                         err.position, err.orientation, err.ambiguous, False, OUTCOME_NONE, reason,
-                        err.dyaw, subgoal, predicted, time.perf_counter() - t0)
+                        err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives)
 
     def _end(self, err: GoalErrors | None, outcome: int, reason: str, t0) -> Decision:
         last = self.stage
