@@ -47,10 +47,12 @@ class Fuzzer:
         self.executor.add_node(self.node)
         self.pubs = {t: self.node.create_publisher(kind, t, LATCHED if t == '/push/camera_pose'
                                                    else RELIABLE) for t, (kind, _) in TOPICS.items()}
-        self.results, self.statuses, self.camera_poses = [], [], []
+        self.results, self.statuses, self.camera_poses, self.object_poses = [], [], [], []
         self.node.create_subscription(PushResult, '/push/result', self.results.append, RELIABLE)
         self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
         self.node.create_subscription(PoseStamped, '/push/camera_pose', self.camera_poses.append,
+                                      LATCHED)
+        self.node.create_subscription(PoseStamped, '/push/object_pose', self.object_poses.append,
                                       LATCHED)
         self.command_ids = set()
         self.clients = {}
@@ -153,10 +155,15 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     fuzzer.spin_until(lambda: False, 2.0)       # fresh masks with the true camera; fuzzed goals done
 
     start = fuzzer.true_pose()
+    # Goals are absolute in the planner's tracked frame (/push/object_pose): a turn of 90 deg from
+    # here is the tracked yaw now + 90 deg, as a user would compose it from the echoed pose.
+    assert fuzzer.spin_until(lambda: fuzzer.object_poses, 10.0), 'no /push/object_pose'
+    q = fuzzer.object_poses[-1].pose.orientation
+    target_yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) + math.pi / 2
     goal = PoseStamped()
     goal.header.frame_id = 'table'
     goal.pose.position.x, goal.pose.position.y = 0.06, 0.04
-    goal.pose.orientation.z, goal.pose.orientation.w = math.sin(math.pi / 4), math.cos(math.pi / 4)
+    goal.pose.orientation.z, goal.pose.orientation.w = math.sin(target_yaw / 2), math.cos(target_yaw / 2)
     last = max((s.goal_id for s in fuzzer.planner_statuses()), default=0)
     fuzzer.pubs['/push/goal'].publish(goal)
     assert fuzzer.spin_until(lambda: fuzzer.planner_statuses()[-1].goal_id > last, 30.0), \
