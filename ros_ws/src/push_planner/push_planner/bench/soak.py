@@ -71,7 +71,7 @@ class Soak:
         from push_msgs.msg import PlannerStatus
         from push_msgs.srv import GetGroundTruth, ResetEpisode
 
-        from push_perception.qos import RELIABLE
+        from push_perception.qos import LATCHED, RELIABLE
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('soak', context=self.context)
@@ -80,6 +80,8 @@ class Soak:
         self.statuses = []
         self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
         self.goals = self.node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
+        self.poses = []                 # /push/object_pose: goals are absolute in its frame
+        self.node.create_subscription(PoseStamped, '/push/object_pose', self.poses.append, LATCHED)
         self.reset_client = self.node.create_client(ResetEpisode, '/sim/reset')
         self.truth_client = self.node.create_client(GetGroundTruth, '/sim/ground_truth')
         self._types = PoseStamped, ResetEpisode, GetGroundTruth, PlannerStatus
@@ -119,7 +121,10 @@ class Soak:
         msg = PoseStamped()
         msg.header.frame_id = 'table'
         msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
-        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(goal.yaw / 2), math.cos(goal.yaw / 2)
+        assert self.spin_until(lambda: self.poses, 10.0), 'no /push/object_pose'
+        q = self.poses[-1].pose.orientation             # the turn, composed on the tracked yaw
+        target = 2 * math.atan2(q.z, q.w) + goal.yaw       # as a user would from the echoed pose
+        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(target / 2), math.cos(target / 2)
         last = max((s.goal_id for s in self.statuses), default=0)
         t0 = time.monotonic()
         self.goals.publish(msg)
@@ -153,7 +158,8 @@ def run(args) -> int:
     rng = np.random.default_rng(args.seed)
     episodes, first, before, trace = [], None, None, []
     try:
-        assert soak.spin_until(lambda: soak.goals.get_subscription_count() >= 2
+        assert soak.spin_until(lambda: soak.goals.get_subscription_count() >= 1      # the planner
+                               and soak.node.count_publishers('/push/pcom') >= 1       # the PPE
                                and soak.node.count_publishers('/push/object_state') >= 1, 120), 'graph not up'
         soak.spin_until(lambda: False, 3.0)
         pids = node_pids(bringup.pid)
