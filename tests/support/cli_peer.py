@@ -7,11 +7,12 @@ import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.action import ActionServer, CancelResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
 from push_msgs.action import PushToPose
 from push_msgs.srv import ResetEpisode
+from push_perception.spin import spin_until_shutdown
 
 
 class CliPeer(Node):
@@ -57,15 +58,7 @@ class CliPeer(Node):
 def main():
     rclpy.init()
     node = CliPeer()
-    executor = MultiThreadedExecutor(num_threads=8)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node, MultiThreadedExecutor(num_threads=8))
 
 
 if __name__ == '__main__':
