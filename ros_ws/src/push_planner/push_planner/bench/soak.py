@@ -20,12 +20,13 @@ import json
 import math
 import os
 import pathlib
-import signal
 import subprocess
 import sys
 import time
 
 import numpy as np
+
+from push_planner.nodes.bringup import stop_group
 
 NODES = ('sim', 'perception', 'ppe', 'planner')
 OBJECTS = ('arrow', 'u_block', 'j_hook', 'half_disk')
@@ -181,11 +182,7 @@ def run(args) -> int:
         after = {n: process_stats(p) for n, p in pids.items()} if alive else None
     finally:
         soak.close()
-        os.killpg(bringup.pid, signal.SIGINT)
-        try:
-            bringup.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(bringup.pid, signal.SIGKILL)
+        stop_group(bringup, 20.0)
     change = growth(before, after) if alive and before else None
     ok = alive and change is not None and all(c['rss_kb'] < MAX_GROWTH for c in change.values())
     report = {'episodes': len(episodes), 'reached': sum(e['reached'] for e in episodes),

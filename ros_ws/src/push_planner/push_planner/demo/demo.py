@@ -16,7 +16,6 @@ import json
 import math
 import os
 import pathlib
-import signal
 import subprocess
 import sys
 import threading
@@ -38,6 +37,7 @@ from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
+from push_planner.nodes.bringup import stop_group
 from push_planner.planning.goal import Goal, goal_mask, truth_errors
 from push_planner.planning.two_stage import PlannerConfig
 
@@ -224,11 +224,7 @@ def run(args) -> int:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
-        os.killpg(bringup.pid, signal.SIGINT)
-        try:
-            bringup.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            os.killpg(bringup.pid, signal.SIGKILL)
+        stop_group(bringup, 15.0)
 
 
 def main(argv=None) -> int:

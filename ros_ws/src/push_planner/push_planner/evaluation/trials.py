@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -31,6 +30,7 @@ from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
 from push_perception.transforms import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
 from push_planner.evaluation.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE, StepRecord,
                                              TrialRecord, pose_errors)
+from push_planner.nodes.bringup import stop_group
 from push_planner.planning.goal import Goal
 from push_sim.objects import ObjectSpec, sample_pcom
 
@@ -215,7 +215,7 @@ class RosTrialRunner:
     def close(self) -> None:
         """Stop the nodes (SIGINT, then SIGKILL) and shut down this runner's context."""
         for proc in self._procs.values():
-            _stop(proc)
+            stop_group(proc, 5.0)
         for log in self._logs.values():
             log.close()
         self.executor.shutdown()
@@ -340,19 +340,3 @@ class RosTrialRunner:
         o.x, o.y, o.z, o.w = quaternion_from_yaw(goal.yaw)
         self._goal_pub.publish(msg)
         self._goals_sent += 1
-
-
-def _stop(proc: subprocess.Popen, timeout: float = 5.0) -> None:
-    """SIGINT the process group, then SIGKILL it if it is still running after timeout s."""
-    if proc.poll() is not None:
-        return
-    for sig in (signal.SIGINT, signal.SIGKILL):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            proc.wait(timeout)
-            return
-        except subprocess.TimeoutExpired:
-            continue

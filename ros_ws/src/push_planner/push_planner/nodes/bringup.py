@@ -66,6 +66,22 @@ def stop_all(procs: list[subprocess.Popen], grace: float = 0.0, timeout: float =
             proc.wait()
 
 
+def stop_group(proc: subprocess.Popen, timeout: float) -> None:
+    """SIGINT the process group, then SIGKILL it if it is still running after timeout s."""
+    if proc.poll() is not None:
+        return
+    for sig in (signal.SIGINT, signal.SIGKILL):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--no-sim', action='store_true', help='leave the simulator out (real driver)')
