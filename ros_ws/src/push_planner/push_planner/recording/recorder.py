@@ -6,13 +6,14 @@
 Topics are found while it runs (a node started later is recorded from its first message on),
 subscribed with the QoS their publishers offer (latched ones too), and written as they arrive, in
 their serialized form (`raw=True`: nothing is converted). Ctrl-C (SIGINT) closes the bag and
-writes its metadata.yaml; the summary line gives each topic's message count.
+writes its metadata.yaml (further signals are ignored until it is closed); the summary line gives each topic's message count.
 """
 from __future__ import annotations
 
 import argparse
 import datetime
 import fnmatch
+import signal
 import sys
 from functools import partial
 
@@ -120,6 +121,10 @@ def main(argv=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        # `ros2 run` forwards the Ctrl-C its process group already got: a second SIGINT (or a
+        # SIGTERM) while the last chunk is compressed must not leave a bag without its summary.
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, signal.SIG_IGN)
         bag.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(bag.counts.items())) or 'no messages'
         print(f'record: wrote {bag.path} ({counts})', flush=True)
