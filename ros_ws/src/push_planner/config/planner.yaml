@@ -25,6 +25,17 @@ planner:
     # stage1_long_distance: 0.10      # m: "far" for stage 1
     # stage1_approach: 0.02           # m: stage-1 pushes start this far before the first contact
     # seed: 0                         # candidate sampling seed (reset for every goal)
+    # The full planner's fields (values of the `full` preset; `paper` has them off):
+    # track_yaw: true                 # orientation from the tracked yaw and the shape's detected symmetry
+    # stage1_lateral_offset: 0.005    # m: stage 1 also tries lines 1x and 2x this beside the PCOM
+    # stage2_search: lookahead        # lookahead | subgoal (the paper's one-step search)
+    # push_memory: true               # correct the FDE near this episode's pushes by what they did
+    # lookahead_depth: 3              # pushes per searched sequence
+    # lookahead_beam: 6               # nodes expanded per depth
+    # lookahead_branch: 48            # uniform pushes per expanded node
+    # lookahead_uniform_roots: 100    # uniform root pushes beside the sampled candidates
+    # lookahead_target_position: 0.025       # m: the look-ahead aims this far inside the goal region ...
+    # lookahead_target_orientation_deg: 5.0  # ... and this (deg)
     # result_timeout: 30.0            # s: the episode fails if a PushResult takes longer
     # frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
     # ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't

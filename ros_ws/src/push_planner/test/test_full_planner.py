@@ -129,12 +129,17 @@ class TranslatingFde(torch.nn.Module):
         return torch.cat([d, torch.zeros(len(d), 1)], 1)
 
 
-def test_search_prefers_the_push_toward_the_goal(camera):
+def _square_and_roots(camera, seed: int):
+    """A square at the origin, the start clearance, a generator and 200 uniform root pushes."""
     state = mask_state(polygon_mask(camera, place(SQUARE, 0.0, 0.0, 0.0)), camera)
     clearance = start_clearance(camera)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     starts, dirs = uniform_actions(state, 200, rng)
-    roots = project_candidates(state, starts, dirs, clearance=clearance)
+    return state, clearance, rng, project_candidates(state, starts, dirs, clearance=clearance)
+
+
+def test_search_prefers_the_push_toward_the_goal(camera):
+    state, clearance, rng, roots = _square_and_roots(camera, 0)
     goal = state.vcom + (0.08, 0.0)
     result, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
                                view_box(camera), rng, clearance)
@@ -146,6 +151,19 @@ def test_search_prefers_the_push_toward_the_goal(camera):
     blocked, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
                                 tight, rng, clearance)
     assert blocked.index < 0 or predicted[blocked.index, 0] < 0.018
+
+
+def test_search_breaks_ties_by_the_first_push_progress(camera):
+    """5 cm to go in 2-cm pushes: many first pushes reach the target in two; the one that heads
+    straight for the goal wins the tie, not the first candidate drawn."""
+    state, clearance, rng, roots = _square_and_roots(camera, 1)
+    goal = state.vcom + (0.05, 0.0)
+    result, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(depth=2),
+                               view_box(camera), rng, clearance)
+    assert result.value == 2.0
+    left = np.hypot(*(goal - state.vcom - predicted[:, :2]).T)
+    assert left[result.index] == pytest.approx(left.min())
+    assert np.sum(left < left[result.index] + 1e-9) < 0.2 * len(left)   # it was a real choice
 
 
 def test_presets_differ_only_in_the_new_fields():

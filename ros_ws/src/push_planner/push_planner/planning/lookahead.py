@@ -7,8 +7,11 @@ new contacts for the next push come from the same geometry as on a real mask
 uniformly, for the `random` variant); deeper ones uniformly around the rolled contour. Depth by
 depth the `beam` best nodes by cost-to-go are expanded with `branch` pushes each; a sequence
 is worth the number of pushes until it reaches the goal region (shrunk by `target_fraction`) or,
-if it does not within `depth`, `depth` plus the cost-to-go of its last node. The first push of
-the best sequence is executed and the search runs again on the next mask.
+if it does not within `depth`, `depth` plus the cost-to-go of its last node. Sequences that reach
+the region after the same number of pushes tie; the tie goes to the first push that leaves the
+smaller cost-to-go itself (`TIE_BREAK`), not to the first candidate drawn, which may well be a
+push that turns the object away. The first push of the best sequence is executed and the search
+runs again on the next mask.
 
 The cost-to-go counts pushes still needed for both errors together,
 sqrt((dp / per_push_translation)^2 + (dyaw / per_push_rotation)^2) beyond the target region, so
@@ -30,6 +33,8 @@ import numpy as np
 from push_perception.geometry import PUSH_FORWARD, MaskState
 from push_planner.planning.orientation import symmetric_error
 from push_planner.planning.stage2 import predict_changes, project_candidates, uniform_actions
+
+TIE_BREAK = 1e-3     # weight of a root push's own cost-to-go in its value: orders ties, nothing else
 
 
 @dataclass(frozen=True)
@@ -111,6 +116,7 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
     if not keep.any():
         return SearchResult(-1, math.inf, evaluated), predicted
     h = cost_to_go(nodes.error, cfg)
+    root_h = np.where(keep, h, 0.0)
     best = np.full(len(predicted), math.inf)
     best[keep] = np.where(h[keep] == 0.0, 1.0, cfg.depth + h[keep])
     frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam, state.area)
@@ -142,7 +148,7 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
         for r, v in zip(nodes.root[keep], value[keep]):
             best[r] = min(best[r], v)
         frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam, state.area)
-    ranking = np.argsort(best, kind='stable')
+    ranking = np.argsort(best + TIE_BREAK * root_h, kind='stable')
     ranking = ranking[np.isfinite(best[ranking])]
     index = int(ranking[0]) if len(ranking) else -1
     return SearchResult(index, float(best[index]) if index >= 0 else math.inf, evaluated, ranking), predicted

@@ -24,6 +24,7 @@ from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
 from push_planner.planning.lookahead import SearchConfig, search
 from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
+from push_planner.planning.push_memory import PushMemory
 from push_planner.planning.stage2 import SOURCES, candidate_pushes, choose_push, predict_changes
 from push_planner.planning.subgoal import make_subgoal
 
@@ -56,10 +57,12 @@ class PlannerConfig:
     stage1_lateral_offset: float = 0.0     # > 0: stage 1 also tries lines this far (and 2x) beside
                                            # the PCOM and takes the one the FDE says turns best (m)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
+    push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
     lookahead_depth: int = 3               # pushes per searched sequence
     lookahead_beam: int = 6                # nodes expanded per depth
     lookahead_branch: int = 48             # uniform pushes per expanded node
+    lookahead_uniform_roots: int = 0       # uniform root pushes added to the sampled candidates
     lookahead_target_position: float = 0.025     # m: the look-ahead aims this far inside ...
     lookahead_target_orientation_deg: float = 5.0  # ... and this (deg)
     seed: int = 0
@@ -74,6 +77,8 @@ class PlannerConfig:
                      'lookahead_beam', 'lookahead_branch'):
             if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
+        if int(self.lookahead_uniform_roots) < 0:
+            raise ValueError(f'lookahead_uniform_roots must be non-negative, got {self.lookahead_uniform_roots}')
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, float) and not (math.isfinite(v) and v >= 0):
@@ -121,6 +126,8 @@ class TwoStagePlanner:
         self.symmetry = 1
         self._yaw: YawTracker | None = None
         self._expected_turn = 0.0       # the FDE's predicted turn of the last push (yaw tracking)
+        self._memory: PushMemory | None = None
+        self._last_push: tuple | None = None   # (contact, direction, vcom, yaw, predicted) for the memory
         self._radius = 0.0
         self._state: MaskState | None = None
 
@@ -138,6 +145,8 @@ class TwoStagePlanner:
         if self.config.track_yaw:
             self.symmetry = symmetry_order(state)
             self._yaw = YawTracker(self.camera, mask, self.symmetry)
+            self._memory = PushMemory() if self.config.push_memory else None
+        self._last_push = None
         self.stage = STAGE_TRANSLATE
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
 
@@ -169,6 +178,7 @@ class TwoStagePlanner:
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
             self._expected_turn = 0.0
+            self._remember(state)
         err = self.errors(mask, state)
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
                           math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
@@ -214,7 +224,9 @@ class TwoStagePlanner:
             return None
         ends = np.stack([p.end for p in pushes])
         c = first_contacts(state.contour, state.normals, np.stack([p.start for p in pushes]), ends)
-        predicted = predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom, state.area)
+        predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
+                                                    state.area), c.point, ends - np.stack([p.start for p in pushes]),
+                                    state.vcom)
         turn_left = np.array([symmetric_error(err.dyaw - dyaw, self.symmetry) for dyaw in predicted[:, 2]])
         score = np.abs(turn_left) + np.where(c.touch, 0.0, np.inf)
         return pushes[int(np.argmin(score))]
@@ -240,6 +252,10 @@ class TwoStagePlanner:
         roots = candidate_pushes(self.cap, self.camera, mask, state, sub.mask, pcom, cfg.candidates,
                                  cfg.candidate_source, cfg.push_forward, self._rng, self._generator,
                                  self.clearance)
+        if cfg.lookahead_uniform_roots > 0:
+            extra = candidate_pushes(None, self.camera, mask, state, sub.mask, pcom, cfg.lookahead_uniform_roots,
+                                     'uniform', cfg.push_forward, self._rng, self._generator, self.clearance)
+            roots = tuple(np.concatenate([a, b]) for a, b in zip(roots, extra))
         if len(roots[0]) == 0:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}none of {cfg.candidates} '
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
@@ -259,25 +275,39 @@ class TwoStagePlanner:
                           f'{result.evaluated} predictions, {result.value:.1f} pushes to go', t0,
                           sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]))
 
-    def _predict(self, start, end) -> np.ndarray:
-        """The FDE's (dx, dy, dyaw) for one push from the state of the current decision."""
-        s = self._state
-        c = first_contacts(s.contour, s.normals, np.asarray(start, float)[None], np.asarray(end, float)[None])
-        if not c.touch[0]:
-            return np.zeros(3)
-        return predict_changes(self.fde, np.asarray(end, float)[None], c.point, c.normal, s.vcom,
-                               self._pcom, s.area)[0]
-
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
-        """The forward model of the look-ahead's first push: the FDE (oracle-model: the simulator)."""
-        return predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area)
+        """The forward model of the look-ahead's first push: the FDE, corrected by the push memory
+        (oracle-model: the simulator)."""
+        return self._corrected(predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area),
+                               contacts, np.asarray(ends) - np.asarray(starts), vcom)
+
+    def _corrected(self, predicted, contacts, directions, vcom) -> np.ndarray:
+        if self._memory is None:
+            return predicted
+        return self._memory.correct(predicted, contacts, directions, vcom, self._yaw.yaw)
+
+    def _remember(self, state: MaskState) -> None:
+        """The last push's residual into the memory, now that the mask shows what it did."""
+        if self._memory is not None and self._last_push is not None and state.valid:
+            contact, direction, vcom, yaw, predicted = self._last_push
+            observed = (*(np.asarray(state.vcom, float) - vcom), self._yaw.yaw - yaw)
+            self._memory.add(contact, direction, vcom, yaw, predicted, observed)
+        self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
               alternatives=None):
         if self._yaw is not None:
+            s = self._state
+            start, end = np.asarray(start, float), np.asarray(end, float)
+            c = first_contacts(s.contour, s.normals, start[None], end[None])
             if predicted is None:
-                predicted = self._predict(start, end)
+                predicted = (self._corrected(predict_changes(self.fde, end[None], c.point, c.normal, s.vcom,
+                                                             self._pcom, s.area), c.point, (end - start)[None],
+                                             s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
+            if c.touch[0]:
+                self._last_push = (c.point[0], end - start, np.asarray(s.vcom, float), self._yaw.yaw,
+                                   np.asarray(predicted, float))
         return Decision(stage, self.steps[stage], np.asarray(start, float), np.asarray(end, float),
                         err.position, err.orientation, err.ambiguous, False, OUTCOME_NONE, reason,
                         err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives)
