@@ -234,12 +234,18 @@ def _inside(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return (np.count_nonzero(crosses & (px < xi), axis=1) % 2) == 1
 
 
+_SCREEN_MARGIN = 1e-9          # m: the screens below keep everything this close to their bounds
+
+
 def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS) -> Contacts:
     """Where a disc of `radius` moving from each start to its end first touches the contour polygon.
 
     Exact for the polygon: the disc centre's path is intersected with the polygon grown by radius
     (edges offset outward, discs at vertices). A start that already overlaps gets travel 0 and the
-    closest contour point. Vectorised over pushes x contour edges.
+    closest contour point. Only the (push, edge) pairs whose edge reaches into the strip of
+    half-width radius around the push line are evaluated (a matrix product screens them), and
+    only starts near the polygon's bounding box are tested for overlap: the results are those of
+    evaluating every pair.
     """
     P = np.asarray(contour, dtype=float)
     nrm = np.asarray(normals, dtype=float)
@@ -251,48 +257,80 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     elen = np.maximum(np.linalg.norm(E, axis=1), 1e-12)
     u = E / elen[:, None]
     ne = np.stack([u[:, 1], -u[:, 0]], axis=1)
+    n_push, n_edge = len(S), len(P)
 
-    wx = S[:, None, 0] - P[None, :, 0]
-    wy = S[:, None, 1] - P[None, :, 1]
+    # Screen: signed offsets of the vertices from each push line; an edge can be met (as an offset
+    # edge or at its first vertex) only if its offsets reach into [-radius, radius].
+    h = np.column_stack([d, d[:, 1] * S[:, 0] - d[:, 0] * S[:, 1]]) @ np.stack([P[:, 1], -P[:, 0],
+                                                                                 np.ones(n_edge)])
+    bound = radius + _SCREEN_MARGIN
+    above, below = h > bound, h < -bound
+    outside = (above & np.roll(above, -1, axis=1)) | (below & np.roll(below, -1, axis=1))
+    r, j = np.divmod(np.flatnonzero(~outside), n_edge)
+    wx, wy = S[r, 0] - P[j, 0], S[r, 1] - P[j, 1]
+    dx, dy, nx, ny, ux, uy = d[r, 0], d[r, 1], ne[j, 0], ne[j, 1], u[j, 0], u[j, 1]
     # Edges offset outward by radius, entered from outside (d . ne < 0).
-    dn = d[:, None, 0] * ne[None, :, 0] + d[:, None, 1] * ne[None, :, 1]
-    wn = wx * ne[None, :, 0] + wy * ne[None, :, 1]
+    dn = dx * nx + dy * ny
+    wn = wx * nx + wy * ny
     with np.errstate(divide='ignore', invalid='ignore'):
         s_edge = (radius - wn) / dn
-        te = ((wx + s_edge * d[:, None, 0]) * u[None, :, 0] + (wy + s_edge * d[:, None, 1]) * u[None, :, 1]) / elen
+        te = ((wx + s_edge * dx) * ux + (wy + s_edge * dy) * uy) / elen[j]
     s_edge = np.where((dn < -1e-12) & (s_edge >= 0) & (te >= 0) & (te <= 1), s_edge, np.inf)
     # Discs at the vertices.
-    b = wx * d[:, None, 0] + wy * d[:, None, 1]
+    b = wx * dx + wy * dy
     disc = b * b - (wx * wx + wy * wy - radius * radius)
     s_vert = -b - np.sqrt(np.maximum(disc, 0.0))
-    s_vert = np.where((disc >= 0) & (s_vert >= 0) & (length[:, None] > 0), s_vert, np.inf)
+    s_vert = np.where((disc >= 0) & (s_vert >= 0) & (length[r] > 0), s_vert, np.inf)
 
-    rows = np.arange(len(S))
-    ie, iv = np.argmin(s_edge, axis=1), np.argmin(s_vert, axis=1)
-    se, sv = s_edge[rows, ie], s_vert[rows, iv]
+    se, first_e = _first_minima(s_edge, r, n_push)
+    sv, first_v = _first_minima(s_vert, r, n_push)
+    ie, iv = np.zeros(n_push, dtype=np.intp), np.zeros(n_push, dtype=np.intp)
+    ie[r[first_e]], iv[r[first_v]] = j[first_e], j[first_v]
+    t_edge = np.zeros(n_push)
+    t_edge[r[first_e]] = np.clip(te[first_e], 0, 1)
     use_edge = se <= sv
     travel = np.where(use_edge, se, sv)
-    t_edge = np.clip(te[rows, ie], 0, 1)
     se = np.where(np.isfinite(se), se, 0.0)
     point = np.where(use_edge[:, None], S + se[:, None] * d - radius * ne[ie], P[iv])
     normal = np.where(use_edge[:, None], _interp_normals(nrm, ie, t_edge), nrm[iv])
 
-    # Starts that already overlap the object: closest contour point, travel 0.
-    tc = np.clip((wx * u[None, :, 0] + wy * u[None, :, 1]) / elen, 0, 1)
-    cx, cy = P[None, :, 0] + tc * E[None, :, 0], P[None, :, 1] + tc * E[None, :, 1]
-    dist2 = (S[:, None, 0] - cx) ** 2 + (S[:, None, 1] - cy) ** 2
-    ic = np.argmin(dist2, axis=1)
-    overlaps = (dist2[rows, ic] < radius * radius) | _inside(S, P)
-    if overlaps.any():
-        travel[overlaps] = 0.0
-        point[overlaps] = np.stack([cx[rows, ic], cy[rows, ic]], axis=1)[overlaps]
-        normal[overlaps] = _interp_normals(nrm, ic, tc[rows, ic])[overlaps]
+    overlaps = np.zeros(n_push, dtype=bool)
+    near = np.flatnonzero(np.all((S >= P.min(axis=0) - bound) & (S <= P.max(axis=0) + bound), axis=1))
+    if len(near):
+        o, i_c, t_c, c_pt = _start_overlaps(P, E, elen, u, S[near], radius)
+        overlaps[near] = o
+        hit = near[o]
+        travel[hit] = 0.0
+        point[hit] = c_pt[o]
+        normal[hit] = _interp_normals(nrm, i_c[o], t_c[o])
 
     touch = travel <= length
     point[~touch] = np.nan
     normal[~touch] = np.nan
     travel[~touch] = np.inf
     return Contacts(touch, point, normal, travel, overlaps)
+
+
+def _first_minima(values: np.ndarray, rows: np.ndarray, n_rows: int) -> tuple[np.ndarray, np.ndarray]:
+    """(per row the smallest of its values, inf if it has none; the positions in `values` of each
+    row's first smallest one) for values grouped by row in column order (np.argmin's choice)."""
+    best = np.full(n_rows, np.inf)
+    np.minimum.at(best, rows, values)
+    at = np.flatnonzero(values == best[rows])
+    return best, at[np.r_[True, rows[at[1:]] != rows[at[:-1]]]] if len(at) else at
+
+
+def _start_overlaps(P, E, elen, u, S, radius: float):
+    """(overlaps (N,), closest edge (N,), its parameter (N,), closest contour point (N,2)) of starts S."""
+    wx = S[:, None, 0] - P[None, :, 0]
+    wy = S[:, None, 1] - P[None, :, 1]
+    tc = np.clip((wx * u[None, :, 0] + wy * u[None, :, 1]) / elen, 0, 1)
+    cx, cy = P[None, :, 0] + tc * E[None, :, 0], P[None, :, 1] + tc * E[None, :, 1]
+    dist2 = (S[:, None, 0] - cx) ** 2 + (S[:, None, 1] - cy) ** 2
+    rows = np.arange(len(S))
+    ic = np.argmin(dist2, axis=1)
+    overlaps = (dist2[rows, ic] < radius * radius) | _inside(S, P)
+    return overlaps, ic, tc[rows, ic], np.stack([cx[rows, ic], cy[rows, ic]], axis=1)
 
 
 def push_end(start, direction, contour, normals, forward: float = PUSH_FORWARD,
