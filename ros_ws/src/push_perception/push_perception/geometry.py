@@ -355,19 +355,24 @@ def clear_starts(contour, starts, directions, clearance: float, step: float = 0.
 
     A start just outside a mask can still be close to the real object where the mask cuts a thin
     corner; backing off along the push line keeps the push the same. (N,2); NaN rows where
-    max_back is not enough.
+    max_back is not enough. Squared distances from a matrix product screen the starts; only those
+    within clearance (plus a margin far above its rounding) are measured point by point.
     """
     P = np.asarray(contour, dtype=float)
     out = np.atleast_2d(np.asarray(starts, dtype=float)).copy()
     d = np.atleast_2d(np.asarray(directions, dtype=float))
     d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-    close = np.ones(len(out), dtype=bool)
+    centre = P.mean(axis=0)
+    Pc = P - centre
+    p2 = (Pc ** 2).sum(axis=1)
+    screen = (clearance + _SCREEN_MARGIN) ** 2
+    close = np.flatnonzero(np.ones(len(out), dtype=bool))
     for _ in range(int(round(max_back / step)) + 1):
-        gap = np.sqrt(((out[close, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
-        idx = np.flatnonzero(close)[gap < clearance]
-        close[:] = False
-        close[idx] = True
-        if not close.any():
+        x = out[close] - centre
+        near = close[((x ** 2).sum(axis=1)[:, None] - 2.0 * (x @ Pc.T) + p2).min(axis=1) < screen]
+        gap = np.sqrt(((out[near, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
+        close = near[gap < clearance]
+        if not len(close):
             return out
         out[close] -= step * d[close]
     out[close] = np.nan
