@@ -142,3 +142,49 @@ def test_uniform_nll_is_log_box_volume_in_cm():
     lo, hi = np.full(4, -0.1), np.full(4, 0.1)
     assert uniform_nll(np.zeros((5, 4)), lo, hi) == pytest.approx(4 * math.log(20.0))
     assert uniform_nll(np.full((1, 4), 0.2), lo, hi) == math.inf
+
+
+def _encoder_with_statistics(seed):
+    """A MaskEncoder whose BatchNorms carry non-trivial eval statistics and affine weights."""
+    torch.manual_seed(seed)
+    enc = MaskEncoder().eval()
+    with torch.no_grad():
+        for bn in (m for m in enc.modules() if isinstance(m, torch.nn.BatchNorm2d)):
+            bn.running_mean.uniform_(-0.5, 0.5)
+            bn.running_var.uniform_(0.2, 3.0)
+            bn.weight.uniform_(0.5, 1.5)
+            bn.bias.uniform_(-0.3, 0.3)
+    return enc
+
+
+def test_fused_encoder_equals_the_encoder_within_float_rounding():
+    enc = _encoder_with_statistics(0)
+    masks = _masks(6, seed=4)
+    with torch.no_grad():
+        ref = enc(tile_masks(masks))
+    fast = enc.fused()(masks)
+    assert ref.abs().max() > 0.1
+    torch.testing.assert_close(fast, ref, rtol=0, atol=1e-5 * float(ref.abs().max()))
+
+
+def test_fused_encoder_follows_new_weights():
+    enc = MaskEncoder().eval()
+    before = enc.fused()
+    assert enc.fused() is before                       # cached while the weights stay
+    enc.load_state_dict(_encoder_with_statistics(1).state_dict())
+    masks = _masks(2, seed=5)
+    with torch.no_grad():
+        ref = enc(tile_masks(masks))
+    assert enc.fused() is not before
+    torch.testing.assert_close(enc.fused()(masks), ref, rtol=0, atol=1e-5 * float(ref.abs().max()))
+
+
+def test_cap_samples_from_the_fused_encoder_as_from_the_encoder():
+    cap = CAP().eval()
+    cap.encoder.load_state_dict(_encoder_with_statistics(2).state_dict())
+    crop, goal = _masks(1, seed=6)[0].numpy(), _masks(1, seed=7)[0].numpy()
+    fast = cap.sample(crop, goal, [0.005, 0.0], 200, torch.Generator().manual_seed(3))
+    feats = cap.encode(torch.as_tensor(np.stack([crop, goal])))
+    ref = cap.sample_from_features(feats[:1], feats[1:], torch.tensor([[0.005, 0.0]]), 200,
+                                   torch.Generator().manual_seed(3))
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-6)
