@@ -364,12 +364,14 @@ def clear_starts(contour, starts, directions, clearance: float, step: float = 0.
     d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
     centre = P.mean(axis=0)
     Pc = P - centre
-    p2 = (Pc ** 2).sum(axis=1)
+    # |x - p|^2 = [x, |x|^2, 1] . [-2 p, 1, |p|^2], with x and p relative to the contour's centre
+    to_points = np.vstack([-2.0 * Pc.T, np.ones(len(P)), (Pc * Pc) @ np.ones(2)])
     screen = (clearance + _SCREEN_MARGIN) ** 2
-    close = np.flatnonzero(np.ones(len(out), dtype=bool))
+    close = np.arange(len(out))
     for _ in range(int(round(max_back / step)) + 1):
         x = out[close] - centre
-        near = close[((x ** 2).sum(axis=1)[:, None] - 2.0 * (x @ Pc.T) + p2).min(axis=1) < screen]
+        lifted = np.column_stack([x, x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1], np.ones(len(x))])
+        near = close[(lifted @ to_points).min(axis=1) < screen]
         gap = np.sqrt(((out[near, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
         close = near[gap < clearance]
         if not len(close):
