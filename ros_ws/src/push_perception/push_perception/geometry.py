@@ -450,8 +450,12 @@ def _rotation_ious(crop_a: np.ndarray, crop_b: np.ndarray, resolution: float, an
     cs, sn = np.cos(angles)[:, None], np.sin(angles)[:, None]
     j = np.rint(cs * x - sn * y + c).astype(np.intp)
     i = np.rint(c - (sn * x + cs * y)).astype(np.intp)
-    ok = (i >= 0) & (i < n) & (j >= 0) & (j < n)
-    hits = np.count_nonzero(b[np.where(ok, i, 0), np.where(ok, j, 0)] & ok, axis=1)
+    # b inside a border of zeros wide enough for any rotated cell: no bounds test per cell
+    m = int(np.ceil(c * (np.sqrt(2.0) - 1.0))) + 2
+    width = n + 2 * m
+    padded = np.zeros((width, width), dtype=bool)
+    padded[m:m + n, m:m + n] = b
+    hits = np.count_nonzero(padded.ravel()[i * width + (j + m * (width + 1))], axis=1)
     return hits / np.maximum(na + nb - hits, 1)
 
 

@@ -1,10 +1,11 @@
-"""The screened first_contacts and clear_starts give exactly what evaluating every pair gives."""
+"""The fast paths of the geometry give exactly what the plain algorithms give: first_contacts and
+clear_starts screened, rotation IoUs without a bounds test per cell."""
 import numpy as np
 import pytest
 
 from perception_synthetic import L_SHAPE, RECT, TRIANGLE, camera, place, polygon_mask
 from push_perception.contract import PUSHER_RADIUS
-from push_perception.geometry import clear_starts, first_contacts, mask_state
+from push_perception.geometry import _rotation_ious, clear_starts, first_contacts, mask_state
 
 CAM = camera()
 THIN = np.array([[-0.06, -0.004], [0.06, -0.004], [0.06, 0.004], [-0.06, 0.004]])
@@ -109,3 +110,27 @@ def test_screened_clear_starts_equal_the_dense_reference(shape):
     for clearance in (0.006, 0.012, 0.03):
         got = clear_starts(state.contour, starts, dirs, clearance)
         np.testing.assert_array_equal(got, dense_clear_starts(state.contour, starts, dirs, clearance))
+
+
+def bounded_rotation_ious(crop_a, crop_b, angles):
+    """Reference: every rotated cell of a tested against the bounds of b."""
+    n = crop_a.shape[0]
+    c = (n - 1) / 2.0
+    ia, ja = np.nonzero(crop_a)
+    b = crop_b > 0
+    x, y = ja - c, c - ia
+    cs, sn = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    j = np.rint(cs * x - sn * y + c).astype(np.intp)
+    i = np.rint(c - (sn * x + cs * y)).astype(np.intp)
+    ok = (i >= 0) & (i < n) & (j >= 0) & (j < n)
+    hits = np.count_nonzero(b[np.where(ok, i, 0), np.where(ok, j, 0)] & ok, axis=1)
+    return hits / np.maximum(len(ia) + int(b.sum()) - hits, 1)
+
+
+@pytest.mark.parametrize('n', [9, 40, 71])
+def test_rotation_ious_equal_the_bounded_reference(n):
+    rng = np.random.default_rng(n)
+    crop_a, crop_b = rng.random((n, n)) < 0.5, rng.random((n, n)) < 0.4   # cells up to the corners
+    angles = rng.uniform(-np.pi, np.pi, 50)
+    np.testing.assert_array_equal(_rotation_ious(crop_a, crop_b, 0.001, angles),
+                                  bounded_rotation_ious(crop_a, crop_b, angles))
