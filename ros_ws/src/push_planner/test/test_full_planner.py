@@ -49,6 +49,15 @@ def test_symmetric_error_is_the_smallest_equivalent_turn():
     assert symmetric_error(2.5, CONTINUOUS) == 0.0
 
 
+@pytest.mark.parametrize('order', [CONTINUOUS, 1, 2, 3, 4, 7])
+def test_symmetric_error_of_an_array_is_that_of_each_element(order):
+    errors = np.concatenate([np.random.default_rng(order).uniform(-9.0, 9.0, 300),
+                             np.pi * np.arange(-4, 5) / max(order, 1)])     # on period boundaries
+    out = symmetric_error(errors, order)
+    assert isinstance(out, np.ndarray) and out.shape == errors.shape
+    np.testing.assert_array_equal(out, [symmetric_error(e, order) for e in errors])
+
+
 def test_yaw_tracker_follows_a_box_past_its_symmetric_match(camera):
     """Turned 20 deg per step to 200 deg: the tracker keeps the true yaw, never the 180-deg twin."""
     first = polygon_mask(camera, place(BOX, 0.0, 0.0, 0.0))

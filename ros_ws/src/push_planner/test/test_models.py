@@ -157,29 +157,16 @@ def _encoder_with_statistics(seed):
     return enc
 
 
-def test_fused_encoder_equals_the_encoder_within_float_rounding():
+def test_frozen_encoder_pass_is_the_eval_forward_bit_for_bit():
     enc = _encoder_with_statistics(0)
     masks = _masks(6, seed=4)
     with torch.no_grad():
         ref = enc(tile_masks(masks))
-    fast = enc.fused()(masks)
     assert ref.abs().max() > 0.1
-    torch.testing.assert_close(fast, ref, rtol=0, atol=1e-5 * float(ref.abs().max()))
+    assert torch.equal(enc.frozen(masks), ref)
 
 
-def test_fused_encoder_follows_new_weights():
-    enc = MaskEncoder().eval()
-    before = enc.fused()
-    assert enc.fused() is before                       # cached while the weights stay
-    enc.load_state_dict(_encoder_with_statistics(1).state_dict())
-    masks = _masks(2, seed=5)
-    with torch.no_grad():
-        ref = enc(tile_masks(masks))
-    assert enc.fused() is not before
-    torch.testing.assert_close(enc.fused()(masks), ref, rtol=0, atol=1e-5 * float(ref.abs().max()))
-
-
-def test_cap_samples_from_the_fused_encoder_as_from_the_encoder():
+def test_cap_samples_through_the_frozen_pass_as_through_encode():
     cap = CAP().eval()
     cap.encoder.load_state_dict(_encoder_with_statistics(2).state_dict())
     crop, goal = _masks(1, seed=6)[0].numpy(), _masks(1, seed=7)[0].numpy()
@@ -187,4 +174,4 @@ def test_cap_samples_from_the_fused_encoder_as_from_the_encoder():
     feats = cap.encode(torch.as_tensor(np.stack([crop, goal])))
     ref = cap.sample_from_features(feats[:1], feats[1:], torch.tensor([[0.005, 0.0]]), 200,
                                    torch.Generator().manual_seed(3))
-    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(fast, ref)

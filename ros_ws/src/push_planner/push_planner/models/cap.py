@@ -85,9 +85,9 @@ class CAP(nn.Module):
     def sample(self, crop, goal_crop, pcom_rel, n: int,
                generator: torch.Generator | None = None) -> np.ndarray:
         """crop, goal_crop (64, 64) centred at the VCOM, pcom_rel (2,) m -> (n, 4) m actions
-        (x_s, y_s, x_e, y_e) relative to the VCOM. The crops go through the fused encoder."""
+        (x_s, y_s, x_e, y_e) relative to the VCOM."""
         masks = torch.as_tensor(np.stack([crop, goal_crop]).astype(np.float32))
-        feats = self.encoder.fused()(masks)
+        feats = self.encoder.frozen(masks)
         pcom = torch.as_tensor(np.asarray(pcom_rel, np.float32))[None]
         return self.sample_from_features(feats[:1], feats[1:], pcom, n, generator)
 

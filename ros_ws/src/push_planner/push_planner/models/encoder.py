@@ -3,8 +3,7 @@
 ImageNet weights cannot be fetched here, so the encoder learns on our own 64 x 64 crops: a conv
 stem and three strided residual blocks map a mask tiled to 3 channels (as the paper tiles masks
 for its ResNet) to a 128-d code; a transposed-conv decoder reconstructs the mask (BCE loss).
-`MaskEncoder.fused()` is the same encoder for inference with each BatchNorm folded into its
-convolution (eval statistics), the stem reading the mask as one channel.
+`MaskEncoder.frozen` is its eval-mode forward pass for inference, bit for bit the same.
 """
 from __future__ import annotations
 
@@ -47,64 +46,23 @@ class MaskEncoder(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.project(self.features(x).flatten(1))
 
-    def fused(self) -> 'FusedMaskEncoder':
-        """The eval-mode encoder with BatchNorm folded in; rebuilt after a weight or statistic
-        changes in place (load_state_dict, an optimiser step)."""
-        if getattr(self, '_fused_tensors', None) is None:
-            self._fused_tensors = (*self.parameters(), *self.buffers())
-        key = tuple(t._version for t in self._fused_tensors)
-        if getattr(self, '_fused_key', None) != key:
-            self._fused, self._fused_key = FusedMaskEncoder(self), key
-        return self._fused
-
-
-def _fold(conv: nn.Conv2d, bn: nn.BatchNorm2d) -> tuple[torch.Tensor, torch.Tensor]:
-    """(weight, bias) in float64 of the convolution followed by the eval-mode BatchNorm."""
-    scale = bn.weight.double() / torch.sqrt(bn.running_var.double() + bn.eps)
-    bias = (bn.bias.double() - bn.running_mean.double() * scale)
-    if conv.bias is not None:
-        bias = bias + conv.bias.double() * scale
-    return conv.weight.double() * scale[:, None, None, None], bias
-
-
-class FusedMaskEncoder:
-    """Inference-only MaskEncoder: conv + BatchNorm as one convolution, folded in float64 and cast
-    to float32; the stem's weights summed over the three tiled channels, so it reads (B, 64, 64)
-    masks directly. Equal to the eval-mode MaskEncoder on tiled masks up to float32 rounding.
-    Its convolutions run without oneDNN: at these sizes (2 crops, <= 64 channels) oneDNN's
-    per-call overhead costs more than the arithmetic."""
-
-    def __init__(self, encoder: MaskEncoder):
-        with torch.no_grad():
-            f = encoder.features
-            w, b = _fold(f[0], f[1])
-            self._stem = (w.sum(1, keepdim=True).float(), b.float(), f[0].stride, f[0].padding)
-            self._blocks = [tuple(self._conv(conv, bn) for conv, bn in
-                                  ((blk.body[0], blk.body[1]), (blk.body[3], blk.body[4]),
-                                   (blk.skip[0], blk.skip[1]))) for blk in f[3:]]
-            self._project = (encoder.project.weight.detach().clone(), encoder.project.bias.detach().clone())
-
-    @staticmethod
-    def _conv(conv: nn.Conv2d, bn: nn.BatchNorm2d) -> tuple:
-        w, b = _fold(conv, bn)
-        return w.float(), b.float(), conv.stride, conv.padding
-
-    @staticmethod
-    def _apply(x: torch.Tensor, conv: tuple) -> torch.Tensor:
-        return nn.functional.conv2d(x, conv[0], conv[1], conv[2], conv[3])
-
     @torch.inference_mode()
-    def __call__(self, masks: torch.Tensor) -> torch.Tensor:
-        """(B, 64, 64) bool/{0,1} masks -> (B, code) features."""
-        onednn = torch.backends.mkldnn.enabled
-        torch.backends.mkldnn.enabled = False
-        try:
-            y = torch.relu(self._apply(masks.float()[:, None], self._stem))
-            for first, second, skip in self._blocks:
-                y = torch.relu(self._apply(torch.relu(self._apply(y, first)), second) + self._apply(y, skip))
-        finally:
-            torch.backends.mkldnn.enabled = onednn
-        return nn.functional.linear(y.flatten(1), *self._project)
+    def frozen(self, masks: torch.Tensor) -> torch.Tensor:
+        """(B, 64, 64) masks -> (B, code): forward(tile_masks(masks)) in eval mode, bit for bit,
+        through the functional operations (without the modules' per-call overhead)."""
+        f = self.features
+        y = torch.relu(_conv_bn(tile_masks(masks), f[0], f[1]))
+        for block in f[3:]:
+            body, skip = block.body, block.skip
+            y = torch.relu(_conv_bn(torch.relu(_conv_bn(y, body[0], body[1])), body[3], body[4])
+                           + _conv_bn(y, skip[0], skip[1]))
+        return nn.functional.linear(y.flatten(1), self.project.weight, self.project.bias)
+
+
+def _conv_bn(x: torch.Tensor, conv: nn.Conv2d, bn: nn.BatchNorm2d) -> torch.Tensor:
+    """conv then the eval-mode bn, as their modules compute them."""
+    y = nn.functional.conv2d(x, conv.weight, conv.bias, conv.stride, conv.padding)
+    return nn.functional.batch_norm(y, bn.running_mean, bn.running_var, bn.weight, bn.bias, False, 0.0, bn.eps)
 
 
 class MaskAutoencoder(nn.Module):

@@ -128,7 +128,7 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
         rows = np.concatenate([np.full(len(g[1]), g[0]) for g in grown])
         pred = predict_changes(fde, np.concatenate([g[1] for g in grown]),
                                np.concatenate([g[2] for g in grown]), np.concatenate([g[3] for g in grown]),
-                               np.stack([frontier.states[r].vcom for r in rows]), frontier.pcom[rows],
+                               np.stack([st.vcom for st in frontier.states])[rows], frontier.pcom[rows],
                                state.area)
         evaluated += len(pred)
         nodes = _concat([_children((frontier.states[i].contour, frontier.states[i].normals,
@@ -139,8 +139,7 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
         keep = _in_view(nodes.vcom, radius, view)
         h = cost_to_go(nodes.error, cfg)
         value = np.where(h == 0.0, float(level), cfg.depth + h)
-        for r, v in zip(nodes.root[keep], value[keep]):
-            best[r] = min(best[r], v)
+        np.fmin.at(best, nodes.root[keep], value[keep])
         frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam, state.area)
     ranking = np.argsort(best, kind='stable')
     ranking = ranking[np.isfinite(best[ranking])]
@@ -157,7 +156,7 @@ def _children(parent: tuple, pcom, changes, goal_xy, yaw_errors, order, roots) -
     new_pcom = np.stack([c * rel_p[0] - s * rel_p[1], s * rel_p[0] + c * rel_p[1]], 1) + new_vcom
     err = np.empty((len(changes), 3))
     err[:, :2] = goal_xy - new_vcom
-    err[:, 2] = [symmetric_error(y - d, order) for y, d in zip(yaw_errors, changes[:, 2])]
+    err[:, 2] = symmetric_error(yaw_errors - changes[:, 2], order)
     return _Nodes([parent] * len(changes), changes, new_vcom, new_pcom, err, np.asarray(roots))
 
 

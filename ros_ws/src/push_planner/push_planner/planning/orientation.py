@@ -75,8 +75,14 @@ def symmetry_order(state: MaskState, threshold: float = SYMMETRY_IOU,
     return 1
 
 
-def symmetric_error(error: float, order: int) -> float:
-    """A yaw error (rad) reduced modulo the symmetry: the smallest equivalent turn (0 if continuous)."""
+def symmetric_error(error, order: int):
+    """A yaw error (rad) reduced modulo the symmetry: the smallest equivalent turn (0 if continuous).
+    A float for a scalar, an array (elementwise the same) for an array."""
+    if np.ndim(error):
+        if order == CONTINUOUS:
+            return np.zeros(np.shape(error))
+        period = 2.0 * math.pi / order
+        return (np.asarray(error, float) + period / 2.0) % period - period / 2.0
     if order == CONTINUOUS:
         return 0.0
     period = 2.0 * math.pi / order
