@@ -17,6 +17,7 @@ BENCHMARKS = [
     'push_sim.bench_datagen',
     'push_planner.bench.bench_models',
     'push_planner.bench.bench_planner',
+    'push_planner.bench.bench_decision_parts',
     'push_planner.bench.bench_eval',
 ]
 

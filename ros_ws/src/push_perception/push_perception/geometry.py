@@ -261,11 +261,12 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
 
     # Screen: signed offsets of the vertices from each push line; an edge can be met (as an offset
     # edge or at its first vertex) only if its offsets reach into [-radius, radius].
-    h = np.column_stack([d, d[:, 1] * S[:, 0] - d[:, 0] * S[:, 1]]) @ np.stack([P[:, 1], -P[:, 0],
-                                                                                 np.ones(n_edge)])
+    closed = np.vstack([P, P[:1]])
+    h = np.column_stack([d, d[:, 1] * S[:, 0] - d[:, 0] * S[:, 1]]) @ np.stack(
+        [closed[:, 1], -closed[:, 0], np.ones(n_edge + 1)])
     bound = radius + _SCREEN_MARGIN
     above, below = h > bound, h < -bound
-    outside = (above & np.roll(above, -1, axis=1)) | (below & np.roll(below, -1, axis=1))
+    outside = (above[:, :-1] & above[:, 1:]) | (below[:, :-1] & below[:, 1:])
     r, j = np.divmod(np.flatnonzero(~outside), n_edge)
     wx, wy = S[r, 0] - P[j, 0], S[r, 1] - P[j, 1]
     dx, dy, nx, ny, ux, uy = d[r, 0], d[r, 1], ne[j, 0], ne[j, 1], u[j, 0], u[j, 1]
@@ -317,7 +318,9 @@ def _first_minima(values: np.ndarray, rows: np.ndarray, n_rows: int) -> tuple[np
     best = np.full(n_rows, np.inf)
     np.minimum.at(best, rows, values)
     at = np.flatnonzero(values == best[rows])
-    return best, at[np.r_[True, rows[at[1:]] != rows[at[:-1]]]] if len(at) else at
+    first = np.ones(len(at), dtype=bool)
+    first[1:] = rows[at[1:]] != rows[at[:-1]]
+    return best, at[first]
 
 
 def _start_overlaps(P, E, elen, u, S, radius: float):

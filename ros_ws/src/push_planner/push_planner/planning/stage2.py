@@ -84,9 +84,9 @@ def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndar
     travel = np.where(c.touch, c.travel, np.nan)[:, None]
     starts, ends = far + (travel - approach) * d, far + (travel + forward) * d
     starts = clear_starts(state.contour, starts, d, clearance)
-    incidence = -(d * np.nan_to_num(c.normal)).sum(1)
+    incidence = -(d * c.normal).sum(1)             # NaN where the line misses: dropped by touch
     ok = (c.touch & (incidence >= min_incidence) & np.all(np.isfinite(starts), axis=1)
-          & np.all(np.abs(np.nan_to_num(np.concatenate([starts, ends], axis=1), nan=1e9)) <= workspace, axis=1))
+          & np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1))
     return starts[ok], ends[ok], c.point[ok], c.normal[ok]
 
 
