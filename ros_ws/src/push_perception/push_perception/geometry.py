@@ -268,8 +268,9 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     above, below = h > bound, h < -bound
     outside = (above[:, :-1] & above[:, 1:]) | (below[:, :-1] & below[:, 1:])
     r, j = np.divmod(np.flatnonzero(~outside), n_edge)
-    wx, wy = S[r, 0] - P[j, 0], S[r, 1] - P[j, 1]
-    dx, dy, nx, ny, ux, uy = d[r, 0], d[r, 1], ne[j, 0], ne[j, 1], u[j, 0], u[j, 1]
+    (sx, sy, dx, dy), (px, py, nx, ny, ux, uy) = np.vstack([S.T, d.T]), np.vstack([P.T, ne.T, u.T])
+    wx, wy = sx[r] - px[j], sy[r] - py[j]              # gathers from 1-D columns: faster
+    dx, dy, nx, ny, ux, uy = dx[r], dy[r], nx[j], ny[j], ux[j], uy[j]
     # Edges offset outward by radius, entered from outside (d . ne < 0).
     dn = dx * nx + dy * ny
     wn = wx * nx + wy * ny
