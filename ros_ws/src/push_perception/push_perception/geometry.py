@@ -359,8 +359,8 @@ def clear_starts(contour, starts, directions, clearance: float, step: float = 0.
 
     A start just outside a mask can still be close to the real object where the mask cuts a thin
     corner; backing off along the push line keeps the push the same. (N,2); NaN rows where
-    max_back is not enough. Squared distances from a matrix product screen the starts; only those
-    within clearance (plus a margin far above its rounding) are measured point by point.
+    max_back is not enough. Squared distances from a matrix product screen the starts first; only
+    those within clearance (plus a margin far above its rounding) are measured point by point.
     """
     P = np.asarray(contour, dtype=float)
     out = np.atleast_2d(np.asarray(starts, dtype=float)).copy()
@@ -370,14 +370,12 @@ def clear_starts(contour, starts, directions, clearance: float, step: float = 0.
     Pc = P - centre
     # |x - p|^2 = [x, |x|^2, 1] . [-2 p, 1, |p|^2], with x and p relative to the contour's centre
     to_points = np.vstack([-2.0 * Pc.T, np.ones(len(P)), (Pc * Pc) @ np.ones(2)])
-    screen = (clearance + _SCREEN_MARGIN) ** 2
-    close = np.arange(len(out))
+    x = out - centre
+    lifted = np.column_stack([x, x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1], np.ones(len(x))])
+    close = np.flatnonzero((lifted @ to_points).min(axis=1) < (clearance + _SCREEN_MARGIN) ** 2)
     for _ in range(int(round(max_back / step)) + 1):
-        x = out[close] - centre
-        lifted = np.column_stack([x, x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1], np.ones(len(x))])
-        near = close[(lifted @ to_points).min(axis=1) < screen]
-        gap = np.sqrt(((out[near, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
-        close = near[gap < clearance]
+        gap = np.sqrt(((out[close, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
+        close = close[gap < clearance]
         if not len(close):
             return out
         out[close] -= step * d[close]

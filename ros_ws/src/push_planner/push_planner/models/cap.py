@@ -81,7 +81,7 @@ class CAP(nn.Module):
         eps = torch.randn(n, ACTION_DIM, generator=generator)
         return ((mu[0, k] + sigma[0, k] * eps) / CM).numpy()
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def sample(self, crop, goal_crop, pcom_rel, n: int,
                generator: torch.Generator | None = None) -> np.ndarray:
         """crop, goal_crop (64, 64) centred at the VCOM, pcom_rel (2,) m -> (n, 4) m actions

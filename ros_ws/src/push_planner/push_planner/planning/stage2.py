@@ -90,7 +90,7 @@ def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndar
     return starts[ok], ends[ok], c.point[ok], c.normal[ok]
 
 
-@torch.no_grad()
+@torch.inference_mode()
 def predict_changes(fde, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
     """(N,3) FDE predictions (dx, dy, dyaw) of the pushes."""
     feats = fde_features(ends, contacts, normals, vcom, pcom, area)
