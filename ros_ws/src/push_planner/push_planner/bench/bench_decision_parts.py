@@ -5,7 +5,8 @@ worker in this process, torch 1 thread, trained models when present) of the meth
 `full`, with timers around the parts of `TwoStagePlanner.decide`; medians over the stage-2
 decisions of: the whole decide(), the goal errors (`relative_pose`, paper) or the yaw tracking
 (`YawTracker.update`, full), the sub-goal mask, and the choice (`choose_push`, paper; CAP
-candidates and the look-ahead search, full). bench_planner times the choice alone, on one mask.
+candidates and the look-ahead search, full). bench_planner times the choice alone, on one mask
+with untrained models; for comparison, the same choice with these models on that mask.
 """
 from __future__ import annotations
 
@@ -87,6 +88,28 @@ def main(argv=None) -> None:
                     print(json.dumps({'name': f'eval_stage2_{part}_{method}_median', 'unit': 'ms',
                                       'value': round(1000 * float(np.median(t)), 3), 'calls': len(t)}),
                           flush=True)
+        print(json.dumps({'name': 'bench_scene_choose_push_paper_median', 'unit': 'ms',
+                          'value': round(_bench_scene_choice(folder, args.candidates, 30), 3)}), flush=True)
+
+
+def _bench_scene_choice(folder: pathlib.Path, n: int, repeats: int) -> float:
+    """Median ms of bench_planner's paper decision (its L-block mask) with the models in folder."""
+    from push_perception.geometry import mask_state
+    from push_planner.bench.bench_planner import _median_ms, _scene
+    from push_planner.evaluation.methods import Models
+    from push_planner.planning.goal import Goal, goal_errors, goal_mask
+    from push_planner.planning.limits import start_clearance
+    from push_planner.planning.stage2 import choose_push
+    from push_planner.planning.subgoal import make_subgoal
+    models = Models.load(folder)
+    camera, mask, *_ = _scene()
+    state = mask_state(mask, camera)
+    goal = Goal(0.1, 0.05, 0.6)
+    err = goal_errors(mask, state, goal_mask(mask, state, camera, goal), goal, camera)
+    sub = make_subgoal(mask, camera, err.dx, err.dy, err.dyaw)
+    gen, clearance = torch.Generator().manual_seed(0), start_clearance(camera)
+    return _median_ms(lambda: choose_push(models.cap, models.fde, camera, mask, state, sub.mask, sub.change,
+                                          state.vcom, n, 'cap', generator=gen, clearance=clearance), repeats)
 
 
 if __name__ == '__main__':
