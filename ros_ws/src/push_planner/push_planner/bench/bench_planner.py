@@ -4,8 +4,9 @@
 PushWorld (fast mode) and untrained-size CAP, FDE and PPE (inference cost does not depend on the
 weights). Times, medians over repeats: one stage-2 decision of the paper's method (crops, CAP
 sampling, re-projection, contact features, FDE, choice) and of the full planner (the same
-candidates, then the look-ahead search, plus the yaw tracking of each decision), the goal errors (relative_pose) the planner computes per
-decision, one greedy stage-1 push, and one PPE update (crops, contact, LSTM step).
+candidates, then the look-ahead search, plus the yaw tracking of each decision), the goal errors
+(relative_pose) the paper's planner computes per decision besides, one greedy stage-1 push, and one
+PPE update (crops, contact, LSTM step). bench_decision_parts times whole decisions inside trials.
 """
 from __future__ import annotations
 
