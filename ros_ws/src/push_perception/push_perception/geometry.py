@@ -441,6 +441,9 @@ class RelPose:
     second_overlap: float
 
 
+_IOU_CHUNK = 32768           # rotated cells per block of angles: the temporaries stay in cache
+
+
 def _rotation_ious(crop_a: np.ndarray, crop_b: np.ndarray, resolution: float, angles: np.ndarray) -> np.ndarray:
     """IoU of crop_b with crop_a rotated by each angle (CCW in `table`) about the crop centres."""
     n = crop_a.shape[0]
@@ -449,15 +452,27 @@ def _rotation_ious(crop_a: np.ndarray, crop_b: np.ndarray, resolution: float, an
     b = crop_b > 0
     na, nb = len(ia), int(b.sum())
     x, y = ja - c, c - ia                    # cells, table-aligned (row 0 = +y)
-    cs, sn = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    j = np.rint(cs * x - sn * y + c).astype(np.intp)
-    i = np.rint(c - (sn * x + cs * y)).astype(np.intp)
     # b inside a border of zeros wide enough for any rotated cell: no bounds test per cell
     m = int(np.ceil(c * (np.sqrt(2.0) - 1.0))) + 2
     width = n + 2 * m
     padded = np.zeros((width, width), dtype=bool)
     padded[m:m + n, m:m + n] = b
-    hits = np.count_nonzero(padded.ravel()[i * width + (j + m * (width + 1))], axis=1)
+    flat = padded.ravel()
+    cs_all, sn_all = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    hits = np.zeros(len(angles), dtype=np.intp)
+    rows = max(1, _IOU_CHUNK // max(na, 1))
+    for k in range(0, len(angles), rows):
+        cs, sn = cs_all[k:k + rows], sn_all[k:k + rows]
+        j = cs * x                           # j = rint(cs x - sn y + c), i = rint(c - (sn x + cs y))
+        i = sn * y
+        np.rint(np.add(np.subtract(j, i, out=j), c, out=j), out=j)
+        np.multiply(sn, x, out=i)
+        np.rint(np.subtract(c, np.add(i, cs * y, out=i), out=i), out=i)
+        index = i.astype(np.intp)
+        index *= width
+        index += j.astype(np.intp)
+        index += m * (width + 1)
+        hits[k:k + rows] = np.count_nonzero(flat[index], axis=1)
     return hits / np.maximum(na + nb - hits, 1)
 
 
