@@ -321,7 +321,9 @@ def _first_minima(values: np.ndarray, rows: np.ndarray, n_rows: int) -> tuple[np
     at = np.flatnonzero(values == best[rows])
     first = np.ones(len(at), dtype=bool)
     first[1:] = rows[at[1:]] != rows[at[:-1]]
-    return best, at[first]
+    at = at[first]
+    best[rows[at]] = values[at]                  # the first one's value (its sign, if zero)
+    return best, at
 
 
 def _start_overlaps(P, E, elen, u, S, radius: float):
