@@ -142,3 +142,36 @@ def test_uniform_nll_is_log_box_volume_in_cm():
     lo, hi = np.full(4, -0.1), np.full(4, 0.1)
     assert uniform_nll(np.zeros((5, 4)), lo, hi) == pytest.approx(4 * math.log(20.0))
     assert uniform_nll(np.full((1, 4), 0.2), lo, hi) == math.inf
+
+
+def _encoder_with_statistics(seed):
+    """A MaskEncoder whose BatchNorms carry non-trivial eval statistics and affine weights."""
+    torch.manual_seed(seed)
+    enc = MaskEncoder().eval()
+    with torch.no_grad():
+        for bn in (m for m in enc.modules() if isinstance(m, torch.nn.BatchNorm2d)):
+            bn.running_mean.uniform_(-0.5, 0.5)
+            bn.running_var.uniform_(0.2, 3.0)
+            bn.weight.uniform_(0.5, 1.5)
+            bn.bias.uniform_(-0.3, 0.3)
+    return enc
+
+
+def test_frozen_encoder_pass_is_the_eval_forward_bit_for_bit():
+    enc = _encoder_with_statistics(0)
+    masks = _masks(6, seed=4)
+    with torch.no_grad():
+        ref = enc(tile_masks(masks))
+    assert ref.abs().max() > 0.1
+    assert torch.equal(enc.frozen(masks), ref)
+
+
+def test_cap_samples_through_the_frozen_pass_as_through_encode():
+    cap = CAP().eval()
+    cap.encoder.load_state_dict(_encoder_with_statistics(2).state_dict())
+    crop, goal = _masks(1, seed=6)[0].numpy(), _masks(1, seed=7)[0].numpy()
+    fast = cap.sample(crop, goal, [0.005, 0.0], 200, torch.Generator().manual_seed(3))
+    feats = cap.encode(torch.as_tensor(np.stack([crop, goal])))
+    ref = cap.sample_from_features(feats[:1], feats[1:], torch.tensor([[0.005, 0.0]]), 200,
+                                   torch.Generator().manual_seed(3))
+    np.testing.assert_array_equal(fast, ref)

@@ -81,13 +81,13 @@ class CAP(nn.Module):
         eps = torch.randn(n, ACTION_DIM, generator=generator)
         return ((mu[0, k] + sigma[0, k] * eps) / CM).numpy()
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def sample(self, crop, goal_crop, pcom_rel, n: int,
                generator: torch.Generator | None = None) -> np.ndarray:
         """crop, goal_crop (64, 64) centred at the VCOM, pcom_rel (2,) m -> (n, 4) m actions
         (x_s, y_s, x_e, y_e) relative to the VCOM."""
         masks = torch.as_tensor(np.stack([crop, goal_crop]).astype(np.float32))
-        feats = self.encode(masks)
+        feats = self.encoder.frozen(masks)
         pcom = torch.as_tensor(np.asarray(pcom_rel, np.float32))[None]
         return self.sample_from_features(feats[:1], feats[1:], pcom, n, generator)
 

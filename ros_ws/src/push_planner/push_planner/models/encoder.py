@@ -3,6 +3,7 @@
 ImageNet weights cannot be fetched here, so the encoder learns on our own 64 x 64 crops: a conv
 stem and three strided residual blocks map a mask tiled to 3 channels (as the paper tiles masks
 for its ResNet) to a 128-d code; a transposed-conv decoder reconstructs the mask (BCE loss).
+`MaskEncoder.frozen` is its eval-mode forward pass for inference, bit for bit the same.
 """
 from __future__ import annotations
 
@@ -44,6 +45,24 @@ class MaskEncoder(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.project(self.features(x).flatten(1))
+
+    @torch.inference_mode()
+    def frozen(self, masks: torch.Tensor) -> torch.Tensor:
+        """(B, 64, 64) masks -> (B, code): forward(tile_masks(masks)) in eval mode, bit for bit,
+        through the functional operations (without the modules' per-call overhead)."""
+        f = self.features
+        y = torch.relu(_conv_bn(tile_masks(masks), f[0], f[1]))
+        for block in f[3:]:
+            body, skip = block.body, block.skip
+            y = torch.relu(_conv_bn(torch.relu(_conv_bn(y, body[0], body[1])), body[3], body[4])
+                           + _conv_bn(y, skip[0], skip[1]))
+        return nn.functional.linear(y.flatten(1), self.project.weight, self.project.bias)
+
+
+def _conv_bn(x: torch.Tensor, conv: nn.Conv2d, bn: nn.BatchNorm2d) -> torch.Tensor:
+    """conv then the eval-mode bn, as their modules compute them."""
+    y = nn.functional.conv2d(x, conv.weight, conv.bias, conv.stride, conv.padding)
+    return nn.functional.batch_norm(y, bn.running_mean, bn.running_var, bn.weight, bn.bias, False, 0.0, bn.eps)
 
 
 class MaskAutoencoder(nn.Module):
