@@ -379,3 +379,10 @@ def test_masks_that_stop_coming_end_the_episode(models, monkeypatch):
     finally:
         procs.__exit__(None, None, None)
         driver.close()
+
+
+def test_every_planner_config_field_is_a_documented_parameter():
+    import dataclasses
+    from push_planner.nodes.planner_node import CONFIG_DOCS
+    from push_planner.planning.two_stage import PlannerConfig
+    assert set(CONFIG_DOCS) == {f.name for f in dataclasses.fields(PlannerConfig)}

@@ -83,10 +83,12 @@ CONFIG_DOCS = {
     'stage1_lateral_offset': 'stage 1 also tries lines this far (and twice) beside the PCOM and takes '
                              'the one the FDE says turns best toward the goal yaw (m); 0 = off',
     'track_yaw': 'orientation error from the yaw tracked mask to mask, modulo the detected symmetry',
+    'push_memory': "with track_yaw: correct the FDE near this episode's pushes by what they did",
     'stage2_search': "stage 2: 'subgoal' (the paper's one-step search) or 'lookahead' (beam search)",
     'lookahead_depth': 'look-ahead: pushes per searched sequence',
     'lookahead_beam': 'look-ahead: predicted states expanded per depth',
     'lookahead_branch': 'look-ahead: uniform pushes tried from each expanded state',
+    'lookahead_uniform_roots': 'look-ahead: uniform first pushes added to the sampled candidates',
     'lookahead_target_position': 'look-ahead: position error it aims for (m, inside the goal region)',
     'lookahead_target_orientation_deg': 'look-ahead: orientation error it aims for (deg)',
     'seed': 'seed of the candidate sampling (reset for every goal)',
