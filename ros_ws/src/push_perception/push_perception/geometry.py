@@ -5,6 +5,8 @@ centres; table points are (x, y) metres in `table`; masks are 2-D arrays, foregr
 maps pixels to the table by intersecting pixel rays with the plane z = plane_height, which for a
 pinhole is the homography `H_table_from_pix`.
 """
+import collections
+import threading
 from dataclasses import dataclass, field
 
 import cv2
@@ -103,14 +105,60 @@ class MaskState:
     normals: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
+class _Memo:
+    """A small LRU of pure results keyed by mask bytes (thread-safe): the same mask analysed
+    again (the goal or reference mask of an episode every decision, the current mask by
+    mask_state and then by the registration) costs a hash instead of the analysis. The values
+    are shared: they are never written to."""
+
+    def __init__(self, size: int = 16):
+        self._items: collections.OrderedDict = collections.OrderedDict()
+        self._size = size
+        self._lock = threading.Lock()
+
+    def get(self, key, compute):
+        with self._lock:
+            if key in self._items:
+                self._items.move_to_end(key)
+                return self._items[key]
+        value = compute()
+        with self._lock:
+            self._items[key] = value
+            while len(self._items) > self._size:
+                self._items.popitem(last=False)
+        return value
+
+
+_memo = _Memo(32)
+
+
+def _mask_key(mask: np.ndarray) -> tuple:
+    return mask.shape, mask.dtype.str, mask.tobytes()
+
+
+def _camera_key(camera: 'CameraModel') -> bytes:
+    return camera.H_pix_from_table.tobytes() + camera.H_table_from_pix.tobytes()
+
+
 def _single_blob(mask, min_blob_area_px: int):
-    """(blob bool image or None, blob_count, reason): the one connected component >= min area."""
+    """(blob bool image or None, blob_count, reason): the one connected component >= min area.
+    The blob is shared (memoised by the mask's bytes): read it, never write to it."""
     mask = np.asarray(mask)
     if mask.ndim != 2 or mask.size == 0:
         return None, 0, f'mask must be a non-empty 2-D image, got shape {mask.shape}'
+    return _memo.get(('blob', _mask_key(mask), min_blob_area_px),
+                     lambda: _find_single_blob(mask, min_blob_area_px))
+
+
+def _find_single_blob(mask: np.ndarray, min_blob_area_px: int):
     fg = (mask > 0).astype(np.uint8)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
-    areas = stats[1:, cv2.CC_STAT_AREA]
+    u0, v0, w, h = cv2.boundingRect(fg)       # components labelled inside the foreground's box
+    box = fg[v0:v0 + h, u0:u0 + w]
+    if box.size:
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(box, connectivity=8)
+        areas = stats[1:, cv2.CC_STAT_AREA]
+    else:
+        n, areas = 1, np.zeros(0, dtype=int)
     big = np.flatnonzero(areas >= min_blob_area_px) + 1
     if big.size == 0:
         biggest = int(areas.max()) if areas.size else 0
@@ -118,7 +166,9 @@ def _single_blob(mask, min_blob_area_px: int):
     if big.size > 1:
         sizes = ', '.join(str(int(a)) for a in sorted(areas[big - 1], reverse=True))
         return None, int(big.size), f'{big.size} blobs of at least {min_blob_area_px} px ({sizes} px)'
-    blob = labels == big[0] if n > 2 else fg.astype(bool)
+    blob = np.zeros(fg.shape, dtype=bool)
+    blob[v0:v0 + h, u0:u0 + w] = labels == big[0] if n > 2 else box
+    blob.setflags(write=False)
     return blob, 1, ''
 
 
@@ -130,6 +180,15 @@ def _vcom_area(blob: np.ndarray, camera: CameraModel):
     xy = camera.pixels_to_table(uv)
     area = float(w.sum())
     return (w[:, None] * xy).sum(axis=0) / area, area
+
+
+def _blob_vcom_area(blob: np.ndarray, camera: CameraModel):
+    """_vcom_area of a blob from _single_blob, memoised (the VCOM is shared: never write to it)."""
+    def compute():
+        vcom, area = _vcom_area(blob, camera)
+        vcom.setflags(write=False)
+        return vcom, area
+    return _memo.get(('vcom', _mask_key(blob), _camera_key(camera)), compute)
 
 
 def _resample_closed(pts: np.ndarray, spacing: float) -> np.ndarray:
@@ -189,7 +248,8 @@ def mask_state(mask, camera: CameraModel, min_blob_area_px: int = 20, contour_sp
     blob, count, reason = _single_blob(mask, min_blob_area_px)
     if blob is None:
         return MaskState(False, reason, count)
-    vcom, area = _vcom_area(blob, camera)
+    vcom, area = _blob_vcom_area(blob, camera)
+    vcom = vcom.copy()
     pts = camera.pixels_to_table(_subpixel_outline(blob, edge_blur_px))
     perimeter = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     if not (np.isfinite(perimeter) and np.isfinite(area) and area > 0):
@@ -487,20 +547,30 @@ class _CentredPair:
             blob, _, reason = _single_blob(m, min_blob_area_px)
             if blob is None:
                 raise ValueError(f'mask {name}: {reason}')
-            v, u = np.nonzero(blob)
-            corners = np.array([[u.min() - 1, v.min() - 1], [u.max() + 1, v.min() - 1],
-                                [u.min() - 1, v.max() + 1], [u.max() + 1, v.max() + 1]], dtype=float)
-            vcom, area = _vcom_area(blob, camera)
-            reach = np.linalg.norm(camera.pixels_to_table(corners) - vcom, axis=1).max()
-            blobs.append((blob, vcom, reach, np.sqrt(area / len(v))))
+            blobs.append(_memo.get(('centred', _mask_key(blob), _camera_key(camera)),
+                                   lambda: self._centred(blob, camera)))
         (self.blob_a, self.vcom_a, ra, self.pixel), (self.blob_b, self.vcom_b, rb, _) = blobs
         self.reach = max(ra, rb)
         self.camera = camera
 
+    @staticmethod
+    def _centred(blob: np.ndarray, camera: CameraModel) -> tuple:
+        """(blob, VCOM, reach of its bounding box from the VCOM, pixel size) of one blob."""
+        v, u = np.nonzero(blob)
+        corners = np.array([[u.min() - 1, v.min() - 1], [u.max() + 1, v.min() - 1],
+                            [u.min() - 1, v.max() + 1], [u.max() + 1, v.max() + 1]], dtype=float)
+        vcom, area = _blob_vcom_area(blob, camera)
+        reach = np.linalg.norm(camera.pixels_to_table(corners) - vcom, axis=1).max()
+        return blob, vcom, reach, np.sqrt(area / len(v))
+
     def crops(self, res: float):
         size = int(np.ceil(2 * self.reach / res)) + 3
-        return (table_crop(self.blob_a, self.camera, self.vcom_a, size, res),
-                table_crop(self.blob_b, self.camera, self.vcom_b, size, res))
+        return (self._crop(self.blob_a, self.vcom_a, size, res),
+                self._crop(self.blob_b, self.vcom_b, size, res))
+
+    def _crop(self, blob, vcom, size: int, res: float) -> np.ndarray:
+        return _memo.get(('crop', _mask_key(blob), _camera_key(self.camera), size, res),
+                         lambda: table_crop(blob, self.camera, vcom, size, res))
 
 
 def rotation_ious(mask_a, mask_b, camera: CameraModel, angles) -> np.ndarray:

@@ -425,10 +425,11 @@ class PushWorld:
         self._gantry(start, teleport=True)
         length = float(np.linalg.norm(end - start))
         n = max(1, int(np.ceil(length / (speed * TIME_STEP))))
-        velocity = (end - start) / (n * TIME_STEP)
+        velocity = ((end - start) / (n * TIME_STEP)).tolist()
+        path = (start + (end - start) * (np.arange(1, n + 1) / n)[:, None]).tolist()
         contact = False
-        for k in range(1, n + 1):
-            self._gantry(start + (end - start) * (k / n), velocity)
+        for target in path:        # the k-th target start + (end - start) * (k / n), as floats
+            self._gantry(target, velocity)
             self._step()
             contact = contact or self._touching()
         self._gantry(end)
