@@ -12,8 +12,11 @@ every failed trial gets one cause (failures.py); acc, efforts and stage-2 pushes
 intervals (statistics.py).
 
 Writes to --out (default out/eval/<method>): results.json (docs/INTERFACES.md "Evaluation output" plus
-more keys), trials.jsonl (one record per trial) and results.md; with `--method all`, one folder
-per method under --out (default out/eval) and summary.json + summary.md there.
+more keys), trials.jsonl (one record per trial) and results.md; with `--method all` or several
+methods (`--method paper,full`), one folder per method under --out (default out/eval) and
+summary.json + summary.md there. Several methods on the fast path share one worker pool, their
+trials queued method after method; the oracle-model methods run the first `--oracle-trials` trials
+per object of the same sequence (paired).
 """
 from __future__ import annotations
 
@@ -56,12 +59,22 @@ def _init_worker(models_dir: str, specs: list) -> None:
                    specs={s.name: s for s in specs})
 
 
-def _run_in_worker(job) -> tuple[int, TrialResult]:
+def _run_in_worker(job) -> tuple[tuple[int, int], TrialResult]:
     position, method, trial, candidates, seed, oracle_candidates, record = job
     w = _worker
     return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial,
                                     w['specs'][trial.object_name], candidates, seed,
                                     oracle_candidates, record)
+
+
+@dataclasses.dataclass
+class FastRun:
+    """One method's trials in run_methods; journal and record as in run_fast."""
+
+    method: str
+    trials: list[TrialSpec]
+    journal: TrialJournal | None = None
+    record: tuple[str, str] | None = None
 
 
 def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
@@ -72,26 +85,64 @@ def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, cand
     worker), in `workers` processes, or as Ray tasks. With a journal, the trials it holds are
     taken from it and each new one is appended as it arrives. record = (failed|all, DIR): the
     chosen trials are also written as bags DIR/<object>_<trial> as they arrive."""
-    done = journal.load() if journal else {}
-    out: list = [result_from_json(done[trial_key(t)]) if trial_key(t) in done else None
-                 for t in trials]
-    jobs = [(i, method, t, candidates, seed, oracle_candidates, record is not None)
-            for i, t in enumerate(trials) if out[i] is None]
-    bar = tqdm(total=len(trials), initial=len(trials) - len(jobs), desc=f'{method} ({backend})',
+    [(results, _)] = run_methods([FastRun(method, trials, journal, record)], specs, models_dir,
+                                 candidates, seed, oracle_candidates, workers, progress, backend,
+                                 ray_address)
+    return results
+
+
+def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, seed: int,
+                oracle_candidates: int, workers: int = 1, progress: bool = True,
+                backend: str = 'local', ray_address: str | None = None, on_done=None) -> list:
+    """(TrialResults in trial order, wall seconds) of every run, all through one pool of workers
+    (one start-up; no worker waits for the last trial of a method before the next method starts).
+    The trials are queued run after run and runs complete in order: a run's seconds reach from
+    the completion of the run before it (or the start) to its own last trial. on_done(index,
+    results, seconds) is called as each run completes."""
+    outs, jobs = [], []
+    for k, run in enumerate(runs):
+        journaled = run.journal.load() if run.journal else {}
+        outs.append([result_from_json(journaled[trial_key(t)]) if trial_key(t) in journaled else None
+                     for t in run.trials])
+        jobs += [((k, i), run.method, t, candidates, seed, oracle_candidates, run.record is not None)
+                 for i, t in enumerate(run.trials) if outs[k][i] is None]
+    total = sum(len(run.trials) for run in runs)
+    desc = runs[0].method if len(runs) == 1 else f'{len(runs)} methods'
+    bar = tqdm(total=total, initial=total - len(jobs), desc=f'{desc} ({backend})',
                disable=not progress, file=sys.stderr)
+    done: list = []                          # (results, seconds) of the completed runs, in order
+    missing = [sum(r is None for r in out) for out in outs]
+    last = time.perf_counter()
+
+    def finish_ready() -> None:
+        nonlocal last
+        while len(done) < len(runs) and missing[len(done)] == 0:
+            k, now = len(done), time.perf_counter()
+            done.append((with_symmetry(runs[k].trials, outs[k], specs), now - last))
+            last = now
+            if on_done:
+                on_done(k, *done[k])
+
+    def collect(results) -> None:
+        finish_ready()
+        for (k, i), res in results:
+            _keep(runs[k], runs[k].trials[i], res)
+            outs[k][i] = res
+            missing[k] -= 1
+            bar.update()
+            finish_ready()
+
     if backend == 'local' and workers <= 1:
         _init_worker(str(models_dir), specs)
         try:
-            results = map(_run_in_worker, jobs)
-            _collect(results, trials, out, journal, bar, record)
+            collect(map(_run_in_worker, jobs))
         finally:
             _worker.pop('world').close()
     else:
-        results = parallel.imap_unordered(_run_in_worker, jobs, backend, workers, ray_address,
-                                          _init_worker, (str(models_dir), specs))
-        _collect(results, trials, out, journal, bar, record)
+        collect(parallel.imap_unordered(_run_in_worker, jobs, backend, workers, ray_address,
+                                        _init_worker, (str(models_dir), specs)))
     bar.close()
-    return with_symmetry(trials, out, specs)
+    return done
 
 
 def with_symmetry(trials: list[TrialSpec], results: list, specs: list) -> list:
@@ -102,16 +153,14 @@ def with_symmetry(trials: list[TrialSpec], results: list, specs: list) -> list:
     return results
 
 
-def _collect(results, trials, out, journal, bar, record) -> None:
-    for i, res in results:
-        if record and should_record(record[0], metrics.succeeded(res.record)):
-            t = trials[i]
-            write_trial_bag(pathlib.Path(record[1]) / f'{t.object_name}_{t.index:03d}', res.messages)
-        res.messages = None
-        out[i] = res
-        if journal:
-            journal.append(trial_json(trials[i], res), dumps)
-        bar.update()
+def _keep(run: FastRun, trial: TrialSpec, res: TrialResult) -> None:
+    """A finished trial: its bag when recorded, its journal line."""
+    if run.record and should_record(run.record[0], metrics.succeeded(res.record)):
+        write_trial_bag(pathlib.Path(run.record[1]) / f'{trial.object_name}_{trial.index:03d}',
+                        res.messages)
+    res.messages = None
+    if run.journal:
+        run.journal.append(trial_json(trial, res), dumps)
 
 
 def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, bool]:
@@ -196,7 +245,7 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
     return {'method': method, 'description': METHODS[method].description, 'seed': args.seed,
             'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
             'library': library if library in LIBRARIES else display_path(library),
-            'trials_per_object': args.trials,
+            'trials_per_object': max(t.index for t in trials) + 1,
             'candidates': args.candidates,
             'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
@@ -305,7 +354,12 @@ def parse_args(argv=None) -> argparse.Namespace:
                         'Ray instance with --workers CPUs')
     p.add_argument('--out', default=None, help='output folder (default out/eval/<method>, '
                                                'or out/eval for --method all)')
-    p.add_argument('--method', default='full', choices=[*METHODS, 'all'])
+    p.add_argument('--method', default='full',
+                   help=f"a method, several separated by commas (one worker pool for all), or all: "
+                        f"{', '.join(METHODS)}")
+    p.add_argument('--oracle-trials', type=int, default=None,
+                   help='trials per object of the oracle-model methods: the first N of the same '
+                        'trials (default: --trials)')
     p.add_argument('--models-dir', default=None, help='cap.pt, fde.pt, ppe.pt (default: '
                                                       '$PUSH_MODELS_DIR or <repo>/models)')
     p.add_argument('--candidates', type=int, default=500, help='stage-2 candidates per decision')
@@ -321,8 +375,14 @@ def parse_args(argv=None) -> argparse.Namespace:
                         '<object>_<trial>, to open in Foxglove or render_bag')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
     args = parse_strict(p, argv)
-    if args.trials < 1 or args.workers < 1 or args.candidates < 1:
-        p.error('--trials, --workers and --candidates must be positive')
+    args.methods = list(METHODS) if args.method == 'all' else args.method.split(',')
+    unknown = [m for m in args.methods if m not in METHODS]
+    if unknown or len(set(args.methods)) < len(args.methods):
+        p.error(f"--method: {', '.join(unknown) or 'a method named twice'} (choose from "
+                f"{', '.join(METHODS)}, or all)")
+    args.oracle_trials = args.trials if args.oracle_trials is None else args.oracle_trials
+    if min(args.trials, args.oracle_trials, args.workers, args.candidates) < 1:
+        p.error('--trials, --oracle-trials, --workers and --candidates must be positive')
     if parallel.unavailable(args.backend):
         p.error(parallel.unavailable(args.backend))
     if args.record and args.record[0] not in RECORD_MODES:
@@ -344,15 +404,17 @@ def main(argv=None) -> int:
         print(f'evaluate: {err}', file=sys.stderr)
         return 1
     trials = make_trials(specs, args.trials, args.seed)
-    methods = list(METHODS) if args.method == 'all' else [args.method]
+    oracle_trials = make_trials(specs, args.oracle_trials, args.seed)
+    trials_of = {m: oracle_trials if METHODS[m].oracle_model else trials for m in METHODS}
+    methods = args.methods
     if args.via_ros or args.compare_paths:
-        if args.method != 'all' and args.method not in ROS_METHODS:
+        if not any(m in ROS_METHODS for m in methods):
             print(f"evaluate: method '{args.method}' cannot run through the node graph "
                   f"(only {', '.join(ROS_METHODS)})", file=sys.stderr)
             return 1
         methods = [m for m in methods if m in ROS_METHODS]
     base = pathlib.Path(args.out or 'out/eval')
-    out_of = (lambda m: base / m) if (args.method == 'all' or args.out is None) else (lambda m: base)
+    out_of = (lambda m: base / m) if (len(args.methods) > 1 or args.out is None) else (lambda m: base)
     if args.compare_paths:
         for m in methods:
             report = compare_paths(m, round_robin(trials, args.compare_paths), specs, args, out_of(m))
@@ -360,29 +422,34 @@ def main(argv=None) -> int:
                   f"{report['n']} trials -> {out_of(m) / 'compare.json'}")
         return 0
     all_results = {}
-    for m in methods:
-        t0 = time.perf_counter()
-        if args.via_ros:
-            results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
-                              args.domain_id, not args.quiet)
-        else:
-            journal = TrialJournal(out_of(m), journal_settings(m, trials, args))
-            results = run_fast(m, trials, specs, args.models_dir, args.candidates, args.seed,
-                               args.oracle_candidates, args.workers, not args.quiet,
-                               args.backend, args.ray_address, journal,
-                               (args.record[0], str(pathlib.Path(args.record[1]) / m))
-                               if args.record else None)
-        summary = summarize(m, trials, results, args, 'ros' if args.via_ros else 'fast',
-                            time.perf_counter() - t0)
-        write_method(out_of(m), trials, results, summary)
-        if not args.via_ros:
-            journal.remove()
+
+    def finish(m: str, results: list, path: str, seconds: float) -> None:
+        summary = summarize(m, trials_of[m], results, args, path, seconds)
+        write_method(out_of(m), trials_of[m], results, summary)
         all_results[m] = summary
         print(f"{m}: acc {summary['overall']['acc']:.2f}, rotation effort "
               f"{summary['overall']['rotation_effort']['mean']:.2f} steps/10 deg, translation effort "
               f"{summary['overall']['translation_effort']['mean']:.2f} steps/cm "
-              f"({summary['wall_time_s']:.0f} s) -> {out_of(m)}")
-    if args.method == 'all':
+              f"({summary['wall_time_s']:.0f} s) -> {out_of(m)}", flush=True)
+
+    if args.via_ros:
+        for m in methods:
+            t0 = time.perf_counter()
+            results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
+                              args.domain_id, not args.quiet)
+            finish(m, results, 'ros', time.perf_counter() - t0)
+    else:
+        runs = [FastRun(m, trials_of[m], TrialJournal(out_of(m), journal_settings(m, trials_of[m], args)),
+                        (args.record[0], str(pathlib.Path(args.record[1]) / m)) if args.record else None)
+                for m in methods]
+
+        def done(k: int, results: list, seconds: float) -> None:
+            finish(runs[k].method, results, 'fast', seconds)
+            runs[k].journal.remove()
+
+        run_methods(runs, specs, args.models_dir, args.candidates, args.seed, args.oracle_candidates,
+                    args.workers, not args.quiet, args.backend, args.ray_address, done)
+    if len(methods) > 1:
         base.mkdir(parents=True, exist_ok=True)
         (base / 'summary.json').write_text(dumps(all_results, indent=2))
         (base / 'summary.md').write_text(summary_table(all_results))
