@@ -4,25 +4,39 @@
 # `full` and `paper` on the symmetric objects (scored modulo their symmetry); the check that the
 # node graph and the in-process fast path agree; then docs/RESULTS.md.
 # oracle-model simulates ORACLE_CANDIDATES pushes per stage-2 decision and is ~5x slower.
+# The three parts run side by side so that the cores stay busy (the node-graph check mostly waits
+# on messages); the novel-object run queues every method's trials through one pool of WORKERS
+# processes, the slow oracle-model trials first so that the last ones to finish are short. The
+# fast-path trials are bit-identical to those of a run on its own (each starts from a fresh world).
+# DOMAIN_ID: the ROS domain of the node-graph check.
 set -euo pipefail
 TRIALS=${TRIALS:-100}
 ORACLE_TRIALS=${ORACLE_TRIALS:-25}
 WORKERS=${WORKERS:-$(nproc)}
 SEED=${SEED:-0}
 OUT=${OUT:-out/eval}
-run() {   # run METHOD TRIALS OUT_DIR [more evaluate arguments]
-  ros2 run push_planner evaluate --method "$1" --trials "$2" --workers "$WORKERS" --seed "$SEED" \
-    --out "$3" "${@:4}"
+METHODS=paper-oracle-model,oracle-model,paper,full,paper-random,random,paper-no-ppe,no-ppe,paper-oracle-pcom,oracle-pcom
+evaluate() {
+  ros2 run push_planner evaluate --seed "$SEED" "$@"
 }
-for method in paper full paper-random random paper-no-ppe no-ppe paper-oracle-pcom oracle-pcom; do
-  run "$method" "$TRIALS" "$OUT/$method"
+background=()
+stop_background() {   # on a failure or Ctrl-C: `ros2 run` hands the SIGINT to each evaluator
+  if [ ${#background[@]} -gt 0 ]; then
+    kill -INT "${background[@]}" 2>/dev/null || true
+    wait
+  fi
+}
+trap stop_background EXIT
+evaluate --method full --compare-paths "${COMPARE:-40}" --domain-id "${DOMAIN_ID:-77}" \
+  --out "$OUT/full" --quiet &
+background+=($!)
+evaluate --method full,paper --objects symmetric --trials "$TRIALS" --workers "$WORKERS" \
+  --out "$OUT/symmetric" --quiet &
+background+=($!)
+evaluate --method "$METHODS" --trials "$TRIALS" --oracle-trials "$ORACLE_TRIALS" \
+  --workers "$WORKERS" --out "$OUT"
+for pid in "${background[@]}"; do
+  wait "$pid"
 done
-for method in paper-oracle-model oracle-model; do
-  run "$method" "$ORACLE_TRIALS" "$OUT/$method"
-done
-for method in full paper; do
-  run "$method" "$TRIALS" "$OUT/symmetric/$method" --objects symmetric
-done
-ros2 run push_planner evaluate --method full --compare-paths "${COMPARE:-40}" --seed "$SEED" \
-  --out "$OUT/full"
+background=()
 python scripts/results_doc.py --eval-dir "$OUT"
