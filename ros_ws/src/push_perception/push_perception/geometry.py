@@ -172,9 +172,16 @@ def _find_single_blob(mask: np.ndarray, min_blob_area_px: int):
     return blob, 1, ''
 
 
+def _foreground(blob: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """np.nonzero(blob), searched in the blob's bounding box only."""
+    u0, v0, w, h = cv2.boundingRect(blob.view(np.uint8))
+    v, u = np.nonzero(blob[v0:v0 + h, u0:u0 + w])
+    return v + v0, u + u0
+
+
 def _vcom_area(blob: np.ndarray, camera: CameraModel):
     """Area-weighted table centroid (2,) and table area (m^2) of the foreground pixels."""
-    v, u = np.nonzero(blob)
+    v, u = _foreground(blob)
     uv = np.stack([u, v], axis=1).astype(float)
     w = camera.pixel_areas(uv)
     xy = camera.pixels_to_table(uv)
@@ -224,9 +231,9 @@ def _subpixel_outline(blob: np.ndarray, blur_px: float) -> np.ndarray:
     puts straight edges on the pixel edges and smooths the staircase; points are the boundary
     sub-pixel centres.
     """
-    v, u = np.nonzero(blob)
-    u0, v0 = max(u.min() - 1, 0), max(v.min() - 1, 0)
-    crop = np.pad(blob[v0:v.max() + 2, u0:u.max() + 2].astype(np.float32), 3)
+    u, v, w, h = cv2.boundingRect(blob.view(np.uint8))
+    u0, v0 = max(u - 1, 0), max(v - 1, 0)
+    crop = np.pad(blob[v0:v + h + 1, u0:u + w + 1].astype(np.float32), 3)
     if blur_px > 0:
         crop = cv2.GaussianBlur(crop, (0, 0), blur_px)
     up = cv2.resize(crop, None, fx=_UPSAMPLE, fy=_UPSAMPLE, interpolation=cv2.INTER_LINEAR)
@@ -556,12 +563,11 @@ class _CentredPair:
     @staticmethod
     def _centred(blob: np.ndarray, camera: CameraModel) -> tuple:
         """(blob, VCOM, reach of its bounding box from the VCOM, pixel size) of one blob."""
-        v, u = np.nonzero(blob)
-        corners = np.array([[u.min() - 1, v.min() - 1], [u.max() + 1, v.min() - 1],
-                            [u.min() - 1, v.max() + 1], [u.max() + 1, v.max() + 1]], dtype=float)
+        u, v, w, h = cv2.boundingRect(blob.view(np.uint8))
+        corners = np.array([[u - 1, v - 1], [u + w, v - 1], [u - 1, v + h], [u + w, v + h]], dtype=float)
         vcom, area = _blob_vcom_area(blob, camera)
         reach = np.linalg.norm(camera.pixels_to_table(corners) - vcom, axis=1).max()
-        return blob, vcom, reach, np.sqrt(area / len(v))
+        return blob, vcom, reach, np.sqrt(area / np.count_nonzero(blob))
 
     def crops(self, res: float):
         size = int(np.ceil(2 * self.reach / res)) + 3
