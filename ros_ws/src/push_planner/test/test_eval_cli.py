@@ -152,6 +152,29 @@ def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup):
     assert _without_timing(resumed / 'trials.jsonl') == _without_timing(full / 'trials.jsonl')
 
 
+@pytest.mark.timeout(240)
+def test_several_methods_in_one_pool_give_the_trials_of_separate_runs(setup):
+    """One worker pool, trials queued method after method: each method's trials are those of a
+    run of its own; the oracle-model method runs the first --oracle-trials of the same trials."""
+    shared = setup / 'shared'
+    assert _run(setup, '--trials', '2', '--oracle-trials', '1', '--workers', '2', '--out', str(shared),
+                '--method', 'paper-oracle-model,paper', '--oracle-candidates', '4') == 0
+    assert _run(setup, '--trials', '2', '--out', str(setup / 'paper'), '--method', 'paper') == 0
+    assert _run(setup, '--trials', '1', '--out', str(setup / 'oracle'), '--method', 'paper-oracle-model',
+                '--oracle-candidates', '4') == 0
+    assert _without_timing(shared / 'paper' / 'trials.jsonl') == _without_timing(setup / 'paper' / 'trials.jsonl')
+    assert (_without_timing(shared / 'paper-oracle-model' / 'trials.jsonl')
+            == _without_timing(setup / 'oracle' / 'trials.jsonl'))
+    results = {m: json.loads((shared / m / 'results.json').read_text()) for m in ('paper', 'paper-oracle-model')}
+    assert results['paper']['trials_per_object'] == 2 and results['paper-oracle-model']['trials_per_object'] == 1
+    assert all(r['wall_time_s'] > 0 for r in results.values())
+    assert set(json.loads((shared / 'summary.json').read_text())) == set(results)
+    with pytest.raises(SystemExit):
+        _run(setup, '--method', 'paper,nonsense')
+    with pytest.raises(SystemExit):
+        _run(setup, '--method', 'paper,paper')
+
+
 @pytest.mark.ray
 @pytest.mark.timeout(240)
 def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, ray_instance):

@@ -163,3 +163,28 @@ def test_a_tipped_object_is_refused_with_the_reason(world):
                                        physicsClientId=world.client)
     reason = world.check_push((-0.1, 0.0), (0.0, 0.0))
     assert 'has tipped over (90 deg from upright)' in reason
+
+
+def test_an_episode_does_not_depend_on_the_episodes_before_it(world):
+    """Every reset builds a fresh world: the same episode gives the same floats after other
+    episodes in this world as in a new one (the evaluator's workers run trials in any order)."""
+    spec = _lib('l_block')
+
+    def episode(w):
+        w.reset(spec, (0.03, -0.02, 0.5), pcom_offset=(0.01, 0.004))
+        c = w.centroid()
+        poses = [w.object_pose(), w.push(c - (0.12, 0.01), c - (0.02, 0.0)).pose_after]
+        c = w.centroid()
+        poses.append(w.push(c - (0.0, 0.12), c - (0.01, 0.03)).pose_after)
+        return np.array(poses), w.render_mask()
+
+    world.reset(BOX, (0.1, 0.1, 1.0), pcom_offset=(0.02, 0.0))
+    world.push((0.0, 0.1), (0.08, 0.1))
+    after_others = episode(world)
+    fresh = PushWorld('fast')
+    try:
+        alone = episode(fresh)
+    finally:
+        fresh.close()
+    assert np.array_equal(after_others[0], alone[0]) and np.array_equal(after_others[1], alone[1])
+    assert np.abs(alone[0][-1] - alone[0][0]).max() > 0.005          # the pushes moved it
