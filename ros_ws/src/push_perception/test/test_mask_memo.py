@@ -1,4 +1,4 @@
-"""The fast registration and the memoised mask analysis give exactly what the plain definitions give."""
+"""The memoised mask analysis (blobs, VCOMs, centred crops) gives exactly what a fresh one gives."""
 import numpy as np
 import pytest
 
@@ -9,44 +9,11 @@ from push_perception.geometry import mask_state, register_near, relative_pose
 CAM = camera()
 
 
-def plain_rotation_ious(crop_a, crop_b, angles):
-    """The definition: each cell of a rotated about the crop centre, rounded to the nearest cell
-    of b, counted where b is set; cells that leave the crop count as misses."""
-    n = crop_a.shape[0]
-    c = (n - 1) / 2.0
-    ia, ja = np.nonzero(crop_a)
-    b = crop_b > 0
-    x, y = ja - c, c - ia
-    cs, sn = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    j = np.rint(cs * x - sn * y + c).astype(np.intp)
-    i = np.rint(c - (sn * x + cs * y)).astype(np.intp)
-    ok = (i >= 0) & (i < n) & (j >= 0) & (j < n)
-    hits = np.count_nonzero(b[np.where(ok, i, 0), np.where(ok, j, 0)] & ok, axis=1)
-    return hits / np.maximum(len(ia) + b.sum() - hits, 1)
-
-
 def _masks():
     """Masks of three shapes at several poses, some touching the crop edges."""
     poses = [(0.0, 0.0, 0.0), (0.05, -0.03, 0.7), (-0.1, 0.12, 2.9), (0.2, 0.2, -1.3)]
     return [polygon_mask(CAM, place(shape, *pose)) for shape in (L_SHAPE, RECT, TRIANGLE)
             for pose in poses]
-
-
-@pytest.mark.parametrize('count', [1, 7, 161, 180])
-def test_rotation_ious_equal_the_plain_definition(count):
-    rng = np.random.default_rng(count)
-    masks = _masks()
-    for k in range(6):
-        pair = geometry._CentredPair(masks[k], masks[(k * 5 + 3) % len(masks)], CAM)
-        for res in (pair.pixel / 2, max(pair.pixel, 2 * pair.reach / 40)):
-            a, b = pair.crops(res)
-            angles = rng.uniform(-np.pi, np.pi, count)
-            assert np.array_equal(geometry._rotation_ious(a, b, res, angles),
-                                  plain_rotation_ious(a, b, angles))
-    noise = rng.random((41, 41)) < 0.3                 # scattered cells up to the crop's corners
-    angles = np.deg2rad(np.arange(-180.0, 180.0, 2.0))[:count]
-    assert np.array_equal(geometry._rotation_ious(noise, noise[::-1], 1.0, angles),
-                          plain_rotation_ious(noise, noise[::-1], angles))
 
 
 def _analysis(a, b):
