@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval results clean
+.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations results clean
 
 setup:
 	@bash scripts/setup.sh
@@ -29,6 +29,9 @@ model-card: setup
 
 eval: setup
 	@$(ENV) bash scripts/eval_all.sh
+
+ablations: setup
+	@$(ENV) bash scripts/ablations.sh
 
 results: setup
 	@$(ENV) python scripts/results_doc.py

@@ -175,6 +175,21 @@ def test_several_methods_in_one_pool_give_the_trials_of_separate_runs(setup):
         _run(setup, '--method', 'paper,paper')
 
 
+@pytest.mark.timeout(240)
+def test_set_overrides_the_preset_so_full_without_its_additions_is_paper(setup):
+    off = ['stage2_search=subgoal', 'track_yaw=false', 'stage1_lateral_offset=0', 'push_memory=false',
+           'lookahead_uniform_roots=0']
+    assert _run(setup, '--trials', '2', '--method', 'full', '--out', str(setup / 'off'),
+                *[a for item in off for a in ('--set', item)]) == 0
+    assert _run(setup, '--trials', '2', '--method', 'paper', '--out', str(setup / 'paper')) == 0
+    assert _without_timing(setup / 'off' / 'trials.jsonl') == _without_timing(setup / 'paper' / 'trials.jsonl')
+    results = json.loads((setup / 'off' / 'results.json').read_text())
+    assert results['planner_overrides']['stage2_search'] == 'subgoal'
+    for bad in ('nonsense=1', 'track_yaw=maybe', 'lookahead_depth=two', 'seed=3', 'lookahead_depth=0'):
+        with pytest.raises(SystemExit):
+            _run(setup, '--method', 'full', '--set', bad)
+
+
 @pytest.mark.ray
 @pytest.mark.timeout(240)
 def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, ray_instance):

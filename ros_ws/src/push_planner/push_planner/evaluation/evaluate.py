@@ -42,6 +42,7 @@ from push_planner.evaluation.results_table import method_table, summary_table
 from push_planner.evaluation.trial_bag import RECORD_MODES, should_record, write_trial_bag
 from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
+from push_planner.planning.presets import parse_overrides, preset_config
 from push_sim import parallel
 from push_sim.objects import LIBRARIES, library_path, load_objects
 
@@ -60,11 +61,11 @@ def _init_worker(models_dir: str, specs: list) -> None:
 
 
 def _run_in_worker(job) -> tuple[tuple[int, int], TrialResult]:
-    position, method, trial, candidates, seed, oracle_candidates, record = job
+    position, method, trial, candidates, seed, oracle_candidates, record, overrides = job
     w = _worker
     return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial,
                                     w['specs'][trial.object_name], candidates, seed,
-                                    oracle_candidates, record)
+                                    oracle_candidates, record, overrides)
 
 
 @dataclasses.dataclass
@@ -80,20 +81,23 @@ class FastRun:
 def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
              seed: int, oracle_candidates: int, workers: int = 1, progress: bool = True,
              backend: str = 'local', ray_address: str | None = None,
-             journal: TrialJournal | None = None, record: tuple[str, str] | None = None) -> list:
+             journal: TrialJournal | None = None, record: tuple[str, str] | None = None,
+             overrides: dict | None = None) -> list:
     """TrialResults of the trials (in order) through run_episode: in this process (local, one
     worker), in `workers` processes, or as Ray tasks. With a journal, the trials it holds are
     taken from it and each new one is appended as it arrives. record = (failed|all, DIR): the
-    chosen trials are also written as bags DIR/<object>_<trial> as they arrive."""
+    chosen trials are also written as bags DIR/<object>_<trial> as they arrive. overrides:
+    PlannerConfig fields set over the method's preset (`--set`)."""
     [(results, _)] = run_methods([FastRun(method, trials, journal, record)], specs, models_dir,
                                  candidates, seed, oracle_candidates, workers, progress, backend,
-                                 ray_address)
+                                 ray_address, overrides=overrides)
     return results
 
 
 def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, seed: int,
                 oracle_candidates: int, workers: int = 1, progress: bool = True,
-                backend: str = 'local', ray_address: str | None = None, on_done=None) -> list:
+                backend: str = 'local', ray_address: str | None = None, on_done=None,
+                overrides: dict | None = None) -> list:
     """(TrialResults in trial order, wall seconds) of every run, all through one pool of workers
     (one start-up; no worker waits for the last trial of a method before the next method starts).
     The trials are queued run after run and runs complete in order: a run's seconds reach from
@@ -104,7 +108,8 @@ def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, s
         journaled = run.journal.load() if run.journal else {}
         outs.append([result_from_json(journaled[trial_key(t)]) if trial_key(t) in journaled else None
                      for t in run.trials])
-        jobs += [((k, i), run.method, t, candidates, seed, oracle_candidates, run.record is not None)
+        jobs += [((k, i), run.method, t, candidates, seed, oracle_candidates, run.record is not None,
+                  overrides or {})
                  for i, t in enumerate(run.trials) if outs[k][i] is None]
     total = sum(len(run.trials) for run in runs)
     desc = runs[0].method if len(runs) == 1 else f'{len(runs)} methods'
@@ -163,12 +168,13 @@ def _keep(run: FastRun, trial: TrialSpec, res: TrialResult) -> None:
         run.journal.append(trial_json(trial, res), dumps)
 
 
-def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, bool]:
+def ros_planner_params(method: str, candidates: int, seed: int,
+                       overrides: dict | None = None) -> tuple[dict, bool]:
     """(planner node parameters, whether the PPE node runs) for a method over the node graph."""
     if method not in ROS_METHODS:
         raise ValueError(f"method '{method}' cannot run --via-ros (only {', '.join(ROS_METHODS)})")
     params = {'planner': METHODS[method].planner, 'candidates': candidates, 'seed': seed,
-              'candidate_source': METHODS[method].candidate_source}
+              'candidate_source': METHODS[method].candidate_source, **(overrides or {})}
     if METHODS[method].pcom_source == 'vcom':
         params['pcom_timeout'] = 0.0        # no PPE node: the planner falls back to the VCOM at once
         params['ppe_start_timeout'] = 0.0
@@ -179,9 +185,9 @@ def ros_planner_params(method: str, candidates: int, seed: int) -> tuple[dict, b
 
 
 def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
-            seed: int, domain_id: int, progress: bool = True) -> list:
+            seed: int, domain_id: int, progress: bool = True, overrides: dict | None = None) -> list:
     """TrialResults of the trials (in order) through the node graph."""
-    params, use_ppe = ros_planner_params(method, candidates, seed)
+    params, use_ppe = ros_planner_params(method, candidates, seed, overrides)
     out = []
     with RosTrialRunner(specs, domain_id, models_dir, params, use_ppe) as runner:
         for t in tqdm(trials, desc=f'{method} (ros)', disable=not progress, file=sys.stderr):
@@ -246,7 +252,7 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
             'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
             'library': library if library in LIBRARIES else display_path(library),
             'trials_per_object': max(t.index for t in trials) + 1,
-            'candidates': args.candidates,
+            'candidates': args.candidates, 'planner_overrides': args.overrides,
             'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
             'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': metrics.POSITION_TOLERANCE,
@@ -287,9 +293,9 @@ def compare_paths(method: str, trials: list, specs: list, args, out_dir: pathlib
     """The same trials through the fast path and the node graph: agreement of the ground-truth
     outcome and of the object pose after every push the two have in common."""
     fast = run_fast(method, trials, specs, args.models_dir, args.candidates, args.seed,
-                    args.oracle_candidates, 1, not args.quiet)
+                    args.oracle_candidates, 1, not args.quiet, overrides=args.overrides)
     ros = run_ros(method, trials, specs, args.models_dir, args.candidates, args.seed,
-                  args.domain_id, not args.quiet)
+                  args.domain_id, not args.quiet, args.overrides)
     rows = [{'object': t.object_name, 'trial': t.index,
              'goal_fast': dataclasses.asdict(f.goal), 'goal_ros': dataclasses.asdict(r.goal),
              'success_fast': metrics.succeeded(f.record), 'success_ros': metrics.succeeded(r.record),
@@ -331,7 +337,7 @@ def pose_agreement(fast, ros) -> dict:
 def journal_settings(method: str, trials: list[TrialSpec], args) -> dict:
     """What a journaled trial's result depends on besides its own spec: a resumed run must match."""
     return {'method': method, 'seed': args.seed, 'candidates': args.candidates,
-            'oracle_candidates': args.oracle_candidates, 'models_dir': display_path(args.models_dir),
+            'planner_overrides': args.overrides, 'oracle_candidates': args.oracle_candidates, 'models_dir': display_path(args.models_dir),
             'trials': [list(trial_key(t)) for t in trials]}
 
 
@@ -365,6 +371,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--candidates', type=int, default=500, help='stage-2 candidates per decision')
     p.add_argument('--oracle-candidates', type=int, default=DEFAULT_CANDIDATES,
                    help='oracle-model: CAP candidates simulated per decision')
+    p.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE', dest='set',
+                   help="a planner config field over every method's preset, e.g. "
+                        "--set lookahead_uniform_roots=0 (ablations; repeatable)")
     p.add_argument('--via-ros', action='store_true', help='run the trials through the node graph')
     p.add_argument('--compare-paths', type=int, default=0, metavar='N',
                    help='run N trials through both paths and report their agreement')
@@ -389,6 +398,12 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--record takes failed or all, then a folder (got '{args.record[0]}')")
     if args.record and args.via_ros:
         p.error('--record records fast-path trials; for the node graph use `ros2 run push_planner record`')
+    try:
+        args.overrides = parse_overrides(args.set)
+        for m in args.methods:
+            preset_config(METHODS[m].planner, **args.overrides)
+    except ValueError as err:
+        p.error(f'--set: {err}')
     args.models_dir = pathlib.Path(args.models_dir or default_models_dir())
     return args
 
@@ -436,7 +451,7 @@ def main(argv=None) -> int:
         for m in methods:
             t0 = time.perf_counter()
             results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
-                              args.domain_id, not args.quiet)
+                              args.domain_id, not args.quiet, args.overrides)
             finish(m, results, 'ros', time.perf_counter() - t0)
     else:
         runs = [FastRun(m, trials_of[m], TrialJournal(out_of(m), journal_settings(m, trials_of[m], args)),
@@ -448,7 +463,7 @@ def main(argv=None) -> int:
             runs[k].journal.remove()
 
         run_methods(runs, specs, args.models_dir, args.candidates, args.seed, args.oracle_candidates,
-                    args.workers, not args.quiet, args.backend, args.ray_address, done)
+                    args.workers, not args.quiet, args.backend, args.ray_address, done, args.overrides)
     if len(methods) > 1:
         base.mkdir(parents=True, exist_ok=True)
         (base / 'summary.json').write_text(dumps(all_results, indent=2))

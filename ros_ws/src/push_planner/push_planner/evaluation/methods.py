@@ -72,15 +72,18 @@ class Models:
 
 def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
                    candidates: int = 500, planner_seed: int = 0,
-                   oracle_candidates: int = DEFAULT_CANDIDATES, record: bool = False) -> TrialResult:
+                   oracle_candidates: int = DEFAULT_CANDIDATES, record: bool = False,
+                   overrides: dict | None = None) -> TrialResult:
     """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth.
-    record: also return the episode as messages (trial_bag.episode_messages)."""
+    record: also return the episode as messages (trial_bag.episode_messages). overrides:
+    PlannerConfig fields over the method's preset."""
     world.reset(spec, trial.initial, np.asarray(trial.pcom_offset))
     camera = CameraModel.from_dict(world.camera_info())
     initial = centroid_pose(spec, world.object_pose())
     goal = planner_goal(trial, initial[2])
-    config = preset_config(method.planner, candidates=candidates,
-                           candidate_source=method.candidate_source, seed=planner_seed)
+    config = preset_config(method.planner, **{'candidates': candidates, **(overrides or {}),
+                                              'candidate_source': method.candidate_source,
+                                              'seed': planner_seed})
     planner = TwoStagePlanner(models.cap, models.fde, camera, config)
     if method.oracle_model:
         planner = OracleModelPlanner(planner, world, oracle_candidates)

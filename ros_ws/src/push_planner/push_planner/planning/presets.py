@@ -20,10 +20,35 @@ PRESETS: dict[str, dict] = {
 DEFAULT_PLANNER = 'full'
 
 
+def parse_overrides(items) -> dict:
+    """{field: value} from FIELD=VALUE strings, each value read as its PlannerConfig field's type
+    (bool: true/false); ValueError for an unknown field or a value of the wrong type."""
+    types = {f.name: type(f.default) for f in dataclasses.fields(PlannerConfig)}
+    out = {}
+    for item in items:
+        name, sep, text = item.partition('=')
+        if not sep or name not in types:
+            raise ValueError(f'{item!r}: expected FIELD=VALUE with a PlannerConfig field '
+                             f"({', '.join(sorted(types))})")
+        if name in ('candidates', 'candidate_source', 'seed'):
+            raise ValueError(f'{name} is set by --candidates, the method and --seed')
+        kind = types[name]
+        if kind is bool:
+            if text.lower() not in ('true', 'false'):
+                raise ValueError(f'{name}: expected true or false, got {text!r}')
+            out[name] = text.lower() == 'true'
+        else:
+            try:
+                out[name] = kind(text)
+            except ValueError:
+                raise ValueError(f'{name}: expected a {kind.__name__}, got {text!r}') from None
+    return out
+
+
 def preset_config(name: str, **overrides) -> PlannerConfig:
     """The PlannerConfig of a preset with some fields overridden; ValueError for an unknown name."""
     if name not in PRESETS:
         raise ValueError(f"planner must be one of {', '.join(PRESETS)}, got {name!r}")
-    config = dataclasses.replace(PlannerConfig(), **PRESETS[name], **overrides)
+    config = dataclasses.replace(PlannerConfig(), **{**PRESETS[name], **overrides})
     config.check()
     return config

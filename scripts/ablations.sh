@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# make ablations: the full planner with each of its additions taken away or changed, on the
+# validation shapes (objects/validation.yaml: shapes of our own, never the reported ones), 20
+# trials per shape, seed 3, the same trials for every variant; then docs/ABLATIONS.md, each
+# variant paired with `full` on those trials. This is where full's settings were chosen.
+set -euo pipefail
+TRIALS=${TRIALS:-20}
+SEED=${SEED:-3}
+WORKERS=${WORKERS:-$(nproc)}
+OUT=${OUT:-out/ablations}
+run() {   # run NAME METHOD [--set FIELD=VALUE ...]
+  ros2 run push_planner evaluate --objects validation --trials "$TRIALS" --seed "$SEED" \
+    --workers "$WORKERS" --quiet --method "$2" --out "$OUT/$1" "${@:3}"
+}
+run full full
+run paper paper
+run no-uniform-roots full --set lookahead_uniform_roots=0
+run no-push-memory full --set push_memory=false
+run neither full --set lookahead_uniform_roots=0 --set push_memory=false
+run uniform-roots-200 full --set lookahead_uniform_roots=200
+run wider-search full --set lookahead_beam=8 --set lookahead_branch=64
+run depth-4 full --set lookahead_depth=4
+python scripts/ablation_doc.py --dir "$OUT" --out docs/ABLATIONS.md
