@@ -20,4 +20,5 @@ run neither full --set lookahead_uniform_roots=0 --set push_memory=false
 run uniform-roots-200 full --set lookahead_uniform_roots=200
 run wider-search full --set lookahead_beam=8 --set lookahead_branch=64
 run depth-4 full --set lookahead_depth=4
+run stage1-4-lines full --set stage1_lateral_lines=4
 python scripts/ablation_doc.py --dir "$OUT" --out docs/ABLATIONS.md

@@ -111,7 +111,7 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
     assert pre.reason == f'preempted by goal {first + 1}'
 
 
-def test_readme_user_flow_with_ros2_commands(graph):
+def test_readme_user_flow_with_ros2_commands(graph, ros_node):
     """The README's flow as a user types it: `ros2 topic echo /push/pcom`, then `ros2 topic pub` a goal."""
     import shutil
     import time
@@ -119,7 +119,11 @@ def test_readme_user_flow_with_ros2_commands(graph):
     goal = ('{header: {frame_id: table}, pose: {position: {x: 0.05, y: 0.0}, '
             'orientation: {z: 0.7071068, w: 0.7071068}}}')
     with Processes(DOMAIN) as procs:
+        listeners = ros_node.count_subscribers('/push/pcom')
         echo = procs.start([ros2, 'topic', 'echo', '--once', '/push/pcom', 'geometry_msgs/msg/PointStamped'])
+        # as a user would, send the goal once the echo listens (an episode can be over in 2 s)
+        assert spin_until(ros_node, lambda: ros_node.count_subscribers('/push/pcom') > listeners, 60)
+        spin_until(ros_node, lambda: False, 1.0)
         # The planner holds a goal that comes before the graph is ready: one is enough.
         pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped', goal],
                         timeout=90)

@@ -35,7 +35,7 @@ def _write(out: pathlib.Path, method: str, outcomes: list, name='u_block', symme
     trials = [TrialSpec(0, name, i, i, (0.0, 0.0, 0.0), TARGET, (0.0, 0.0)) for i in range(len(outcomes))]
     results = [_trial(p, ok, symmetry) for p, ok in outcomes]
     args = argparse.Namespace(seed=0, trials=len(outcomes), candidates=500, oracle_candidates=8,
-                              models_dir=out / 'no-models', objects=None)
+                              models_dir=out / 'no-models', objects=None, overrides={})
     summary = evaluate.summarize(method, trials, results, args, 'fast', 1.0)
     evaluate.write_method(out / method, trials, results, summary)
 

@@ -54,8 +54,10 @@ class PlannerConfig:
     stage1_long_forward: float = 0.025     # stage-1 forward when far from the goal (m)
     stage1_long_distance: float = 0.10     # "far": position error above this (m)
     stage1_approach: float = 0.02          # stage-1 start before the first contact (m)
-    stage1_lateral_offset: float = 0.0     # > 0: stage 1 also tries lines this far (and 2x) beside
-                                           # the PCOM and takes the one the FDE says turns best (m)
+    stage1_lateral_offset: float = 0.0     # > 0: stage 1 also tries lines 1x .. `stage1_lateral_lines`x
+                                           # this far beside the PCOM and takes the one the FDE says
+                                           # turns best (m)
+    stage1_lateral_lines: int = 2          # lines on each side of the PCOM's
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
@@ -77,8 +79,9 @@ class PlannerConfig:
                      'lookahead_beam', 'lookahead_branch'):
             if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
-        if int(self.lookahead_uniform_roots) < 0:
-            raise ValueError(f'lookahead_uniform_roots must be non-negative, got {self.lookahead_uniform_roots}')
+        for name in ('lookahead_uniform_roots', 'stage1_lateral_lines'):
+            if int(getattr(self, name)) < 0:
+                raise ValueError(f'{name} must be non-negative, got {getattr(self, name)}')
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, float) and not (math.isfinite(v) and v >= 0):
@@ -218,7 +221,8 @@ class TwoStagePlanner:
     def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
         """Of the stage-1 lines beside the PCOM, the one whose predicted turn helps the goal yaw most."""
         o = self.config.stage1_lateral_offset
-        pushes = greedy_variants(state, self.goal.position, pcom, (0.0, -o, o, -2 * o, 2 * o), forward,
+        offsets = [0.0] + [k * s * o for k in range(1, self.config.stage1_lateral_lines + 1) for s in (-1, 1)]
+        pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward,
                                  self.config.stage1_approach, clearance=self.clearance)
         if not pushes:
             return None
