@@ -95,3 +95,23 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
         spin_until(ros_node, lambda: False, 1.0)
         assert replay.returncode == 0, output_of(replay)
     assert states_by_stamp(replayed) == recorded, (len(replayed), set(s.reason for s in replayed), output_of(replay))
+
+
+@pytest.mark.domain(142)
+def test_a_burst_of_ctrl_c_still_closes_the_bag(tmp_path):
+    """`ros2 run` hands the group's Ctrl-C on, and users press it twice: none of the signals after
+    the first may cut the bag short."""
+    import os
+    import signal
+    import time
+    bag = tmp_path / 'bag'
+    with Processes(142) as procs:
+        rec = procs.start(['ros2', 'run', 'push_planner', 'record', '-o', str(bag)])
+        script = procs.run([sys.executable, '-m', 'support.topic_script', '--seconds', '2'],
+                           timeout=60, cwd=str(pathlib.Path(__file__).parent))
+        assert script.returncode == 0, script.stderr
+        for _ in range(30):
+            os.killpg(rec.pid, signal.SIGINT)
+            time.sleep(0.005)
+        assert stop(rec) == 0, output_of(rec)
+    assert (bag / 'metadata.yaml').exists() and summary(bag)

@@ -1,6 +1,7 @@
 """REP 2003 over DDS: perception hears a best-effort camera driver (sensor-data subscriptions)."""
 import os
 import pathlib
+import signal
 import subprocess
 import sys
 import time
@@ -66,5 +67,9 @@ def test_best_effort_masks_give_object_states():
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
-        proc.terminate()
-        proc.wait(timeout=10)
+        proc.send_signal(signal.SIGINT)          # as Ctrl-C; the suite's usual stop, with its fallback
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()

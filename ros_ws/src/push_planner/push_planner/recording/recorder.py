@@ -15,11 +15,13 @@ import datetime
 import fnmatch
 import signal
 import sys
+import threading
 from functools import partial
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
 from push_perception.cli import parse_strict
@@ -114,17 +116,27 @@ def main(argv=None) -> int:
     except FileExistsError as error:
         print(f'record: {error}', file=sys.stderr)
         return 1
-    rclpy.init(args=['record', *argv])
-    node = Recorder(bag, args.topics)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        # `ros2 run` forwards the Ctrl-C its process group already got: a second SIGINT (or a
-        # SIGTERM) while the last chunk is compressed must not leave a bag without its summary.
+    # Its own handlers, not rclpy's: `ros2 run` forwards the Ctrl-C its process group already got,
+    # and a second SIGINT (or a SIGTERM) at any point after the first, while the last chunk is
+    # compressed, say, must not leave a bag without its summary. The first one stops the spin,
+    # every later one is ignored.
+    stop = threading.Event()
+
+    def on_signal(_signum, _frame):
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, signal.SIG_IGN)
+        stop.set()
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
+    rclpy.init(args=['record', *argv], signal_handler_options=SignalHandlerOptions.NO)
+    node = Recorder(bag, args.topics)
+    try:
+        while not stop.is_set() and rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except ExternalShutdownException:
+        pass
+    finally:
         bag.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(bag.counts.items())) or 'no messages'
         print(f'record: wrote {bag.path} ({counts})', flush=True)
