@@ -17,15 +17,20 @@ INPUTS = ['/push/mask', '/push/camera_info', '/push/camera_pose']
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(200)]
 
 
+def _record_topic_script(procs, bag, seconds: int):
+    """(recorder process, messages sent per topic): `record` running while the topic script ran."""
+    rec = procs.start(['ros2', 'run', 'push_planner', 'record', '-o', str(bag)])
+    script = procs.run([sys.executable, '-m', 'support.topic_script', '--seconds', str(seconds)],
+                       timeout=60, cwd=str(pathlib.Path(__file__).parent))
+    assert script.returncode == 0, script.stderr
+    return rec, json.loads(script.stdout.strip().splitlines()[-1])
+
+
 @pytest.mark.domain(140)
 def test_every_topic_is_recorded_with_its_type_and_exact_count(tmp_path):
     bag = tmp_path / 'bag'
     with Processes(140) as procs:
-        rec = procs.start(['ros2', 'run', 'push_planner', 'record', '-o', str(bag)])
-        script = procs.run([sys.executable, '-m', 'support.topic_script', '--seconds', '4'],
-                           timeout=60, cwd=str(pathlib.Path(__file__).parent))
-        assert script.returncode == 0, script.stderr
-        sent = json.loads(script.stdout.strip().splitlines()[-1])
+        rec, sent = _record_topic_script(procs, bag, 4)
         assert stop(rec) == 0, output_of(rec)
     expected = {topic: (f'{cls.__module__.split(".")[0]}/msg/{cls.__name__}', sent[topic])
                 for topic, (cls, _qos, _rate) in TOPICS.items()}
@@ -106,10 +111,7 @@ def test_a_burst_of_ctrl_c_still_closes_the_bag(tmp_path):
     import time
     bag = tmp_path / 'bag'
     with Processes(142) as procs:
-        rec = procs.start(['ros2', 'run', 'push_planner', 'record', '-o', str(bag)])
-        script = procs.run([sys.executable, '-m', 'support.topic_script', '--seconds', '2'],
-                           timeout=60, cwd=str(pathlib.Path(__file__).parent))
-        assert script.returncode == 0, script.stderr
+        rec, _sent = _record_topic_script(procs, bag, 2)
         for _ in range(30):
             os.killpg(rec.pid, signal.SIGINT)
             time.sleep(0.005)
