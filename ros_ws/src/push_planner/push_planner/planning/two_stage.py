@@ -207,33 +207,35 @@ class TwoStagePlanner:
     def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
         cfg = self.config
         forward = cfg.stage1_long_forward if err.position > cfg.stage1_long_distance else cfg.push_forward
-        push = None
+        push, contact, predicted = None, None, None
         if cfg.stage1_lateral_offset > 0:
-            push = self._turning_greedy(state, err, pcom, forward)
+            push, contact, predicted = self._turning_greedy(state, err, pcom, forward)
         if push is None:
             push = greedy_push(state, self.goal.position, pcom, forward, cfg.stage1_approach,
                                clearance=self.clearance)
         if push is None:
             return self._end(err, OUTCOME_FAILED, 'stage 1: no push toward the goal fits the workspace', t0)
         self.steps[STAGE_TRANSLATE] += 1
-        return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0)
+        return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0,
+                          predicted=predicted, contact=contact)
 
     def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
-        """Of the stage-1 lines beside the PCOM, the one whose predicted turn helps the goal yaw most."""
+        """(push, its first contact, its predicted change) of the stage-1 lines beside the PCOM: the
+        one whose predicted turn helps the goal yaw most; (None, None, None) if none fits."""
         o = self.config.stage1_lateral_offset
         offsets = [0.0] + [k * s * o for k in range(1, self.config.stage1_lateral_lines + 1) for s in (-1, 1)]
         pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward,
                                  self.config.stage1_approach, clearance=self.clearance)
         if not pushes:
-            return None
-        ends = np.stack([p.end for p in pushes])
-        c = first_contacts(state.contour, state.normals, np.stack([p.start for p in pushes]), ends)
+            return None, None, None
+        starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
+        c = first_contacts(state.contour, state.normals, starts, ends)
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
-                                                    state.area), c.point, ends - np.stack([p.start for p in pushes]),
-                                    state.vcom)
+                                                    state.area), c.point, ends - starts, state.vcom)
         turn_left = np.array([symmetric_error(err.dyaw - dyaw, self.symmetry) for dyaw in predicted[:, 2]])
         score = np.abs(turn_left) + np.where(c.touch, 0.0, np.inf)
-        return pushes[int(np.argmin(score))]
+        k = int(np.argmin(score))
+        return pushes[k], (c.point[k] if c.touch[k] else None), predicted[k]
 
     def _orient(self, mask, state, err: GoalErrors, pcom, note: str, t0) -> Decision:
         cfg = self.config
@@ -275,9 +277,10 @@ class TwoStagePlanner:
         i = result.index
         others = result.ranking[1:ALTERNATIVES + 1]
         return self._push(STAGE_ORIENT, roots[0][i], roots[1][i], err,
-                          f'{note}look-ahead: {len(roots[0])}/{cfg.candidates} candidates valid, '
-                          f'{result.evaluated} predictions, {result.value:.1f} pushes to go', t0,
-                          sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]))
+                          f'{note}look-ahead: {len(roots[0])}/{cfg.candidates + cfg.lookahead_uniform_roots} '
+                          f'candidates valid, {result.evaluated} predictions, {result.value:.1f} pushes to go',
+                          t0, sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]),
+                          contact=roots[2][i])
 
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
         """The forward model of the look-ahead's first push: the FDE, corrected by the push memory
@@ -299,22 +302,24 @@ class TwoStagePlanner:
         self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
-              alternatives=None):
+              alternatives=None, contact=None):
+        """The Decision for a push; with yaw tracking also its predicted turn and, for the push
+        memory, its first contact (computed here unless the caller has it with its prediction)."""
+        start, end = np.asarray(start, float), np.asarray(end, float)
         if self._yaw is not None:
             s = self._state
-            start, end = np.asarray(start, float), np.asarray(end, float)
-            c = first_contacts(s.contour, s.normals, start[None], end[None])
             if predicted is None:
+                c = first_contacts(s.contour, s.normals, start[None], end[None])
+                contact = c.point[0] if c.touch[0] else None
                 predicted = (self._corrected(predict_changes(self.fde, end[None], c.point, c.normal, s.vcom,
                                                              self._pcom, s.area), c.point, (end - start)[None],
                                              s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
-            if c.touch[0]:
-                self._last_push = (c.point[0], end - start, np.asarray(s.vcom, float), self._yaw.yaw,
-                                   np.asarray(predicted, float))
-        return Decision(stage, self.steps[stage], np.asarray(start, float), np.asarray(end, float),
-                        err.position, err.orientation, err.ambiguous, False, OUTCOME_NONE, reason,
-                        err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives)
+            if self._memory is not None and contact is not None:
+                self._last_push = (np.asarray(contact, float), end - start, np.asarray(s.vcom, float),
+                                   self._yaw.yaw, np.asarray(predicted, float))
+        return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
+                        err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives)
 
     def _end(self, err: GoalErrors | None, outcome: int, reason: str, t0) -> Decision:
         last = self.stage
