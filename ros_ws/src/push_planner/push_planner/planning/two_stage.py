@@ -258,6 +258,7 @@ class TwoStagePlanner:
         roots = candidate_pushes(self.cap, self.camera, mask, state, sub.mask, pcom, cfg.candidates,
                                  cfg.candidate_source, cfg.push_forward, self._rng, self._generator,
                                  self.clearance)
+        sampled, extra = len(roots[0]), None
         if cfg.lookahead_uniform_roots > 0:
             extra = candidate_pushes(None, self.camera, mask, state, sub.mask, pcom, cfg.lookahead_uniform_roots,
                                      'uniform', cfg.push_forward, self._rng, self._generator, self.clearance)
@@ -277,8 +278,9 @@ class TwoStagePlanner:
         i = result.index
         others = result.ranking[1:ALTERNATIVES + 1]
         return self._push(STAGE_ORIENT, roots[0][i], roots[1][i], err,
-                          f'{note}look-ahead: {len(roots[0])}/{cfg.candidates + cfg.lookahead_uniform_roots} '
-                          f'candidates valid, {result.evaluated} predictions, {result.value:.1f} pushes to go',
+                          f'{note}look-ahead: {sampled}/{cfg.candidates} candidates valid'
+                          + (f' and {len(extra[0])}/{cfg.lookahead_uniform_roots} uniform roots' if extra else '')
+                          + f', {result.evaluated} predictions, {result.value:.1f} pushes to go',
                           t0, sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]),
                           contact=roots[2][i])
 
