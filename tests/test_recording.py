@@ -85,9 +85,16 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
     from rclpy.serialization import deserialize_message
     bag = tmp_path / 'episode'
     record_pushes(bag, ros_node)
-    recorded = states_by_stamp(deserialize_message(m.data, ObjectState)
-                               for m in read_messages(bag, ['/push/object_state']))
-    assert len(recorded) >= 3                           # the start and one per push
+    from sensor_msgs.msg import Image
+    # The recorder subscribes to a topic once discovery shows it (as rosbag2 does), so the sim's
+    # first mask may go by before it; perception's state for that mask is recorded all the same.
+    # Replay can only give back the states of the masks the bag holds.
+    masks = {(i.header.stamp.sec, i.header.stamp.nanosec) for i in
+             (deserialize_message(m.data, Image) for m in read_messages(bag, ['/push/mask']))}
+    recorded = {stamp: value for stamp, value in states_by_stamp(
+        deserialize_message(m.data, ObjectState)
+        for m in read_messages(bag, ['/push/object_state'])).items() if stamp in masks}
+    assert len(recorded) >= 3                           # one per push, and the start's mostly
     replayed = []
     ros_node.create_subscription(ObjectState, '/push/object_state', replayed.append, RELIABLE)
     with Processes(141) as procs:
