@@ -89,7 +89,7 @@ def method_section(method: str, res: dict, eval_dir: pathlib.Path) -> list[str]:
              + f", models {'trained' if res['models_trained'] else 'UNTRAINED'} ({res['models_dir']}), "
              f"wall time {fmt(res['wall_time_s'], 0)} s; the planner claimed success in "
              f"{res['planner_claimed_success']} trials.", '', HEADER, *paper_rows()]
-    for reading in ('removed', 'path'):
+    for reading in ('removed', 'path', 'removed-all'):
         lines += [object_row(f'{name} ({reading})', obj, reading) for name, obj in res['objects'].items()]
         lines.append(object_row(f'**all** ({reading})', res['overall'], reading))
     lines += wrong_way_line(eval_dir / method / 'trials.jsonl')
@@ -303,8 +303,9 @@ def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
              '(written by `ros2 run push_planner evaluate`); do not edit by hand.', '',
              '## Metrics', '', reasoning, '',
              'Tables: rotation effort in steps per 10 deg, translation effort in steps per cm, '
-             '`(removed)` rows use the paper\'s reading, `(path)` rows the path reading; n: trials in '
-             'each effort statistic.', '', '## Statistics', '',
+             '`(removed)` rows use the paper\'s reading, `(path)` rows the path reading, '
+             '`(removed-all)` rows the paper\'s reading with the trials that did not ask for that '
+             'effort kept; n: trials in each effort statistic.', '', '## Statistics', '',
              statistics.__doc__.split('\n\n', 1)[1].strip(), '',
              *claims_section(trials), *full_vs_paper(trials), *oracle_section(trials),
              *interval_section(results), *cause_section(results), *symmetric_section(eval_dir),

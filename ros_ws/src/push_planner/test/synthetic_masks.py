@@ -25,3 +25,16 @@ def polygon_mask(camera, poly):
     mask = np.zeros((camera.height, camera.width), np.uint8)
     cv2.fillPoly(mask, [np.round(camera.table_to_pixels(poly) * 16).astype(np.int32)], 255, cv2.LINE_8, shift=4)
     return mask
+
+
+def prism_mask(camera, poly, height):
+    """The 0/255 mask of a convex prism `height` tall standing on the table: the hull of its bottom
+    and top faces as the camera sees them (the top face stretched away from below the camera)."""
+    centre = np.asarray(camera.position, float)
+
+    def seen_at(z):   # where the rays to the points at height z meet the camera model's plane
+        scale = (centre[2] - camera.plane_height) / (centre[2] - z)
+        return centre[:2] + (np.asarray(poly, float) - centre[:2]) * scale
+
+    hull = cv2.convexHull(np.concatenate([seen_at(0.0), seen_at(height)]).astype(np.float32))[:, 0]
+    return polygon_mask(camera, hull.astype(float))

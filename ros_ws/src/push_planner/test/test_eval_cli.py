@@ -55,7 +55,7 @@ def test_evaluate_writes_results_in_the_design_shape(setup):
     assert obj['trials'] == 2
     for key in ('rotation_effort', 'translation_effort', 'stage2_steps'):
         assert set(obj[key]) >= DESIGN_STATS
-    assert set(obj['effort_readings']) == {'removed', 'path'}
+    assert set(obj['effort_readings']) == {'removed', 'path', 'removed-all'}
     assert len(obj['success_vs_stage2_steps']) == 27
     lines = [json.loads(line) for line in (out / 'trials.jsonl').read_text().splitlines()]
     assert [t['trial'] for t in lines] == [0, 1]

@@ -62,16 +62,29 @@ def test_path_sums_absolute_motion_across_the_wrap():
 
 def test_small_or_negative_denominators_and_no_stage2_are_excluded_and_counted():
     stage1_only = _trial((0, 0, 0), (0.1, 0, 0), [(1, (0, 0, 0), (0.1, 0, 0))])
-    worse = _trial((0.1, 0, 0), (0.1, 0.0, 20 * DEG),                            # rotation grows
-                   [(2, (0.1, 0, 0), (0.1, 0.0005, -10 * DEG))])
+    worse = _trial((0.0, 0, 0), (0.1, 0.0, 20 * DEG),                            # rotation grows
+                   [(2, (0.0, 0, 0), (0.1, 0.0, -10 * DEG))])
     good = _rotating_trial()
     assert metrics.efforts(stage1_only, 'removed') == (None, None)
-    assert metrics.efforts(worse, 'removed') == (None, None)   # 20 -> 30 deg; 0 -> 0.5 mm
+    assert metrics.efforts(worse, 'removed') == (None, pytest.approx(1 / 10))   # 20 -> 30 deg
     summary = metrics.effort_summary([stage1_only, worse, good], 'removed')
     rot = summary['rotation_effort']
     assert rot['n'] == 1 and rot['mean'] == pytest.approx(1 / 3)
     assert rot['excluded_no_stage2'] == 1 and rot['excluded_small_denominator'] == 1
-    assert summary['translation_effort']['excluded_small_denominator'] == 1
+    assert summary['translation_effort']['n'] == 2
+
+
+def test_the_removed_reading_leaves_out_what_a_trial_did_not_ask_for():
+    """Begun 1 cm from the target centroid, 7 pushes that turn the object 120 deg and end 8 mm
+    from it ask for no translation: 7 / 0.2 cm = 35 steps/cm only under `removed-all`."""
+    a, b = (0.01, 0.0, 0.0), (0.008, 0.0, 120 * DEG)
+    turn = _trial(a, (0.0, 0.0, 120 * DEG), [(2, a, b)] * 7)
+    assert metrics.efforts(turn, 'removed') == (pytest.approx(7 / 12), None)
+    assert metrics.efforts(turn, 'removed-all') == (pytest.approx(7 / 12), pytest.approx(35.0))
+    summary = metrics.effort_summary([turn], 'removed')['translation_effort']
+    assert summary['excluded_not_asked'] == 1 and summary['excluded_small_denominator'] == 0
+    still = _trial(a, (0.2, 0.0, 5 * DEG), [(2, a, (0.15, 0.0, 0.0))])         # yaw: inside 10 deg
+    assert metrics.efforts(still, 'removed') == (None, pytest.approx(1 / 14))
 
 
 def test_stats_success_curve_and_object_summary():
@@ -111,16 +124,16 @@ def test_symmetric_objects_are_scored_modulo_their_symmetry():
 
 
 def test_removed_effort_counts_only_the_error_modulo_symmetry():
-    # A square at 80 deg from its target is 10 deg from an equivalent yaw: 2 stage-2 pushes that
-    # end on it removed 10 deg (modulo 90), not 80; a disc has no rotation error to remove.
-    steps = [StepRecord(2, (0.1, 0, 80 * DEG), (0.1, 0, 85 * DEG)),
-             StepRecord(2, (0.1, 0, 85 * DEG), (0.1, 0, 90 * DEG))]
-    square = TrialRecord((0, 0, 80 * DEG), (0.1, 0, 0.0), (0.1, 0, 90 * DEG), steps, symmetry=4)
-    assert metrics.efforts(square, 'removed')[0] == pytest.approx(2 / 1)
-    disc = TrialRecord((0, 0, 80 * DEG), (0.1, 0, 0.0), (0.1, 0, 90 * DEG), steps,
+    # A square at 70 deg from its target is 20 deg from an equivalent yaw: 2 stage-2 pushes that
+    # end on it removed 20 deg (modulo 90), not 70; a disc has no rotation error to remove.
+    steps = [StepRecord(2, (0.1, 0, 70 * DEG), (0.1, 0, 80 * DEG)),
+             StepRecord(2, (0.1, 0, 80 * DEG), (0.1, 0, 90 * DEG))]
+    square = TrialRecord((0, 0, 70 * DEG), (0.1, 0, 0.0), (0.1, 0, 90 * DEG), steps, symmetry=4)
+    assert metrics.efforts(square, 'removed')[0] == pytest.approx(2 / 2)
+    disc = TrialRecord((0, 0, 70 * DEG), (0.1, 0, 0.0), (0.1, 0, 90 * DEG), steps,
                        symmetry='continuous')
     assert metrics.efforts(disc, 'removed') == (None, pytest.approx(2 / 10))
-    assert metrics.efforts(disc, 'path')[0] == pytest.approx(2 / 1)   # it did turn 10 deg
+    assert metrics.efforts(disc, 'path')[0] == pytest.approx(2 / 2)   # it did turn 20 deg
 
 
 def test_object_summary_has_intervals():

@@ -15,7 +15,7 @@ from push_planner.planning.presets import PRESETS, preset_config
 from push_planner.planning.stage2 import project_candidates, uniform_actions
 from push_planner.planning.two_stage import STAGE_TRANSLATE, TwoStagePlanner
 
-from synthetic_masks import K, place, polygon_mask, top_camera  # noqa: E402
+from synthetic_masks import K, place, polygon_mask, prism_mask, top_camera  # noqa: E402
 
 torch.set_num_threads(1)
 BOX = np.array([[-0.06, -0.02], [0.06, -0.02], [0.06, 0.02], [-0.06, 0.02]])
@@ -40,6 +40,16 @@ def test_symmetry_order_from_the_mask(camera, poly, orders):
     for pose in ((0.02, -0.03, 0.0), (0.1, 0.05, 0.5), (-0.15, 0.12, 2.0)):
         state = mask_state(polygon_mask(camera, place(poly, *pose)), camera)
         assert symmetry_order(state) in orders
+
+
+@pytest.mark.parametrize('poly, height, order', [(DISC, 0.05, CONTINUOUS), (SQUARE, 0.035, 4)])
+def test_symmetry_order_sees_through_the_parallax_of_a_tall_object(camera, poly, height, order):
+    """Off-centre, a prism's top face shows beside its bottom one, so a 5 cm tall disc looks like a
+    short stadium (order 2) and a 3.5 cm square like a rectangle; corrected for the camera's parallax, not."""
+    for pose in ((0.2, 0.1, 0.3), (0.0, -0.24, 0.3), (-0.18, -0.18, 0.3)):
+        state = mask_state(prism_mask(camera, place(poly, *pose), height), camera)
+        assert symmetry_order(state) == 2
+        assert symmetry_order(state, camera) == order
 
 
 def test_symmetric_error_is_the_smallest_equivalent_turn():

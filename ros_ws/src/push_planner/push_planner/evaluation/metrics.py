@@ -29,7 +29,14 @@ of mean initial rotation error and about 20 cm of mean distance in a 0.4 m squar
 (in 10 deg and 1 cm units), and the paper's mean efforts are in the ratio 1.19 / 0.56 = 2.1.
 
 An effort statistic excludes (and counts) trials without stage-2 pushes and trials whose
-denominator is under 1 deg (rotation) or 1 mm (translation), negative ones included.
+denominator is under 1 deg (rotation) or 1 mm (translation), negative ones included. The `removed`
+reading also excludes, per effort, the trials that did not ask for it: those that began inside the
+goal region in that dimension (within 5 cm of the target centroid for the translation effort,
+within 10 deg of its yaw for the rotation effort). Such a trial turns an object on the spot (or
+only moves it) and removes a few millimetres (degrees) of the error it had, so its per-trial ratio
+is tens of steps per unit and the mean becomes that of a handful of trials. `removed-all` keeps
+them (the rule before): the per-method tables show both beside the paper's spread, whose maxima
+(3.0-6.9 steps/cm) only the first can match.
 """
 from __future__ import annotations
 
@@ -49,7 +56,7 @@ ROTATION_UNIT = math.radians(10.0)   # rotation effort: steps per 10 deg
 TRANSLATION_UNIT = 0.01              # translation effort: steps per 1 cm
 MIN_ROTATION = math.radians(1.0)     # smaller denominators are excluded
 MIN_TRANSLATION = 0.001
-READINGS = ('removed', 'path')
+READINGS = ('removed', 'path', 'removed-all')
 PRIMARY_READING = 'removed'
 
 DEFINITIONS = {
@@ -59,7 +66,9 @@ DEFINITIONS = {
                           'N2 = executed stage-2 pushes; ground truth; stage-1 pushes not counted',
     'rotation_effort_path': 'N2 / (sum over stage-2 pushes of |true yaw change| / 10 deg)',
     'translation_effort_path': 'N2 / (sum over stage-2 pushes of |true centroid displacement| / 1 cm)',
-    'excluded': 'trials with N2 = 0, or a denominator below 1 deg / 1 mm (negative included)',
+    'excluded': 'trials with N2 = 0, or a denominator below 1 deg / 1 mm (negative included); '
+                'removed reading: also, per effort, the trials that began inside the goal region in '
+                'that dimension (5 cm, 10 deg); removed-all keeps those',
     'acc': 'fraction of trials whose final true pose is within 5 cm and 10 deg of the target',
 }
 
@@ -128,6 +137,12 @@ def error_removed(trial: TrialRecord) -> tuple[float, float]:
     return yaw0 - yaw1, pos0 - pos1
 
 
+def asked(trial: TrialRecord) -> tuple[bool, bool]:
+    """(rotation, translation): whether the trial began outside the goal region in that dimension."""
+    pos0, yaw0 = pose_errors(trial.initial, trial.target, trial.symmetry)
+    return yaw0 > math.radians(ORIENTATION_TOLERANCE_DEG), pos0 > POSITION_TOLERANCE
+
+
 def efforts(trial: TrialRecord, reading: str) -> tuple[float | None, float | None]:
     """(rotation effort (steps / 10 deg), translation effort (steps / cm)); None where excluded."""
     if reading not in READINGS:
@@ -136,8 +151,9 @@ def efforts(trial: TrialRecord, reading: str) -> tuple[float | None, float | Non
     if n == 0:
         return None, None
     rot, trans = stage2_path(trial) if reading == 'path' else error_removed(trial)
-    return (n / (rot / ROTATION_UNIT) if rot >= MIN_ROTATION else None,
-            n / (trans / TRANSLATION_UNIT) if trans >= MIN_TRANSLATION else None)
+    asked_rot, asked_trans = asked(trial) if reading == 'removed' else (True, True)
+    return (n / (rot / ROTATION_UNIT) if asked_rot and rot >= MIN_ROTATION else None,
+            n / (trans / TRANSLATION_UNIT) if asked_trans and trans >= MIN_TRANSLATION else None)
 
 
 def stats(values) -> dict:
@@ -153,13 +169,17 @@ def stats(values) -> dict:
 def effort_summary(trials: list, reading: str) -> dict:
     """Both efforts' statistics under one reading, with the excluded counts."""
     pairs = [efforts(t, reading) for t in trials]
-    no_stage2 = sum(1 for t in trials if stage2_steps(t) == 0)
+    with_stage2 = [t for t in trials if stage2_steps(t) > 0]
+    no_stage2 = len(trials) - len(with_stage2)
     out = {}
     for i, name in enumerate(('rotation_effort', 'translation_effort')):
         values = [p[i] for p in pairs]
+        not_asked = sum(1 for t in with_stage2 if not asked(t)[i]) if reading == 'removed' else 0
         out[name] = stats(values)
         out[name]['excluded_no_stage2'] = no_stage2
-        out[name]['excluded_small_denominator'] = sum(1 for v in values if v is None) - no_stage2
+        out[name]['excluded_not_asked'] = not_asked
+        out[name]['excluded_small_denominator'] = (sum(1 for v in values if v is None) - no_stage2
+                                                   - not_asked)
     return out
 
 

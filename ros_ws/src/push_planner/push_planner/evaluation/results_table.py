@@ -96,9 +96,11 @@ def method_table(results: dict) -> str:
              'Means with 95 % bootstrap intervals; rotation effort in steps per 10 deg, translation '
              'effort in steps per cm.', '',
              '## Causes of the failed trials', '', *cause_table(results), '']
-    for reading in ('removed', 'path'):
+    for reading in ('removed', 'path', 'removed-all'):
         title = {'removed': 'Efforts per unit of initial error removed (the paper\'s reading)',
-                 'path': 'Efforts per unit of stage-2 motion (path reading)'}[reading]
+                 'path': 'Efforts per unit of stage-2 motion (path reading)',
+                 'removed-all': 'The paper\'s reading, with the trials that began inside the goal '
+                                'region in that dimension'}[reading]
         lines += [f'## {title}', '', HEADER]
         lines += [object_row(n, o, reading) for n, o in results['objects'].items()]
         lines += [object_row('**all**', results['overall'], reading), '']

@@ -21,7 +21,7 @@ Z95 = 1.959963984540054          # the standard normal's 97.5 % quantile
 RESAMPLES = 4000
 SEED = 0
 MIN_PAIRS = 10
-READINGS = ('removed', 'path')
+COMPARED_READINGS = ('removed', 'path')   # paired comparisons: the paper's reading and the path one
 EFFORTS = ('rotation_effort', 'translation_effort')
 CONFIRMED, REFUTED, NOT_DISTINGUISHABLE = 'confirmed', 'refuted', 'not distinguishable'
 
@@ -144,7 +144,7 @@ def compare_methods(rows_a: list, rows_b: list, resamples: int = RESAMPLES, seed
            'acc': paired(*both(lambda r: float(r['success'])), **kw),
            'stage2_steps': paired(*both(lambda r: float(r['stage2_steps'])), **kw),
            'stage2_ratio': paired_ratio(*both(lambda r: float(r['stage2_steps'])), **kw)}
-    for reading in READINGS:
+    for reading in COMPARED_READINGS:
         out[reading] = {e: paired(*both(lambda r, i=i: r['efforts'][reading][i]), **kw)
                         for i, e in enumerate(EFFORTS)}
     return out

@@ -4,7 +4,12 @@
 rotated about the VCOM by 360/k deg overlaps itself (IoU of the two polygons, rasterised at 1 mm)
 by at least the threshold for every multiple of 360/k: order k (1 = no symmetry), or at every
 angle: continuous (0). The contour is smoothed sub-pixel, so rotating it does not alias as
-rotating the pixels would. `YawTracker` registers each mask against the
+rotating the pixels would. Seen from a camera above, a prism's silhouette on the table plane is
+its top and bottom faces merged: stretched away from the point below the camera by up to
+rho * h / (H - h) (rho: distance from that point, h: the object's height, H: the camera's), so an
+off-centre disc looks like a short stadium. `parallax_corrected` compresses the contour along that
+radial direction by its excess extent over the tangential one, up to what an object of
+MAX_OBJECT_HEIGHT could cause, before the test. `YawTracker` registers each mask against the
 episode's first mask within a window around the previous yaw (one push turns an object by a
 bounded amount), so a near-symmetric match far from it is never taken, and the estimate does not
 drift as a chain of push-to-push registrations would. Errors to a goal yaw are taken modulo the
@@ -29,6 +34,7 @@ SYMMETRY_IOU = 0.935           # order k: every turn by 360/k deg overlaps this 
 CONTINUOUS_IOU = 0.915         # continuous: every turn overlaps this well (discs 0.92-0.96, a 4 x 3.6
                                # cm ellipse 0.88, a hexagon 0.86)
 MAX_ORDER = 8
+MAX_OBJECT_HEIGHT = 0.05       # m: the tallest object the parallax correction allows for
 TRACK_WINDOW_DEG = 45.0        # one push turns the object by less than this beyond its predicted turn
 
 
@@ -62,15 +68,38 @@ def contour_overlaps(contour: np.ndarray, angles, cell: float = 0.001) -> np.nda
     return np.array(out)
 
 
-def symmetry_order(state: MaskState, threshold: float = SYMMETRY_IOU,
-                   continuous_threshold: float = CONTINUOUS_IOU, max_order: int = MAX_ORDER) -> int:
-    """CONTINUOUS (0) or the largest order k <= max_order of the shape's rotational symmetry (1: none)."""
-    ious = contour_overlaps(state.contour, np.deg2rad(np.arange(5.0, 360.0, 5.0)))
+def parallax_corrected(contour: np.ndarray, camera: CameraModel,
+                       max_height: float = MAX_OBJECT_HEIGHT) -> np.ndarray:
+    """The contour (N,2, on the table plane) compressed along the direction away from the point
+    below the camera by its extent beyond the perpendicular one, at most the stretch that an object
+    `max_height` tall shows there."""
+    contour = np.asarray(contour, float)
+    centre = polygon_centroid(contour)
+    away = centre - camera.position[:2]
+    rho = float(np.linalg.norm(away))
+    if rho < 1e-3:
+        return contour
+    u = away / rho
+    rel = contour - centre
+    along, across = rel @ u, rel @ np.array([-u[1], u[0]])
+    extent = float(along.max() - along.min())
+    stretch = min(max(extent - float(across.max() - across.min()), 0.0),
+                  rho * max_height / (camera.position[2] - max_height))
+    return contour - np.outer(along * stretch / extent, u)
+
+
+def symmetry_order(state: MaskState, camera: CameraModel | None = None,
+                   threshold: float = SYMMETRY_IOU, continuous_threshold: float = CONTINUOUS_IOU,
+                   max_order: int = MAX_ORDER) -> int:
+    """CONTINUOUS (0) or the largest order k <= max_order of the shape's rotational symmetry (1: none);
+    with the camera, on the parallax-corrected contour."""
+    contour = state.contour if camera is None else parallax_corrected(state.contour, camera)
+    ious = contour_overlaps(contour, np.deg2rad(np.arange(5.0, 360.0, 5.0)))
     if ious.min() >= continuous_threshold:
         return CONTINUOUS
     for k in range(max_order, 1, -1):
         turns = np.deg2rad(360.0 * np.arange(1, k) / k)
-        if contour_overlaps(state.contour, turns).min() >= threshold:
+        if contour_overlaps(contour, turns).min() >= threshold:
             return k
     return 1
 

@@ -146,7 +146,7 @@ class TwoStagePlanner:
         self.goal = goal
         self.goal_mask = goal_mask(mask, state, self.camera, goal)
         if self.config.track_yaw:
-            self.symmetry = symmetry_order(state)
+            self.symmetry = symmetry_order(state, self.camera)
             self._yaw = YawTracker(self.camera, mask, self.symmetry)
             self._memory = PushMemory() if self.config.push_memory else None
         self._last_push = None
