@@ -419,7 +419,12 @@ class PushWorld:
 
     # fast mode
     def _park_pusher(self) -> None:
+        """Teleports the pusher out of the way and lets collision detection see it there: Bullet
+        keeps a pair's contact points until a collision pass finds the pair apart, so without it
+        the next push's first step would still hold the contacts of the last push's end, seen from
+        the new start (centimetres deep), and kick the object."""
         self._gantry(PARK[:2], teleport=True)
+        pb.performCollisionDetection(physicsClientId=self.client)
 
     def _push_free(self, start, end, speed) -> bool:
         self._gantry(start, teleport=True)

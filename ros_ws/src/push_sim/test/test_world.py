@@ -83,6 +83,20 @@ def test_a_miss_is_executed_without_contact(world):
     np.testing.assert_allclose(out.pose_after, out.pose_before, atol=1e-3)
 
 
+def test_no_contact_outlives_the_push_that_made_it(world):
+    """A push that ends pressed on the object leaves no contact points behind once the pusher is
+    parked: Bullet keeps a pair's points until a collision pass sees the pair apart, and the next
+    push's first step would solve them from its new start, centimetres deep (a kick that tipped
+    objects over)."""
+    world.reset(BOX, (0.0, 0.0, 0.0), pcom_offset=(0.0, 0.0))
+    assert world.push((-0.12, 0.0), (-0.05, 0.0), speed=0.01).contact_made
+    assert pb.getContactPoints(world._pusher, world.body, physicsClientId=world.client) == ()
+    start = (float(world.footprint()[:, 0].max()) + 0.012, 0.0)
+    out = world.push(start, (start[0] + 0.05, 0.0))              # away from it: nothing moves
+    assert out.ok and not out.contact_made
+    np.testing.assert_allclose(out.pose_after, out.pose_before, atol=1e-3)
+
+
 @pytest.mark.parametrize('start, end, reason', [
     ((np.nan, 0.0), (0.1, 0.0), 'NaN'),
     ((-0.1, 0.0), (-0.1, 0.0), 'zero length'),
