@@ -15,7 +15,7 @@ from push_planner.planning.two_stage import PlannerConfig
 PRESETS: dict[str, dict] = {
     'paper': {},
     'full': {'track_yaw': True, 'stage2_search': 'lookahead', 'stage1_lateral_offset': 0.005,
-             'push_memory': True, 'lookahead_uniform_roots': 100},
+             'push_memory': True, 'lookahead_uniform_roots': 100, 'stop_margin_deg': 3.0},
 }
 DEFAULT_PLANNER = 'full'
 
