@@ -19,6 +19,7 @@ BENCHMARKS = [
     'push_planner.bench.bench_planner',
     'push_planner.bench.bench_decision_parts',
     'push_planner.bench.bench_eval',
+    'push_planner.bench.bench_symmetry',
 ]
 
 

@@ -78,6 +78,17 @@ def test_yaw_tracker_follows_a_box_past_its_symmetric_match(camera):
     assert tracker.error_to(math.radians(210)) == pytest.approx(math.radians(10), abs=math.radians(1.5))
 
 
+def test_yaw_tracker_finds_an_object_turned_past_its_window(camera):
+    """One push spun the L by 120 deg, the prediction said 0: nothing in the 45-deg window fits,
+    so the tracker searches every angle (and keeps tracking from there)."""
+    tracker = YawTracker(camera, polygon_mask(camera, place(L_SHAPE, 0.0, 0.0, 0.0)), order=1)
+    assert tracker.update(polygon_mask(camera, place(L_SHAPE, 0.03, 0.01, math.radians(120)))) == \
+        pytest.approx(math.radians(120), abs=math.radians(1.5))
+    assert tracker.overlap > 0.85
+    assert tracker.update(polygon_mask(camera, place(L_SHAPE, 0.04, 0.0, math.radians(140)))) == \
+        pytest.approx(math.radians(140), abs=math.radians(1.5))
+
+
 def test_a_disc_needs_no_turn(camera):
     tracker = YawTracker(camera, polygon_mask(camera, place(DISC, 0, 0, 0)), CONTINUOUS)
     assert tracker.error_to(2.0) == 0.0

@@ -5,8 +5,9 @@ A failed trial's cause comes from what the planner reported (`TrialResult.planne
 
 - `false success`: the planner claimed success, the ground truth says no;
 - `step limit`: the stage-2 step limit or the episode's step cap ended it;
-- `tipped over`: the object tipped over (the simulator refuses to push it then: a physics
-  failure of a PCOM drawn near the footprint's edge, not a planning one);
+- `tipped over`: the object tipped over (the simulator refuses to push it then): a push on a
+  side narrow for the object's height (a 2.5 cm wide, 3 cm tall bar) or the impact of a fast
+  push; the planner does not model tipping;
 - `rejected push`: the driver rejected or failed a push for another reason;
 - `object out of view`: the mask lost the object ('lost the object');
 - `no candidate`: no valid stage-2 candidate (none touches the object, none keeps it in view), or

@@ -35,8 +35,8 @@ goal region in that dimension (within 5 cm of the target centroid for the transl
 within 10 deg of its yaw for the rotation effort). Such a trial turns an object on the spot (or
 only moves it) and removes a few millimetres (degrees) of the error it had, so its per-trial ratio
 is tens of steps per unit and the mean becomes that of a handful of trials. `removed-all` keeps
-them (the rule before): the per-method tables show both beside the paper's spread, whose maxima
-(3.0-6.9 steps/cm) only the first can match.
+them (the rule before); the per-method tables show both beside the paper's table, whose
+translation efforts never exceed 3.0-6.9 steps/cm (std 0.47-1.02): compare `paper`'s rows.
 """
 from __future__ import annotations
 

@@ -12,7 +12,8 @@ radial direction by its excess extent over the tangential one, up to what an obj
 MAX_OBJECT_HEIGHT could cause, before the test. `YawTracker` registers each mask against the
 episode's first mask within a window around the previous yaw (one push turns an object by a
 bounded amount), so a near-symmetric match far from it is never taken, and the estimate does not
-drift as a chain of push-to-push registrations would. Errors to a goal yaw are taken modulo the
+drift as a chain of push-to-push registrations would. A push that turns the object past the
+window (a hook spun by 120 deg) leaves no good match in it; the tracker then searches every angle. Errors to a goal yaw are taken modulo the
 symmetry; a continuous shape has none.
 """
 from __future__ import annotations
@@ -36,6 +37,8 @@ CONTINUOUS_IOU = 0.915         # continuous: every turn overlaps this well (disc
 MAX_ORDER = 8
 MAX_OBJECT_HEIGHT = 0.05       # m: the tallest object the parallax correction allows for
 TRACK_WINDOW_DEG = 45.0        # one push turns the object by less than this beyond its predicted turn
+LOST_OVERLAP = 0.8             # a best match in the window below this: the push turned the object past
+                               # the window (validation shapes: right matches 0.85-1.0)
 
 
 def polygon_centroid(poly: np.ndarray) -> np.ndarray:
@@ -133,8 +136,12 @@ class YawTracker:
         (rad, e.g. the FDE's prediction); returns the new yaw."""
         if self.order == CONTINUOUS:
             return self.yaw
-        found, self.overlap = register_near(self.reference, mask, self.camera,
-                                            wrap_angle(self.yaw + expected_turn), self.window_deg)
+        expected = wrap_angle(self.yaw + expected_turn)
+        found, self.overlap = register_near(self.reference, mask, self.camera, expected, self.window_deg)
+        if self.overlap < LOST_OVERLAP:     # lost: search the whole turn, keep it if it fits better
+            anywhere, overlap = register_near(self.reference, mask, self.camera, expected, 180.0)
+            if overlap > self.overlap:
+                found, self.overlap = anywhere, overlap
         self.yaw += float(wrap_angle(found - self.yaw))
         return self.yaw
 
