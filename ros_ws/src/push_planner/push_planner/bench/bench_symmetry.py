@@ -28,7 +28,7 @@ LIMIT = 0.21
 
 
 def expected_order(spec) -> int:
-    return CONTINUOUS if spec.symmetry == YAML_CONTINUOUS else int(spec.symmetry or 1)
+    return CONTINUOUS if spec.symmetry == YAML_CONTINUOUS else int(spec.symmetry)
 
 
 def main(argv=None) -> int:

@@ -13,8 +13,8 @@ MAX_OBJECT_HEIGHT could cause, before the test. `YawTracker` registers each mask
 episode's first mask within a window around the previous yaw (one push turns an object by a
 bounded amount), so a near-symmetric match far from it is never taken, and the estimate does not
 drift as a chain of push-to-push registrations would. A push that turns the object past the
-window (a hook spun by 120 deg) leaves no good match in it; the tracker then searches every angle. Errors to a goal yaw are taken modulo the
-symmetry; a continuous shape has none.
+window (a hook spun by 120 deg) leaves no good match in it; the tracker then searches every
+angle. Errors to a goal yaw are taken modulo the symmetry; a continuous shape has none.
 """
 from __future__ import annotations
 
