@@ -157,13 +157,18 @@ def _encoder_with_statistics(seed):
     return enc
 
 
-def test_frozen_encoder_pass_is_the_eval_forward_bit_for_bit():
+def test_frozen_encoder_pass_is_the_eval_forward_and_follows_new_weights():
     enc = _encoder_with_statistics(0)
     masks = _masks(6, seed=4)
     with torch.no_grad():
         ref = enc(tile_masks(masks))
     assert ref.abs().max() > 0.1
-    assert torch.equal(enc.frozen(masks), ref)
+    torch.testing.assert_close(enc.frozen(masks), ref, rtol=0, atol=1e-5)
+    enc.load_state_dict(_encoder_with_statistics(1).state_dict())   # the folded weights follow
+    with torch.no_grad():
+        ref_new = enc(tile_masks(masks))
+    assert (ref_new - ref).abs().max() > 0.1
+    torch.testing.assert_close(enc.frozen(masks), ref_new, rtol=0, atol=1e-5)
 
 
 def test_cap_samples_through_the_frozen_pass_as_through_encode():
@@ -174,4 +179,4 @@ def test_cap_samples_through_the_frozen_pass_as_through_encode():
     feats = cap.encode(torch.as_tensor(np.stack([crop, goal])))
     ref = cap.sample_from_features(feats[:1], feats[1:], torch.tensor([[0.005, 0.0]]), 200,
                                    torch.Generator().manual_seed(3))
-    np.testing.assert_array_equal(fast, ref)
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-6)

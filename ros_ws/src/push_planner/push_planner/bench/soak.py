@@ -2,7 +2,8 @@
 each node holds before and after.
 
 Starts `bringup` on its own ROS domain, then for each episode resets the world (/sim/reset: a
-novel object at a random pose), sends a random goal on /push/goal and waits for the episode to
+novel object at a random pose), sends a random goal on /push/goal (its yaw composed, as a user
+would, on the /push/object_pose of a mask stamped after the reset) and waits for the episode to
 end; success is judged on ground truth (/sim/ground_truth: true centroid within 5 cm of the goal,
 turn within 10 deg). Resident memory, threads and open file descriptors of every node are read
 from /proc after the warm-up episodes (`--warmup`, 10: models loaded, and the sim's memory,
@@ -112,6 +113,7 @@ class Soak:
         PoseStamped, ResetEpisode, _, PlannerStatus = self._types
         obj = str(rng.choice(OBJECTS))
         start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-3, 3)))
+        requested = self.node.get_clock().now().nanoseconds
         reset = self.call(self.reset_client, ResetEpisode.Request(object_name=obj, x=start[0], y=start[1],
                                                                   yaw=start[2], seed=int(rng.integers(1 << 30))))
         assert reset.success, reset.message
@@ -122,7 +124,11 @@ class Soak:
         msg = PoseStamped()
         msg.header.frame_id = 'table'
         msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
-        assert self.spin_until(lambda: self.poses, 10.0), 'no /push/object_pose'
+
+        def fresh():        # a pose of a mask of the new scene: the one before the reset is stale
+            s = self.poses[-1].header.stamp if self.poses else None
+            return s is not None and s.sec * 10**9 + s.nanosec > requested
+        assert self.spin_until(fresh, 10.0), 'no /push/object_pose of a mask after the reset'
         q = self.poses[-1].pose.orientation             # the turn, composed on the tracked yaw
         target = 2 * math.atan2(q.z, q.w) + goal.yaw       # as a user would from the echoed pose
         msg.pose.orientation.z, msg.pose.orientation.w = math.sin(target / 2), math.cos(target / 2)

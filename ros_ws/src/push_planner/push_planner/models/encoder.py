@@ -3,7 +3,7 @@
 ImageNet weights cannot be fetched here, so the encoder learns on our own 64 x 64 crops: a conv
 stem and three strided residual blocks map a mask tiled to 3 channels (as the paper tiles masks
 for its ResNet) to a 128-d code; a transposed-conv decoder reconstructs the mask (BCE loss).
-`MaskEncoder.frozen` is its eval-mode forward pass for inference, bit for bit the same.
+`MaskEncoder.frozen` is its eval-mode forward pass for inference, with the BatchNorms folded.
 """
 from __future__ import annotations
 
@@ -48,21 +48,36 @@ class MaskEncoder(nn.Module):
 
     @torch.inference_mode()
     def frozen(self, masks: torch.Tensor) -> torch.Tensor:
-        """(B, 64, 64) masks -> (B, code): forward(tile_masks(masks)) in eval mode, bit for bit,
-        through the functional operations (without the modules' per-call overhead)."""
-        f = self.features
-        y = torch.relu(_conv_bn(tile_masks(masks), f[0], f[1]))
-        for block in f[3:]:
-            body, skip = block.body, block.skip
-            y = torch.relu(_conv_bn(torch.relu(_conv_bn(y, body[0], body[1])), body[3], body[4])
-                           + _conv_bn(y, skip[0], skip[1]))
+        """(B, 64, 64) masks -> (B, code): forward(tile_masks(masks)) in eval mode, with every
+        BatchNorm folded into the conv before it and the stem's three identical input channels
+        summed into one. The same function up to float rounding (~1e-6), about a quarter faster
+        on one core; the folded weights are recomputed whenever a parameter or buffer changes."""
+        stem, blocks = self._folded_weights()
+        y = torch.relu(nn.functional.conv2d(masks.float()[:, None], *stem))
+        for body1, body2, skip in blocks:
+            y = torch.relu(nn.functional.conv2d(torch.relu(nn.functional.conv2d(y, *body1)), *body2)
+                           + nn.functional.conv2d(y, *skip))
         return nn.functional.linear(y.flatten(1), self.project.weight, self.project.bias)
 
+    def _folded_weights(self):
+        """((stem conv args), [(body conv 1, body conv 2, skip conv) args per block]), cached."""
+        key = tuple((id(t), t._version) for t in (*self.parameters(), *self.buffers()))
+        if getattr(self, '_folded', (None,))[0] != key:
+            f = self.features
+            weight, bias, stride, padding = _fold(f[0], f[1])
+            stem = (weight.sum(1, keepdim=True), bias, stride, padding)
+            blocks = [(_fold(b.body[0], b.body[1]), _fold(b.body[3], b.body[4]), _fold(b.skip[0], b.skip[1]))
+                      for b in f[3:]]
+            self._folded = (key, (stem, blocks))
+        return self._folded[1]
 
-def _conv_bn(x: torch.Tensor, conv: nn.Conv2d, bn: nn.BatchNorm2d) -> torch.Tensor:
-    """conv then the eval-mode bn, as their modules compute them."""
-    y = nn.functional.conv2d(x, conv.weight, conv.bias, conv.stride, conv.padding)
-    return nn.functional.batch_norm(y, bn.running_mean, bn.running_var, bn.weight, bn.bias, False, 0.0, bn.eps)
+
+def _fold(conv: nn.Conv2d, bn: nn.BatchNorm2d) -> tuple:
+    """(weight, bias, stride, padding) of the conv followed by the eval-mode bn, as one conv."""
+    scale = bn.weight / torch.sqrt(bn.running_var + bn.eps)
+    weight = conv.weight * scale[:, None, None, None]
+    bias = bn.bias - bn.running_mean * scale + (conv.bias * scale if conv.bias is not None else 0.0)
+    return weight.detach().contiguous(), bias.detach().contiguous(), conv.stride, conv.padding
 
 
 class MaskAutoencoder(nn.Module):

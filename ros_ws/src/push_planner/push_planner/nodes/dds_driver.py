@@ -15,7 +15,7 @@ from push_msgs.msg import PushResult
 from push_planner.nodes.ros_common import stamp_ns
 from push_planner.planning.episode_loop import PushReport
 from push_planner.planning.frames import Frame
-from push_planner.planning.surprise import unexplained_motion
+from push_planner.planning.surprise import measured_turn, unexplained_motion
 
 
 class Preempted(Exception):
@@ -32,9 +32,9 @@ class DdsDriver:
     object must not have moved farther than the push explains (`planning.surprise`).
     """
 
-    def __init__(self, node, frame: Frame, result_timeout: float, frame_timeout: float,
+    def __init__(self, node, frame: Frame, camera, result_timeout: float, frame_timeout: float,
                  mask_timeout: float, move_tolerance: float):
-        self.node, self.frame = node, frame
+        self.node, self.frame, self.camera = node, frame, camera
         self.result_timeout, self.frame_timeout = result_timeout, frame_timeout
         self.mask_timeout, self.move_tolerance = mask_timeout, move_tolerance
 
@@ -71,6 +71,9 @@ class DdsDriver:
         node.push_settled(frame)
         length = float(np.hypot(end[0] - start[0], end[1] - start[1]))
         moved = unexplained_motion(self.frame.state, frame.state, length, self.move_tolerance)
+        if moved:       # a turning object's VCOM swings about the contact: measure the turn
+            moved = unexplained_motion(self.frame.state, frame.state, length, self.move_tolerance,
+                                       measured_turn(self.frame.mask, frame.mask, self.camera))
         self.frame = frame
         return PushReport(True, frame, problem=moved)
 

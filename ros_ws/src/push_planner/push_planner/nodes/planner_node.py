@@ -391,8 +391,8 @@ class Planner(Node):
         planner = TwoStagePlanner(self._cap, self._fde, camera, config)
         with self._cond:
             self._episode = planner
-        driver = DdsDriver(self, frame, self._result_timeout, self._frame_timeout, self._mask_timeout,
-                           self._move_tolerance)
+        driver = DdsDriver(self, frame, camera, self._result_timeout, self._frame_timeout,
+                           self._mask_timeout, self._move_tolerance)
         ppe = RemotePpe(self, self._ppe_start_timeout, self._pcom_timeout)
         result = run_episode(driver, planner, ppe, goal, frame, _EpisodeListener(self, request, camera))
         last = result.decisions[-1] if result.decisions else None
