@@ -27,8 +27,9 @@ planner:
     # seed: 0                         # candidate sampling seed (reset for every goal)
     # The full planner's fields (values of the `full` preset; `paper` has them off):
     # track_yaw: true                 # orientation from the tracked yaw and the shape's detected symmetry
-    # stage1_lateral_offset: 0.005    # m: stage 1 also tries lines 1x, 2x, ... this beside the PCOM
-    # stage1_lateral_lines: 2         # ... up to this many on each side
+    # stage1_lateral_offset: 0.01     # m: stage 1 also tries lines 1x, 2x, ... this beside the PCOM
+    # stage1_lateral_lines: 4         # ... up to this many on each side
+    # stage1_choice: cost             # cost (the lowest cost-to-go of the predicted pose) | turn
     # stage2_search: lookahead        # lookahead | subgoal (the paper's one-step search)
     # push_memory: true               # correct the FDE near this episode's pushes by what they did
     # lookahead_depth: 3              # pushes per searched sequence

@@ -202,3 +202,33 @@ def test_presets_differ_only_in_the_new_fields():
     assert full.stage2_search == 'lookahead' and full.track_yaw and set(PRESETS) == {'paper', 'full'}
     with pytest.raises(ValueError, match='planner must be one of'):
         preset_config('best')
+
+
+class PivotFde(torch.nn.Module):
+    """A fake FDE: a push turns the object by 10 rad per metre that its line passes beside the PCOM
+    (counter-clockwise for a line to the left of it) and moves it along the push by 2 cm less that
+    offset: turning costs translation."""
+
+    def forward(self, feats):
+        d = feats[:, 0:2] - feats[:, 2:4]
+        d = d / d.norm(dim=1, keepdim=True).clamp_min(1e-9)
+        c = feats[:, 2:4] - feats[:, 8:10]                          # contact - PCOM
+        offset = d[:, 0] * c[:, 1] - d[:, 1] * c[:, 0]
+        return torch.cat([d * (0.02 - offset.abs())[:, None], (10.0 * offset)[:, None]], 1)
+
+
+@pytest.mark.parametrize('choice, lines_far, lines_near', [('cost', 0.0, 0.01), ('turn', 0.01, 0.01)])
+def test_stage1_turns_where_the_cost_to_go_says_it_pays(camera, choice, lines_far, lines_near):
+    """A turn of 0.5 rad left: 'cost' translates on the central line far from the goal and takes
+    the line 10 mm to the left (turning counter-clockwise) 5 cm from it; 'turn' takes that line
+    both times, whatever it costs in translation."""
+    mask = polygon_mask(camera, place(SQUARE, 0.0, 0.0, 0.0))
+    state = mask_state(mask, camera)
+    for distance, expected in ((0.15, lines_far), (0.05, lines_near)):
+        planner = TwoStagePlanner(None, PivotFde(), camera, preset_config(
+            'full', stage1_choice=choice, stage1_lateral_lines=2, stage1_lateral_offset=0.005,
+            push_memory=False))
+        planner.start(Goal(state.vcom[0] + distance, state.vcom[1], 0.5), mask, state)
+        d = planner.decide(mask, state, state.vcom)
+        assert d.stage == STAGE_TRANSLATE and d.end[0] > d.start[0]
+        assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)

@@ -81,9 +81,10 @@ CONFIG_DOCS = {
     'stage1_long_distance': 'stage 1 is "far" above this position error (m)',
     'stage1_approach': 'stage-1 pushes start this far before the first contact (m)',
     'stage1_lateral_offset': 'stage 1 also tries lines 1, 2, .. stage1_lateral_lines times this far beside '
-                             'the PCOM and takes the one the FDE says turns best toward the goal yaw (m); '
-                             '0 = off',
+                             'the PCOM and takes one by its FDE prediction (stage1_choice) (m); 0 = off',
     'stage1_lateral_lines': 'stage 1: lines tried on each side of the one through the PCOM',
+    'stage1_choice': "stage 1: of those lines, 'cost' takes the one whose predicted pose has the lowest "
+                     "look-ahead cost-to-go, 'turn' the one whose predicted turn helps the goal yaw most",
     'track_yaw': 'orientation error from the yaw tracked mask to mask, modulo the detected symmetry',
     'push_memory': "with track_yaw: correct the FDE near this episode's pushes by what they did",
     'stage2_search': "stage 2: 'subgoal' (the paper's one-step search) or 'lookahead' (beam search)",

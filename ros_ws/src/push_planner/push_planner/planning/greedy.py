@@ -76,7 +76,7 @@ def greedy_variants(state: MaskState, goal_xy, pcom, lateral_offsets, forward: f
                     approach: float = 0.02, workspace: float = PUSH_WORKSPACE,
                     *, clearance: float) -> list[GreedyPush]:
     """Stage-1 pushes toward goal_xy on lines parallel to the one through pcom, shifted sideways by
-    each offset (m); the full planner picks the one whose predicted turn suits the goal yaw."""
+    each offset (m); the full planner picks one by the FDE's prediction of what it does."""
     vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
     d = _unit(np.asarray(goal_xy, float) - vcom)
     side = np.array([-d[1], d[0]])

@@ -22,7 +22,7 @@ from push_planner.planning.costs import DEG_PER_CM
 from push_planner.planning.goal import Goal, GoalErrors, goal_errors, goal_mask, in_goal_region
 from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
-from push_planner.planning.lookahead import SearchConfig, search
+from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
 from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
 from push_planner.planning.push_memory import PushMemory
 from push_planner.planning.stage2 import SOURCES, candidate_pushes, choose_push, predict_changes
@@ -30,6 +30,7 @@ from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
 SEARCHES = ('subgoal', 'lookahead')
+STAGE1_CHOICES = ('turn', 'cost')
 ALTERNATIVES = 5            # next-best stage-2 pushes a Decision carries (for /push/markers)
 OUTCOME_NONE, OUTCOME_SUCCEEDED, OUTCOME_FAILED, OUTCOME_REJECTED = 0, 1, 2, 3
 
@@ -55,9 +56,12 @@ class PlannerConfig:
     stage1_long_distance: float = 0.10     # "far": position error above this (m)
     stage1_approach: float = 0.02          # stage-1 start before the first contact (m)
     stage1_lateral_offset: float = 0.0     # > 0: stage 1 also tries lines 1x .. `stage1_lateral_lines`x
-                                           # this far beside the PCOM and takes the one the FDE says
-                                           # turns best (m)
+                                           # this far beside the PCOM and takes one by its FDE
+                                           # prediction (`stage1_choice`) (m)
     stage1_lateral_lines: int = 2          # lines on each side of the PCOM's
+    stage1_choice: str = 'turn'            # of those lines: 'turn' (the predicted turn helps the goal
+                                           # yaw most) or 'cost' (the look-ahead's cost-to-go of the
+                                           # predicted pose is lowest)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
@@ -73,6 +77,8 @@ class PlannerConfig:
         """ValueError naming the first bad field."""
         if self.candidate_source not in SOURCES:
             raise ValueError(f'candidate_source must be one of {SOURCES}, got {self.candidate_source!r}')
+        if self.stage1_choice not in STAGE1_CHOICES:
+            raise ValueError(f'stage1_choice must be one of {STAGE1_CHOICES}, got {self.stage1_choice!r}')
         if self.stage2_search not in SEARCHES:
             raise ValueError(f'stage2_search must be one of {SEARCHES}, got {self.stage2_search!r}')
         for name in ('candidates', 'stage1_max_steps', 'stage2_max_steps', 'lookahead_depth',
@@ -233,7 +239,11 @@ class TwoStagePlanner:
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
                                                     state.area), c.point, ends - starts, state.vcom)
         turn_left = np.array([symmetric_error(err.dyaw - dyaw, self.symmetry) for dyaw in predicted[:, 2]])
-        score = np.abs(turn_left) + np.where(c.touch, 0.0, np.inf)
+        if self.config.stage1_choice == 'cost':
+            left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
+            score = cost_to_go(left, self._search_config()) + np.where(c.touch, 0.0, np.inf)
+        else:
+            score = np.abs(turn_left) + np.where(c.touch, 0.0, np.inf)
         k = int(np.argmin(score))
         return pushes[k], (c.point[k] if c.touch[k] else None), predicted[k]
 
@@ -266,11 +276,8 @@ class TwoStagePlanner:
         if len(roots[0]) == 0:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}none of {cfg.candidates} '
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
-        search_cfg = SearchConfig(cfg.lookahead_depth, cfg.lookahead_beam, cfg.lookahead_branch,
-                                  target_position=cfg.lookahead_target_position,
-                                  target_orientation_deg=cfg.lookahead_target_orientation_deg)
         result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
-                                   roots, search_cfg, self.view, self._rng, self.clearance,
+                                   roots, self._search_config(), self.view, self._rng, self.clearance,
                                    cfg.push_forward, self.root_changes)
         if result.index < 0:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}no candidate keeps the object in view', t0)
@@ -283,6 +290,12 @@ class TwoStagePlanner:
                           + f', {result.evaluated} predictions, {result.value:.1f} pushes to go',
                           t0, sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]),
                           contact=roots[2][i])
+
+    def _search_config(self) -> SearchConfig:
+        cfg = self.config
+        return SearchConfig(cfg.lookahead_depth, cfg.lookahead_beam, cfg.lookahead_branch,
+                            target_position=cfg.lookahead_target_position,
+                            target_orientation_deg=cfg.lookahead_target_orientation_deg)
 
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
         """The forward model of the look-ahead's first push: the FDE, corrected by the push memory
