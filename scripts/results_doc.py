@@ -46,8 +46,8 @@ DIFFERENCES = """\
   meet the contact normal at more than ~60 deg (cos < 0.5) are dropped: data generation keeps only
   pushes that move the object, so the FDE never saw grazing pushes that do not. The threshold was
   chosen on the non-symmetric training objects (seed 100), not on these novel objects.
-- The planner declares success 1 cm and 2 deg inside the goal region, a margin for its mask-based
-  estimate; success is still judged on the ground truth at +-5 cm and +-10 deg.
+- The planner declares success 1 cm and 2 deg (`full`: 3 deg) inside the goal region, a margin
+  for its mask-based estimate; success is still judged on the ground truth at +-5 cm and +-10 deg.
 - None of the four novel objects is rotationally symmetric. The symmetric objects (a long box, a
   square, a disc) are reported in their own table, their yaw judged modulo the symmetry that their
   YAML declares (`symmetry`), since a mask-defined goal has several equally good true yaws.

@@ -68,7 +68,7 @@ def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     masks = torch.as_tensor(np.stack([crop, goal]))
     feats = cap.encode(masks)
     pcom_rel = torch.as_tensor(pcom - vcom)[None]
-    _emit('cap_encoder_pass_2_crops', _median_ms(lambda: cap.encode(masks)), 'ms')
+    _emit('cap_encoder_pass_2_crops', _median_ms(lambda: cap.encoder.frozen(masks)), 'ms')
     _emit('cap_sample_500_after_encoder',
           _median_ms(lambda: cap.sample_from_features(feats[:1], feats[1:], pcom_rel, 500)), 'ms')
     rel = cap.sample_from_features(feats[:1], feats[1:], pcom_rel, 500) + np.tile(vcom, 2)
