@@ -50,8 +50,8 @@ class MaskEncoder(nn.Module):
     def frozen(self, masks: torch.Tensor) -> torch.Tensor:
         """(B, 64, 64) masks -> (B, code): forward(tile_masks(masks)) in eval mode, with every
         BatchNorm folded into the conv before it and the stem's three identical input channels
-        summed into one. The same function up to float rounding (~1e-6), about a quarter faster
-        on one core; the folded weights are recomputed whenever a parameter or buffer changes."""
+        summed into one: the same function up to float rounding (~1e-6), with fewer operations;
+        the folded weights are recomputed whenever a parameter or buffer changes."""
         stem, blocks = self._folded_weights()
         y = torch.relu(nn.functional.conv2d(masks.float()[:, None], *stem))
         for body1, body2, skip in blocks:
