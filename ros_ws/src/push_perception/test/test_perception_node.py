@@ -1,6 +1,7 @@
 """The perception node over DDS: good masks give the expected state; bad ones an invalid state with a reason."""
 import os
 import pathlib
+import signal
 import subprocess
 import sys
 import time
@@ -129,6 +130,10 @@ def test_node_measures_good_masks_and_rejects_bad_ones(node_process, ros_node):
     again = ask(good, 104)
     assert again.valid and abs(again.vcom.x - state.vcom.x) < 1e-9
     assert node_process.poll() is None, 'perception node died'
-    node_process.terminate()
-    out = node_process.communicate(timeout=10)[0]
+    node_process.send_signal(signal.SIGINT)      # as Ctrl-C; the suite's usual stop, with its fallback
+    try:
+        out = node_process.communicate(timeout=10)[0]
+    except subprocess.TimeoutExpired:
+        node_process.kill()
+        out = node_process.communicate()[0]
     assert "parameter 'normal_smoothing' takes a double, got string 'bogus': using the default 0.012" in out
