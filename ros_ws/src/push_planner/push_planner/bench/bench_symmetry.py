@@ -16,6 +16,7 @@ import json
 
 import numpy as np
 
+from push_perception.cli import parse_strict
 from push_perception.geometry import CameraModel, mask_state
 from push_planner.planning.orientation import CONTINUOUS, symmetry_order
 from push_sim.objects import CONTINUOUS as YAML_CONTINUOUS
@@ -34,7 +35,7 @@ def expected_order(spec) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--poses', type=int, default=POSES)
-    args = parser.parse_args(argv)
+    args = parse_strict(parser, argv)
     world = PushWorld('fast')
     rng = np.random.default_rng(0)
     right = {'raw': [], 'corrected': []}

@@ -109,6 +109,7 @@ class Soak:
 
     def episode(self, rng, timeout: float) -> dict:
         """One reset + goal; the outcome on ground truth and the planner's."""
+        from push_planner.nodes.ros_common import stamp_ns
         from push_planner.planning.goal import Goal, truth_errors
         PoseStamped, ResetEpisode, _, PlannerStatus = self._types
         obj = str(rng.choice(OBJECTS))
@@ -126,8 +127,7 @@ class Soak:
         msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
 
         def fresh():        # a pose of a mask of the new scene: the one before the reset is stale
-            s = self.poses[-1].header.stamp if self.poses else None
-            return s is not None and s.sec * 10**9 + s.nanosec > requested
+            return bool(self.poses) and stamp_ns(self.poses[-1].header.stamp) > requested
         assert self.spin_until(fresh, 10.0), 'no /push/object_pose of a mask after the reset'
         q = self.poses[-1].pose.orientation             # the turn, composed on the tracked yaw
         target = 2 * math.atan2(q.z, q.w) + goal.yaw       # as a user would from the echoed pose

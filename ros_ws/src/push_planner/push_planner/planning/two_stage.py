@@ -238,7 +238,7 @@ class TwoStagePlanner:
         c = first_contacts(state.contour, state.normals, starts, ends)
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
                                                     state.area), c.point, ends - starts, state.vcom)
-        turn_left = np.array([symmetric_error(err.dyaw - dyaw, self.symmetry) for dyaw in predicted[:, 2]])
+        turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
         if self.config.stage1_choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
             score = cost_to_go(left, self._search_config()) + np.where(c.touch, 0.0, np.inf)
