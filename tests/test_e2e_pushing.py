@@ -124,14 +124,19 @@ def test_readme_user_flow_with_ros2_commands(graph, ros_node):
         # as a user would, send the goal once the echo listens (an episode can be over in 2 s)
         assert spin_until(ros_node, lambda: ros_node.count_subscribers('/push/pcom') > listeners, 60)
         spin_until(ros_node, lambda: False, 1.0)
-        # The planner holds a goal that comes before the graph is ready: one is enough.
-        pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped', goal],
-                        timeout=90)
-        assert pub.returncode == 0, pub.stderr
-        assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
-        deadline = time.monotonic() + 150
-        while echo.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.1)
+        # The planner holds a goal that comes before the graph is ready: one is enough. An episode
+        # can end before the echo's reader has matched the PPE's writer (a few pushes in a second);
+        # then, as a user would, send another goal (elsewhere: the same one would change nothing).
+        for x in (0.05, -0.05, 0.05):
+            pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped',
+                             goal.replace('x: 0.05', f'x: {x}')], timeout=90)
+            assert pub.returncode == 0, pub.stderr
+            assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
+            deadline = time.monotonic() + 50
+            while echo.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.1)
+            if echo.poll() is not None:
+                break
         assert echo.poll() == 0, 'ros2 topic echo /push/pcom printed no estimate'
         text = output_of(echo)
         assert text.startswith('header:\n  stamp:\n') and '  frame_id: table\npoint:\n  x: ' in text
