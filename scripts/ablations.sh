@@ -21,6 +21,7 @@ run uniform-roots-200 full --set lookahead_uniform_roots=200
 run wider-search full --set lookahead_beam=8 --set lookahead_branch=64
 run depth-4 full --set lookahead_depth=4
 run stage1-turn-choice full --set stage1_choice=turn --set stage1_lateral_lines=2 --set stage1_lateral_offset=0.005
+run stage1-grazing-lines full --set stage1_min_incidence=0
 run stage1-2-lines full --set stage1_lateral_lines=2
 run stage1-6-lines full --set stage1_lateral_lines=6
 run stop-margin-2deg full --set stop_margin_deg=2

@@ -588,13 +588,21 @@ def rotation_ious(mask_a, mask_b, camera: CameraModel, angles) -> np.ndarray:
 
 
 def register_near(mask_a, mask_b, camera: CameraModel, expected: float, window_deg: float = 40.0,
-                  step_deg: float = 0.5) -> tuple[float, float]:
+                  step_deg: float = 0.5, coarse_step_deg: float = 2.0) -> tuple[float, float]:
     """(dyaw, IoU): the rotation of mask b relative to mask a that fits best within +-window_deg of
-    `expected` (rad). Unambiguous for shapes whose other matches lie farther away (tracking)."""
-    offsets = np.deg2rad(np.arange(-window_deg, window_deg + 1e-9, step_deg))
-    ious = rotation_ious(mask_a, mask_b, camera, expected + offsets)
+    `expected` (rad), every step_deg. Unambiguous for shapes whose other matches lie farther away
+    (tracking). Searched every coarse_step_deg first, then every step_deg within one coarse step
+    of the best: a quarter of the angles, the same answer unless two matches inside the window
+    fit within a coarse step's rounding of each other."""
+    pair = _CentredPair(mask_a, mask_b, camera)
+    fa, fb = pair.crops(pair.pixel / 2)
+    coarse = np.arange(-window_deg, window_deg + 1e-9, coarse_step_deg)
+    best = coarse[int(np.argmax(_rotation_ious(fa, fb, pair.pixel / 2, expected + np.deg2rad(coarse))))]
+    fine = np.arange(-window_deg, window_deg + 1e-9, step_deg)
+    fine = np.deg2rad(fine[np.abs(fine - best) <= coarse_step_deg + 1e-9])
+    ious = _rotation_ious(fa, fb, pair.pixel / 2, expected + fine)
     k = int(np.argmax(ious))
-    return float(wrap_angle(expected + offsets[k])), float(ious[k])
+    return float(wrap_angle(expected + fine[k])), float(ious[k])
 
 
 def relative_pose(mask_a, mask_b, camera: CameraModel, coarse_step_deg: float = 2.0,

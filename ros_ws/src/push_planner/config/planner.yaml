@@ -30,6 +30,7 @@ planner:
     # stage1_lateral_offset: 0.01     # m: stage 1 also tries lines 1x, 2x, ... this beside the PCOM
     # stage1_lateral_lines: 4         # ... up to this many on each side
     # stage1_choice: cost             # cost (the lowest cost-to-go of the predicted pose) | turn
+    # stage1_min_incidence: 0.5       # ... of the lines that meet the contact normal at cos >= this
     # stage2_search: lookahead        # lookahead | subgoal (the paper's one-step search)
     # push_memory: true               # correct the FDE near this episode's pushes by what they did
     # lookahead_depth: 3              # pushes per searched sequence

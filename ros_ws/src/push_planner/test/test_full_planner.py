@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 import torch
 
-from push_perception.geometry import CameraModel, mask_state
+from push_perception.geometry import CameraModel, MaskState, mask_state
 from push_planner.planning.goal import Goal
 from push_planner.planning.limits import footprint_in_view, pixel_footprint, start_clearance, view_box
-from push_planner.planning.lookahead import SearchConfig, cost_to_go, roll, search
+from push_planner.planning.lookahead import SearchConfig, _expand, _Nodes, cost_to_go, search
 from push_planner.planning.orientation import CONTINUOUS, YawTracker, symmetric_error, symmetry_order
 from push_planner.planning.presets import PRESETS, preset_config
-from push_planner.planning.stage2 import project_candidates, uniform_actions
+from push_planner.planning.stage2 import in_workspace, project_candidates, reproject, uniform_actions
 from push_planner.planning.two_stage import STAGE_TRANSLATE, TwoStagePlanner
 
 from synthetic_masks import K, place, polygon_mask, prism_mask, top_camera  # noqa: E402
@@ -22,6 +22,7 @@ BOX = np.array([[-0.06, -0.02], [0.06, -0.02], [0.06, 0.02], [-0.06, 0.02]])
 SQUARE = np.array([[-0.035, -0.035], [0.035, -0.035], [0.035, 0.035], [-0.035, 0.035]])
 L_SHAPE = np.array([[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]])
 DISC = np.array([[0.04 * math.cos(a), 0.04 * math.sin(a)] for a in np.linspace(0, 2 * math.pi, 64, endpoint=False)])
+HALF_DISC = np.array([[0.035 * math.cos(a), 0.035 * math.sin(a)] for a in np.linspace(math.pi / 2, 1.5 * math.pi, 33)])
 THIN_BAR = np.array([[-0.07, -0.0125], [0.07, -0.0125], [0.07, 0.0125], [-0.07, 0.0125]])
 
 
@@ -132,14 +133,32 @@ def test_view_box_and_goal_refusal(camera):
     assert planner.stage == STAGE_TRANSLATE
 
 
-def test_roll_moves_contour_rigidly():
-    contour, normals = L_SHAPE.copy(), np.tile([1.0, 0.0], (len(L_SHAPE), 1))
-    vcom = L_SHAPE.mean(0)
-    c, n, v, p = roll(contour, normals, vcom, vcom + (0.01, 0), (0.02, -0.01, math.pi / 2))
-    np.testing.assert_allclose(v, vcom + (0.02, -0.01))
-    np.testing.assert_allclose(p, v + (0.0, 0.01), atol=1e-12)
-    np.testing.assert_allclose(n, np.tile([0.0, 1.0], (len(L_SHAPE), 1)), atol=1e-12)
-    np.testing.assert_allclose(np.linalg.norm(c - v, axis=1), np.linalg.norm(contour - vcom, axis=1))
+def test_expanded_pushes_are_those_of_the_rolled_contour(camera):
+    """The look-ahead re-projects a depth's pushes onto the root's contour and moves them into each
+    node's pose; re-projecting the moved samples onto the explicitly turned and shifted contour
+    must give the same pushes."""
+    state = mask_state(polygon_mask(camera, place(L_SHAPE, 0.02, -0.03, 0.4)), camera)
+    clearance = start_clearance(camera)
+    yaw, vcom = np.array([math.pi / 3, -2.0]), state.vcom + np.array([[0.05, -0.02], [-0.04, 0.06]])
+    nodes = _Nodes(yaw, vcom, vcom + 0.01, np.zeros((2, 3)), np.zeros(2, int))
+    rows, ends, contacts, normals = _expand(state, nodes, 40, np.random.default_rng(3), 0.025, clearance)
+    assert set(rows) == {0, 1} and len(rows) > 40
+    starts, dirs = uniform_actions(state, 80, np.random.default_rng(3))
+    got = 0
+    for k in range(2):
+        c, s = math.cos(yaw[k]), math.sin(yaw[k])
+        R = np.array([[c, -s], [s, c]])
+        moved = MaskState(True, '', 1, vcom[k], area=state.area,
+                          contour=(state.contour - state.vcom) @ R.T + vcom[k], normals=state.normals @ R.T)
+        part = slice(40 * k, 40 * (k + 1))
+        s_k, e_k, c_k, n_k, kept = reproject(moved, (starts[part] - state.vcom) @ R.T + vcom[k],
+                                             dirs[part] @ R.T, 0.025, clearance=clearance)
+        kept &= in_workspace(s_k, e_k)
+        np.testing.assert_allclose(ends[rows == k], e_k[kept], atol=1e-9)
+        np.testing.assert_allclose(contacts[rows == k], c_k[kept], atol=1e-9)
+        np.testing.assert_allclose(normals[rows == k], n_k[kept], atol=1e-9)
+        got += int(kept.sum())
+    assert got == len(rows)
 
 
 def test_cost_to_go_counts_pushes_beyond_the_target():
@@ -194,6 +213,32 @@ def test_search_breaks_ties_by_the_first_push_progress(camera):
     left = np.hypot(*(goal - state.vcom - predicted[:, :2]).T)
     assert left[result.index] == pytest.approx(left.min())
     assert np.sum(left < left[result.index] + 1e-9) < 0.2 * len(left)   # it was a real choice
+
+
+class TurningFde(torch.nn.Module):
+    """A fake FDE: every push moves the object 2 cm along itself and turns it by 10 rad per metre
+    that its line passes beside the PCOM, so the farther line always looks better for a turn."""
+
+    def forward(self, feats):
+        d = feats[:, 0:2] - feats[:, 2:4]
+        d = d / d.norm(dim=1, keepdim=True).clamp_min(1e-9)
+        c = feats[:, 2:4] - feats[:, 8:10]
+        return torch.cat([d * 0.02, (10.0 * (d[:, 0] * c[:, 1] - d[:, 1] * c[:, 0]))[:, None]], 1)
+
+
+@pytest.mark.parametrize('min_incidence, expected', [(0.5, 0.03), (0.0, 0.04)])
+def test_stage1_drops_lines_that_graze_the_contour(camera, min_incidence, expected):
+    """Pushed from its round side, a half disc of radius 3.5 cm meets the lines 40 mm beside its
+    centre at cos < 0.5 (grazing, with the 5 mm pusher): by default stage 1 takes the 30 mm line
+    for the turn it needs, never those."""
+    mask = polygon_mask(camera, place(HALF_DISC, 0.0, 0.0, 0.0))
+    state = mask_state(mask, camera)
+    planner = TwoStagePlanner(None, TurningFde(), camera, preset_config(
+        'full', stage1_min_incidence=min_incidence, push_memory=False))
+    planner.start(Goal(state.vcom[0] + 0.15, state.vcom[1], 1.5), mask, state)
+    d = planner.decide(mask, state, state.vcom)
+    assert d.stage == STAGE_TRANSLATE and d.end[0] > d.start[0]
+    assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.002), d.reason
 
 
 def test_presets_differ_only_in_the_new_fields():

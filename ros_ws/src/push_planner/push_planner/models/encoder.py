@@ -50,8 +50,10 @@ class MaskEncoder(nn.Module):
     def frozen(self, masks: torch.Tensor) -> torch.Tensor:
         """(B, 64, 64) masks -> (B, code): forward(tile_masks(masks)) in eval mode, with every
         BatchNorm folded into the conv before it and the stem's three identical input channels
-        summed into one: the same function up to float rounding (~1e-6), with fewer operations;
-        the folded weights are recomputed whenever a parameter or buffer changes."""
+        summed into one: the same function up to float rounding (~1e-6), with fewer operations.
+        The folded weights are recomputed whenever a parameter or buffer changes in place
+        (load_state_dict, an optimiser step) or the module is moved or cast (.to); a tensor
+        assigned anew to a submodule is not seen."""
         stem, blocks = self._folded_weights()
         y = torch.relu(nn.functional.conv2d(masks.float()[:, None], *stem))
         for body1, body2, skip in blocks:
@@ -59,10 +61,16 @@ class MaskEncoder(nn.Module):
                            + nn.functional.conv2d(y, *skip))
         return nn.functional.linear(y.flatten(1), self.project.weight, self.project.bias)
 
+    def _apply(self, fn, *args, **kwargs):
+        self._tensors = self._folded = None     # .to() and casts may give the module new tensors
+        return super()._apply(fn, *args, **kwargs)
+
     def _folded_weights(self):
         """((stem conv args), [(body conv 1, body conv 2, skip conv) args per block]), cached."""
-        key = tuple((id(t), t._version) for t in (*self.parameters(), *self.buffers()))
-        if getattr(self, '_folded', (None,))[0] != key:
+        if getattr(self, '_tensors', None) is None:
+            self._tensors = (*self.parameters(), *self.buffers())
+        key = tuple(t._version for t in self._tensors)
+        if getattr(self, '_folded', None) is None or self._folded[0] != key:
             f = self.features
             weight, bias, stride, padding = _fold(f[0], f[1])
             stem = (weight.sum(1, keepdim=True), bias, stride, padding)

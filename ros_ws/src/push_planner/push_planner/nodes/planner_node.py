@@ -85,6 +85,8 @@ CONFIG_DOCS = {
     'stage1_lateral_lines': 'stage 1: lines tried on each side of the one through the PCOM',
     'stage1_choice': "stage 1: of those lines, 'cost' takes the one whose predicted pose has the lowest "
                      "look-ahead cost-to-go, 'turn' the one whose predicted turn helps the goal yaw most",
+    'stage1_min_incidence': 'stage 1: only lines that meet the contact normal at cos >= this (grazing '
+                            "ones dropped, as in stage 2's candidates); 0 = keep every line",
     'track_yaw': 'orientation error from the yaw tracked mask to mask, modulo the detected symmetry',
     'push_memory': "with track_yaw: correct the FDE near this episode's pushes by what they did",
     'stage2_search': "stage 2: 'subgoal' (the paper's one-step search) or 'lookahead' (beam search)",

@@ -38,20 +38,19 @@ def _rotate(v: np.ndarray, deg: float) -> np.ndarray:
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
-def _aimed(state: MaskState, through: np.ndarray, d: np.ndarray, forward: float,
-           approach: float, workspace: float, clearance: float):
-    """(start, end) of the push along d on the line through `through`, or None."""
-    radius = float(np.linalg.norm(state.contour - through, axis=1).max())
-    far = through - d * (radius + approach)
-    c = first_contacts(state.contour, state.normals, far[None], (far + 2 * (radius + approach) * d)[None])
-    if not c.touch[0] or c.start_overlaps[0]:
-        return None
-    start = far + max(float(c.travel[0]) - approach, 0.0) * d
+def _aimed(state: MaskState, throughs: np.ndarray, d: np.ndarray, forward: float,
+           approach: float, workspace: float, clearance: float) -> list:
+    """Per point of throughs (N,2): (start, end) of the push along d on the line through it, or None."""
+    radius = np.linalg.norm(state.contour[None] - throughs[:, None], axis=2).max(axis=1)
+    far = throughs - (radius + approach)[:, None] * d
+    c = first_contacts(state.contour, state.normals, far, far + (2 * (radius + approach))[:, None] * d)
+    start = far + np.maximum(np.where(c.touch, c.travel, 0.0) - approach, 0.0)[:, None] * d
     end = push_end(start, d, state.contour, state.normals, forward)
-    start = clear_starts(state.contour, start, d, clearance)[0]
-    if not np.all(np.isfinite(np.concatenate([start, end]))) or np.any(np.abs(np.concatenate([start, end])) > workspace):
-        return None
-    return start, end
+    start = clear_starts(state.contour, start, np.broadcast_to(d, start.shape), clearance)
+    both = np.concatenate([start, end], axis=1)
+    ok = (c.touch & ~c.start_overlaps & np.all(np.isfinite(both), axis=1)
+          & np.all(np.abs(both) <= workspace, axis=1))
+    return [(start[i], end[i]) if ok[i] else None for i in range(len(throughs))]
 
 
 def greedy_push(state: MaskState, goal_xy, pcom, forward: float = PUSH_FORWARD,
@@ -66,7 +65,7 @@ def greedy_push(state: MaskState, goal_xy, pcom, forward: float = PUSH_FORWARD,
                         f'{a:+.0f} deg') for a in FALLBACK_OFFSETS_DEG]
     tries += [(vcom, 0.0, 'no line through the PCOM fits: aimed through the VCOM')]
     for through, offset, reason in tries:
-        push = _aimed(state, through, _rotate(d0, offset), forward, approach, workspace, clearance)
+        push = _aimed(state, through[None], _rotate(d0, offset), forward, approach, workspace, clearance)[0]
         if push is not None:
             return GreedyPush(push[0], push[1], through.copy(), offset, reason)
     return None
@@ -80,10 +79,7 @@ def greedy_variants(state: MaskState, goal_xy, pcom, lateral_offsets, forward: f
     vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
     d = _unit(np.asarray(goal_xy, float) - vcom)
     side = np.array([-d[1], d[0]])
-    out = []
-    for offset in lateral_offsets:
-        through = pcom + side * offset
-        push = _aimed(state, through, d, forward, approach, workspace, clearance)
-        if push is not None:
-            out.append(GreedyPush(push[0], push[1], through, 0.0, f'line {offset * 1000:+.0f} mm beside the PCOM'))
-    return out
+    throughs = pcom + np.outer(lateral_offsets, side)
+    pushes = _aimed(state, throughs, d, forward, approach, workspace, clearance)
+    return [GreedyPush(p[0], p[1], through, 0.0, f'line {offset * 1000:+.0f} mm beside the PCOM')
+            for offset, through, p in zip(lateral_offsets, throughs, pushes) if p is not None]

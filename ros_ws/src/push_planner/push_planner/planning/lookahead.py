@@ -3,8 +3,12 @@
 Every node of the search is the object as the FDE predicts it: the contour, normals, VCOM and
 PCOM moved rigidly by the predicted change (rotation about the VCOM, then the translation), so
 new contacts for the next push come from the same geometry as on a real mask
-(`project_candidates`). The root's candidates come from CAP toward the paper's sub-goal (or
-uniformly, for the `random` variant); deeper ones uniformly around the rolled contour. Depth by
+(`stage2.reproject`). A node is kept as its pose relative to the root (turn and VCOM): one
+depth's pushes, drawn for all its expanded nodes at once in the root's frame, are re-projected
+onto the root's contour in one batch and then moved into each node's pose, which is the same as
+re-projecting them onto each node's rolled contour (a rigid motion moves every contact with it)
+at a fraction of the calls. The root's candidates come from CAP toward the paper's sub-goal (or
+uniformly, for the `random` variant); deeper ones uniformly around the node's contour. Depth by
 depth the `beam` best nodes by cost-to-go are expanded with `branch` pushes each; a sequence
 is worth the number of pushes until it reaches the goal region (shrunk by `target_fraction`) or,
 if it does not within `depth`, `depth` plus the cost-to-go of its last node. Sequences that reach
@@ -32,7 +36,7 @@ import numpy as np
 
 from push_perception.geometry import PUSH_FORWARD, MaskState
 from push_planner.planning.orientation import symmetric_error
-from push_planner.planning.stage2 import predict_changes, project_candidates, uniform_actions
+from push_planner.planning.stage2 import in_workspace, predict_changes, reproject, uniform_actions
 
 TIE_BREAK = 1e-3     # weight of a root push's own cost-to-go in its value: orders ties, nothing else
 
@@ -50,24 +54,17 @@ class SearchConfig:
 
 @dataclass
 class _Nodes:
-    """A batch of predicted object states: each is its parent's geometry moved by `change`."""
+    """A batch of predicted object states, each the root's geometry turned by `yaw` about its
+    VCOM and moved to `vcom`."""
 
-    parents: list            # per node: (contour, normals, vcom) of the state the push was made in
-    change: np.ndarray       # (N,3) predicted change of the push that led here
+    yaw: np.ndarray          # (N,) turn relative to the root's contour (rad)
     vcom: np.ndarray         # (N,2)
     pcom: np.ndarray         # (N,2)
     error: np.ndarray        # (N,3): goal - vcom (m, m), remaining yaw turn (rad, modulo symmetry)
     root: np.ndarray         # (N,) index of the root candidate each descends from
 
-
-@dataclass
-class _Frontier:
-    """Nodes chosen for expansion, with their contours rolled forward."""
-
-    states: list             # MaskState per node (contour, normals, VCOM as predicted)
-    pcom: np.ndarray
-    error: np.ndarray
-    root: np.ndarray
+    def take(self, idx: np.ndarray) -> '_Nodes':
+        return _Nodes(self.yaw[idx], self.vcom[idx], self.pcom[idx], self.error[idx], self.root[idx])
 
 
 @dataclass(frozen=True)
@@ -85,15 +82,6 @@ def cost_to_go(error: np.ndarray, cfg: SearchConfig) -> np.ndarray:
     return np.hypot(p, y / math.radians(cfg.per_push_rotation_deg))
 
 
-def roll(contour, normals, vcom, pcom, change) -> tuple:
-    """Contour, normals, VCOM and PCOM after the rigid change (dx, dy, dyaw about the VCOM)."""
-    c, s = math.cos(change[2]), math.sin(change[2])
-    R = np.array([[c, -s], [s, c]])
-    shift = np.asarray(vcom) + np.asarray(change[:2])
-    return ((np.asarray(contour) - vcom) @ R.T + shift, np.asarray(normals) @ R.T, shift,
-            (np.asarray(pcom) - vcom) @ R.T + shift)
-
-
 def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
            root_pushes: tuple, cfg: SearchConfig, view: tuple, rng: np.random.Generator,
            clearance: float, forward: float = PUSH_FORWARD,
@@ -109,8 +97,9 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
         predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
     else:
         predicted = root_model(starts, ends, contacts, normals, vcom, pcom, state.area)
-    nodes = _children((state.contour, state.normals, vcom), pcom, predicted, goal_xy,
-                      np.full(len(predicted), yaw_error), order, np.arange(len(predicted)))
+    root = _Nodes(np.zeros(1), vcom[None], pcom[None], np.array([[*(goal_xy - vcom), yaw_error]]), np.zeros(1, int))
+    nodes = _children(root, np.zeros(len(predicted), int), predicted, goal_xy, order)
+    nodes.root = np.arange(len(predicted))
     keep = _in_view(nodes.vcom, radius, view) & np.all(np.isfinite(predicted), axis=1)
     evaluated = len(predicted)
     if not keep.any():
@@ -119,71 +108,61 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
     root_h = np.where(keep, h, 0.0)
     best = np.full(len(predicted), math.inf)
     best[keep] = np.where(h[keep] == 0.0, 1.0, cfg.depth + h[keep])
-    frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam, state.area)
+    frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam)
     for level in range(2, cfg.depth + 1):
         if frontier is None:
             break
-        grown = []                       # (node index, ends, contacts, normals) per expanded node
-        for i, st in enumerate(frontier.states):
-            s, d = uniform_actions(st, cfg.branch, rng)
-            s, e, c, n = project_candidates(st, s, d, forward, clearance=clearance)
-            if len(s):
-                grown.append((i, e, c, n))
-        if not grown:
+        rows, e, c, n = _expand(state, frontier, cfg.branch, rng, forward, clearance)
+        if not len(rows):
             break
-        rows = np.concatenate([np.full(len(g[1]), g[0]) for g in grown])
-        pred = predict_changes(fde, np.concatenate([g[1] for g in grown]),
-                               np.concatenate([g[2] for g in grown]), np.concatenate([g[3] for g in grown]),
-                               np.stack([st.vcom for st in frontier.states])[rows], frontier.pcom[rows],
-                               state.area)
+        pred = predict_changes(fde, e, c, n, frontier.vcom[rows], frontier.pcom[rows], state.area)
         evaluated += len(pred)
-        nodes = _concat([_children((frontier.states[i].contour, frontier.states[i].normals,
-                                    frontier.states[i].vcom), frontier.pcom[i], pred[rows == i],
-                                   goal_xy, np.full(int((rows == i).sum()), frontier.error[i, 2]), order,
-                                   np.full(int((rows == i).sum()), frontier.root[i]))
-                         for i, *_ in grown])
+        nodes = _children(frontier, rows, pred, goal_xy, order)
         keep = _in_view(nodes.vcom, radius, view)
         h = cost_to_go(nodes.error, cfg)
         value = np.where(h == 0.0, float(level), cfg.depth + h)
         np.fmin.at(best, nodes.root[keep], value[keep])
-        frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam, state.area)
+        frontier = _select(nodes, keep & (h > 0.0), h, cfg.beam)
     ranking = np.argsort(best + TIE_BREAK * root_h, kind='stable')
     ranking = ranking[np.isfinite(best[ranking])]
     index = int(ranking[0]) if len(ranking) else -1
     return SearchResult(index, float(best[index]) if index >= 0 else math.inf, evaluated, ranking), predicted
 
 
-def _children(parent: tuple, pcom, changes, goal_xy, yaw_errors, order, roots) -> _Nodes:
-    """The nodes that the predicted changes make of one parent state (contour, normals, vcom)."""
-    vcom = parent[2]
-    c, s = np.cos(changes[:, 2]), np.sin(changes[:, 2])
-    new_vcom = vcom + changes[:, :2]
-    rel_p = np.asarray(pcom) - vcom
-    new_pcom = np.stack([c * rel_p[0] - s * rel_p[1], s * rel_p[0] + c * rel_p[1]], 1) + new_vcom
+def _rotated(v: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """(N,2) vectors v turned by yaw (N,)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
+
+
+def _expand(state: MaskState, frontier: _Nodes, branch: int, rng, forward: float, clearance: float):
+    """(parent row, ends, contacts, normals) of `branch` uniform pushes per frontier node that
+    survive re-projection onto its contour, in world coordinates."""
+    s, d = uniform_actions(state, branch * len(frontier.yaw), rng)
+    s, e, c, n, kept = reproject(state, s, d, forward, clearance=clearance)
+    rows = np.repeat(np.arange(len(frontier.yaw)), branch)
+    yaw, vcom = frontier.yaw[rows], frontier.vcom[rows]
+    s, e, c = (_rotated(x - state.vcom, yaw) + vcom for x in (s, e, c))
+    kept &= in_workspace(s, e)
+    return rows[kept], e[kept], c[kept], _rotated(n[kept], yaw[kept])
+
+
+def _children(parents: _Nodes, rows: np.ndarray, changes: np.ndarray, goal_xy, order: int) -> _Nodes:
+    """The nodes that the predicted changes make of the parents' rows (one change per row)."""
+    vcom = parents.vcom[rows] + changes[:, :2]
+    pcom = _rotated(parents.pcom[rows] - parents.vcom[rows], changes[:, 2]) + vcom
     err = np.empty((len(changes), 3))
-    err[:, :2] = goal_xy - new_vcom
-    err[:, 2] = symmetric_error(yaw_errors - changes[:, 2], order)
-    return _Nodes([parent] * len(changes), changes, new_vcom, new_pcom, err, np.asarray(roots))
+    err[:, :2] = goal_xy - vcom
+    err[:, 2] = symmetric_error(parents.error[rows, 2] - changes[:, 2], order)
+    return _Nodes(parents.yaw[rows] + changes[:, 2], vcom, pcom, err, parents.root[rows])
 
 
-def _concat(parts: list) -> _Nodes:
-    return _Nodes(sum((p.parents for p in parts), []), np.concatenate([p.change for p in parts]),
-                  np.concatenate([p.vcom for p in parts]), np.concatenate([p.pcom for p in parts]),
-                  np.concatenate([p.error for p in parts]), np.concatenate([p.root for p in parts]))
-
-
-def _select(nodes: _Nodes, ok: np.ndarray, h: np.ndarray, beam: int, area: float) -> _Frontier | None:
-    """The `beam` nodes of lowest cost-to-go among `ok`, their contours rolled forward."""
+def _select(nodes: _Nodes, ok: np.ndarray, h: np.ndarray, beam: int) -> _Nodes | None:
+    """The `beam` nodes of lowest cost-to-go among `ok`."""
     idx = np.flatnonzero(ok)
     if len(idx) == 0:
         return None
-    idx = idx[np.argsort(h[idx], kind='stable')[:beam]]
-    states = []
-    for i in idx:
-        contour, normals, vcom = nodes.parents[i]
-        c, n, v, _ = roll(contour, normals, vcom, vcom, nodes.change[i])
-        states.append(MaskState(True, '', 1, v, area=area, contour=c, normals=n))
-    return _Frontier(states, nodes.pcom[idx], nodes.error[idx], nodes.root[idx])
+    return nodes.take(idx[np.argsort(h[idx], kind='stable')[:beam]])
 
 
 def _in_view(vcom: np.ndarray, radius: float, view: tuple) -> np.ndarray:

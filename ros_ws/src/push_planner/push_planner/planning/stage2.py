@@ -77,7 +77,18 @@ def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndar
     """
     length = np.linalg.norm(directions, axis=1)
     ok = np.isfinite(length) & (length > 1e-6) & np.all(np.isfinite(starts), axis=1)
-    starts, d = starts[ok], directions[ok] / length[ok, None]
+    starts, ends, points, normals, kept = reproject(state, starts[ok], directions[ok] / length[ok, None],
+                                                    forward, approach, min_incidence, clearance=clearance)
+    kept &= in_workspace(starts, ends, workspace)
+    return starts[kept], ends[kept], points[kept], normals[kept]
+
+
+def reproject(state: MaskState, starts: np.ndarray, d: np.ndarray, forward: float = PUSH_FORWARD,
+              approach: float = 0.02, min_incidence: float = MIN_INCIDENCE, *, clearance: float):
+    """(starts, ends, contact points, contact normals, kept) of samples with unit directions d, in
+    the frame of `state`: project_candidates' re-projection, every row kept in place, `kept`
+    False for the lines it drops except by the workspace (a rigid motion of the object and the
+    samples moves every output with them, which the look-ahead relies on)."""
     reach = 2.0 * float(np.linalg.norm(state.contour - state.vcom, axis=1).max()) + approach
     far = starts + ((state.vcom - starts) * d).sum(1, keepdims=True) * d - reach * d
     c = first_contacts(state.contour, state.normals, far, far + 2 * reach * d)
@@ -85,9 +96,13 @@ def project_candidates(state: MaskState, starts: np.ndarray, directions: np.ndar
     starts, ends = far + (travel - approach) * d, far + (travel + forward) * d
     starts = clear_starts(state.contour, starts, d, clearance)
     incidence = -(d * c.normal).sum(1)             # NaN where the line misses: dropped by touch
-    ok = (c.touch & (incidence >= min_incidence) & np.all(np.isfinite(starts), axis=1)
-          & np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1))
-    return starts[ok], ends[ok], c.point[ok], c.normal[ok]
+    kept = c.touch & (incidence >= min_incidence) & np.all(np.isfinite(starts), axis=1)
+    return starts, ends, c.point, c.normal, kept
+
+
+def in_workspace(starts: np.ndarray, ends: np.ndarray, workspace: float = PUSH_WORKSPACE) -> np.ndarray:
+    """(N,) whether each push starts and ends inside the driver's square workspace."""
+    return np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1)
 
 
 @torch.inference_mode()

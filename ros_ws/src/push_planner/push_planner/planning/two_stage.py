@@ -25,7 +25,8 @@ from push_planner.planning.limits import footprint_in_view, start_clearance, vie
 from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
 from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
 from push_planner.planning.push_memory import PushMemory
-from push_planner.planning.stage2 import SOURCES, candidate_pushes, choose_push, predict_changes
+from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
+                                          predict_changes)
 from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
@@ -62,6 +63,8 @@ class PlannerConfig:
     stage1_choice: str = 'turn'            # of those lines: 'turn' (the predicted turn helps the goal
                                            # yaw most) or 'cost' (the look-ahead's cost-to-go of the
                                            # predicted pose is lowest)
+    stage1_min_incidence: float = MIN_INCIDENCE  # ... only lines that meet the contact normal at
+                                           # cos >= this (stage 2's filter of grazing pushes)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
@@ -92,6 +95,8 @@ class PlannerConfig:
             v = getattr(self, f.name)
             if isinstance(v, float) and not (math.isfinite(v) and v >= 0):
                 raise ValueError(f'{f.name} must be non-negative and finite, got {v}')
+        if self.stage1_min_incidence > 1:
+            raise ValueError(f'stage1_min_incidence is a cosine, at most 1, got {self.stage1_min_incidence}')
         if self.stop_margin >= self.position_tolerance or self.stop_margin_deg >= self.orientation_tolerance_deg:
             raise ValueError('the stop margins must be smaller than the goal region')
 
@@ -227,7 +232,8 @@ class TwoStagePlanner:
 
     def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
         """(push, its first contact, its predicted change) of the stage-1 lines beside the PCOM: the
-        one whose predicted turn helps the goal yaw most; (None, None, None) if none fits."""
+        best by `stage1_choice` of those that meet the contour at cos >= `stage1_min_incidence`;
+        (None, None, None) if none does."""
         o = self.config.stage1_lateral_offset
         offsets = [0.0] + [k * s * o for k in range(1, self.config.stage1_lateral_lines + 1) for s in (-1, 1)]
         pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward,
@@ -236,16 +242,20 @@ class TwoStagePlanner:
             return None, None, None
         starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
         c = first_contacts(state.contour, state.normals, starts, ends)
+        direction = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)
+        eligible = c.touch & (-(direction * c.normal).sum(1) >= self.config.stage1_min_incidence)
+        if not eligible.any():
+            return None, None, None
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
                                                     state.area), c.point, ends - starts, state.vcom)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
         if self.config.stage1_choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
-            score = cost_to_go(left, self._search_config()) + np.where(c.touch, 0.0, np.inf)
+            score = cost_to_go(left, self._search_config())
         else:
-            score = np.abs(turn_left) + np.where(c.touch, 0.0, np.inf)
-        k = int(np.argmin(score))
-        return pushes[k], (c.point[k] if c.touch[k] else None), predicted[k]
+            score = np.abs(turn_left)
+        k = int(np.argmin(np.where(eligible, score, np.inf)))
+        return pushes[k], c.point[k], predicted[k]
 
     def _orient(self, mask, state, err: GoalErrors, pcom, note: str, t0) -> Decision:
         cfg = self.config
