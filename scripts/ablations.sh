@@ -17,6 +17,7 @@ run paper paper
 run no-uniform-roots full --set lookahead_uniform_roots=0
 run no-push-memory full --set push_memory=false
 run neither full --set lookahead_uniform_roots=0 --set push_memory=false
+run memory-angle-20 full --set push_memory_angle_deg=20
 run uniform-roots-200 full --set lookahead_uniform_roots=200
 run wider-search full --set lookahead_beam=8 --set lookahead_branch=64
 run depth-4 full --set lookahead_depth=4

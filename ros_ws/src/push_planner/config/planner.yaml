@@ -33,6 +33,7 @@ planner:
     # stage1_min_incidence: 0.5       # ... of the lines that meet the contact normal at cos >= this
     # stage2_search: lookahead        # lookahead | subgoal (the paper's one-step search)
     # push_memory: true               # correct the FDE near this episode's pushes by what they did
+    # push_memory_angle_deg: 35.0     # deg: ... weighing stored pushes by how far their direction is
     # lookahead_depth: 3              # pushes per searched sequence
     # lookahead_beam: 6               # nodes expanded per depth
     # lookahead_branch: 48            # uniform pushes per expanded node

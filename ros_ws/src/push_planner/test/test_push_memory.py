@@ -32,8 +32,8 @@ def test_a_push_far_from_every_stored_one_keeps_the_prediction():
     memory.add([0.0, -0.03], [0.0, 1.0], [0.0, 0.0], 0.0, [0.01, 0.0, 0.2], [0.0, 0.0, -0.2])
     pred = np.array([[0.0, 0.01, 0.05], [0.0, 0.01, 0.05]])
     out = memory.correct(pred, [[0.03, 0.0], [0.0, -0.03]], [[-1.0, 0.0], [0.0, -1.0]], [0.0, 0.0], 0.0)
-    assert out[0] == pytest.approx(pred[0], abs=1e-6)        # other contact, other direction
-    assert out[1] == pytest.approx(pred[1], abs=1e-6)        # same contact, opposite direction
+    assert out[0] == pytest.approx(pred[0], abs=1e-4)        # other contact, other direction
+    assert out[1] == pytest.approx(pred[1], abs=1e-4)        # same contact, opposite direction
 
 
 def test_residuals_follow_the_object_when_it_moves_and_turns():

@@ -89,6 +89,8 @@ CONFIG_DOCS = {
                             "ones dropped, as in stage 2's candidates); 0 = keep every line",
     'track_yaw': 'orientation error from the yaw tracked mask to mask, modulo the detected symmetry',
     'push_memory': "with track_yaw: correct the FDE near this episode's pushes by what they did",
+    'push_memory_angle_deg': 'push memory: a stored push whose direction differs by this much weighs '
+                             'exp(-1/2) (deg)',
     'stage2_search': "stage 2: 'subgoal' (the paper's one-step search) or 'lookahead' (beam search)",
     'lookahead_depth': 'look-ahead: pushes per searched sequence',
     'lookahead_beam': 'look-ahead: predicted states expanded per depth',

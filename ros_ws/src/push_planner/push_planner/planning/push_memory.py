@@ -27,7 +27,8 @@ import numpy as np
 @dataclass(frozen=True)
 class MemoryConfig:
     contact_scale: float = 0.01          # m: contact points this far apart weigh exp(-1/2)
-    angle_scale_deg: float = 20.0        # push directions this far apart weigh exp(-1/2)
+    angle_scale_deg: float = 35.0        # push directions this far apart weigh exp(-1/2) (validation:
+                                         # fewer pushes than 20, as many as 50)
     prior: float = 0.5                   # the model's own weight against the stored residuals
     size: int = 64                       # pushes kept (the oldest are dropped)
 

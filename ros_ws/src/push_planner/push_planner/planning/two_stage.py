@@ -24,7 +24,7 @@ from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
 from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
 from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
-from push_planner.planning.push_memory import PushMemory
+from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
                                           predict_changes)
 from push_planner.planning.subgoal import make_subgoal
@@ -67,6 +67,8 @@ class PlannerConfig:
                                            # cos >= this (stage 2's filter of grazing pushes)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
+    push_memory_angle_deg: float = MemoryConfig.angle_scale_deg  # ... stored pushes whose direction
+                                           # differs by this much weigh exp(-1/2)
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
     lookahead_depth: int = 3               # pushes per searched sequence
     lookahead_beam: int = 6                # nodes expanded per depth
@@ -159,7 +161,8 @@ class TwoStagePlanner:
         if self.config.track_yaw:
             self.symmetry = symmetry_order(state, self.camera)
             self._yaw = YawTracker(self.camera, mask, self.symmetry)
-            self._memory = PushMemory() if self.config.push_memory else None
+            self._memory = (PushMemory(MemoryConfig(angle_scale_deg=self.config.push_memory_angle_deg))
+                            if self.config.push_memory else None)
         self._last_push = None
         self.stage = STAGE_TRANSLATE
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
