@@ -97,9 +97,10 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
         predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
     else:
         predicted = root_model(starts, ends, contacts, normals, vcom, pcom, state.area)
-    root = _Nodes(np.zeros(1), vcom[None], pcom[None], np.array([[*(goal_xy - vcom), yaw_error]]), np.zeros(1, int))
-    nodes = _children(root, np.zeros(len(predicted), int), predicted, goal_xy, order)
-    nodes.root = np.arange(len(predicted))
+    start = _Nodes(np.zeros(1), vcom[None], pcom[None], np.array([[*(goal_xy - vcom), yaw_error]]),
+                   np.zeros(1, int))                    # the state the root pushes are made in
+    nodes = _children(start, np.zeros(len(predicted), int), predicted, goal_xy, order)
+    nodes.root = np.arange(len(predicted))              # each root push heads its own sequences
     keep = _in_view(nodes.vcom, radius, view) & np.all(np.isfinite(predicted), axis=1)
     evaluated = len(predicted)
     if not keep.any():
