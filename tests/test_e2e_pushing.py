@@ -67,9 +67,13 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     assert miss <= 0.05 and turn_error <= math.radians(10), \
         f'true pose {final} from {start}: {miss * 100:.1f} cm, {math.degrees(turn_error):.1f} deg off'
     assert end.outcome == PlannerStatus.OUTCOME_SUCCEEDED, f'{end.reason} after {end.total_steps} pushes'
-    stages = {s.stage for s in mine}
-    assert {PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT} <= stages
-    assert max(s.step for s in mine if s.stage == PlannerStatus.STAGE_ORIENT) <= 26
+    # Stage 1 first; the full planner may reach the goal region in it (stage 1 turns the object
+    # too), so stage 2 need not come; when it does, within the paper's 26 steps.
+    stages = [s.stage for s in mine if s.stage != PlannerStatus.STAGE_IDLE]
+    assert stages[0] == PlannerStatus.STAGE_TRANSLATE and stages[-1] == PlannerStatus.STAGE_DONE, stages
+    assert set(stages) <= {PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT, PlannerStatus.STAGE_DONE}
+    assert stages == sorted(stages), f'stages went back: {stages}'
+    assert max((s.step for s in mine if s.stage == PlannerStatus.STAGE_ORIENT), default=0) <= 26
     # One PCOM estimate at the start and one per executed push (the last may still be on its way),
     # all finite and in `table`.
     assert spin_until(ros_node, lambda: len(pcoms) >= end.total_steps + 1, 10), (len(pcoms), end.total_steps)

@@ -92,7 +92,9 @@ def test_echo_field_and_truncation(procs, ros_node):
     pub.publish(Image(height=1, width=200, encoding='mono8', step=200, data=bytes(range(200))))
     echo = procs.start([ROS2, 'topic', 'echo', '--once', '/rt/long_image', '--field', 'data'])
     assert spin_until(ros_node, lambda: echo.poll() is not None, timeout=40)
-    lines = output_of(echo).splitlines()
+    # Before discovery has matched the publisher it warns, as ros2cli does, then waits for it.
+    lines = [line for line in output_of(echo).splitlines()
+             if line != 'WARNING: topic [/rt/long_image] does not appear to be published yet']
     assert lines[:3] == ['- 0', '- 1', '- 2']
     assert lines[127:] == ['- 127', "- '...'", '---']
 
