@@ -66,6 +66,8 @@ class Driver:
         n.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
         n.create_subscription(PlannerStatus, '/push/status', lambda m: self._keep(self.statuses, m), RELIABLE)
         n.create_subscription(PointStamped, '/push/pcom', lambda m: self._keep(self.pcoms, m), RELIABLE)
+        self.poses = []
+        n.create_subscription(PoseStamped, '/push/object_pose', lambda m: self._keep(self.poses, m), LATCHED)
         self.valid_states = 0
         n.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
         n.create_timer(0.3, self._tick)
@@ -309,6 +311,10 @@ def _episode_test(domain_id, models, monkeypatch, planner_params=()):
     procs, nodes = _graph(domain_id, models, monkeypatch, planner_params)
     _up(driver, nodes)
     assert driver.wait(lambda: driver.valid_states > 0, 20.0)
+    # The planner's object pose: it has had a frame (on a loaded machine discovery can take
+    # longer than the pause below; the PPE, which publishes nothing before a goal, subscribes to
+    # the same topics as early in its start-up)
+    assert driver.wait(lambda: driver.poses, 30.0), 'the planner never had a frame'
     time.sleep(1.0)
     return driver, procs, nodes
 
