@@ -16,6 +16,7 @@ run full full
 run paper paper
 run no-uniform-roots full --set lookahead_uniform_roots=0
 run no-push-memory full --set push_memory=false
+run no-pcom-fit full --set pcom_fit=false
 run neither full --set lookahead_uniform_roots=0 --set push_memory=false
 run memory-angle-20 full --set push_memory_angle_deg=20
 run uniform-roots-200 full --set lookahead_uniform_roots=200

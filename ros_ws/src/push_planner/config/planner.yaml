@@ -34,6 +34,7 @@ planner:
     # stage2_search: lookahead        # lookahead | subgoal (the paper's one-step search)
     # push_memory: true               # correct the FDE near this episode's pushes by what they did
     # push_memory_angle_deg: 35.0     # deg: ... weighing stored pushes by how far their direction is
+    # pcom_fit: true                  # refine the PPE's PCOM by the FDE's fit to this episode's pushes
     # lookahead_depth: 3              # pushes per searched sequence
     # lookahead_beam: 6               # nodes expanded per depth
     # lookahead_branch: 48            # uniform pushes per expanded node

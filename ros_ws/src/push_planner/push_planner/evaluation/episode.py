@@ -114,7 +114,7 @@ class _Recorder(episode_loop.EpisodeListener):
         vcom = np.asarray(frame.state.vcom, float)
         self.log.steps.append(StepLog(
             d.stage, d.step, vcom, frame.state.area, np.asarray(pcom, float),
-            np.asarray(pcom, float) if self.pcom_is_estimate else vcom.copy(),
+            np.asarray(pcom if d.pcom is None else d.pcom, float) if self.pcom_is_estimate else vcom.copy(),
             np.asarray(self.world.true_pcom(), float), np.asarray(self.world.object_pose(), float),
             d.position_error, d.orientation_error, d.dyaw, d.ambiguous, d.planning_time, d.reason,
             d.start, d.end, d.subgoal, d.predicted, mask=frame.mask if self.keep_masks else None))

@@ -91,6 +91,8 @@ CONFIG_DOCS = {
     'push_memory': "with track_yaw: correct the FDE near this episode's pushes by what they did",
     'push_memory_angle_deg': 'push memory: a stored push whose direction differs by this much weighs '
                              'exp(-1/2) (deg)',
+    'pcom_fit': "with track_yaw: plan with the PCOM that makes the FDE best explain this episode's "
+                'pushes (posterior mean on a grid inside the object, the PPE estimate as prior)',
     'stage2_search': "stage 2: 'subgoal' (the paper's one-step search) or 'lookahead' (beam search)",
     'lookahead_depth': 'look-ahead: pushes per searched sequence',
     'lookahead_beam': 'look-ahead: predicted states expanded per depth',

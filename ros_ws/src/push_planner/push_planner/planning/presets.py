@@ -3,7 +3,8 @@
 `paper`: the seed paper's hybrid 2-stage method (greedy stage 1, one-step CAP + FDE stage 2 toward
 a bounded sub-goal). `full`: stage 1 that chooses between lines beside the PCOM by the look-ahead's
 cost-to-go of the predicted pose, the look-ahead
-stage 2 on CAP and uniform roots, the tracked, symmetry-aware orientation and the push memory of
+stage 2 on CAP and uniform roots, the tracked, symmetry-aware orientation, the push memory and the
+PCOM fit of
 docs/ARCHITECTURE.md ("The two planners"). The planner node runs
 the preset named by its `planner` parameter; other parameters override single fields.
 """
@@ -17,7 +18,7 @@ PRESETS: dict[str, dict] = {
     'paper': {},
     'full': {'track_yaw': True, 'stage2_search': 'lookahead', 'stage1_lateral_offset': 0.01,
              'stage1_lateral_lines': 4, 'stage1_choice': 'cost', 'push_memory': True,
-             'lookahead_uniform_roots': 100, 'stop_margin_deg': 3.0},
+             'lookahead_uniform_roots': 100, 'stop_margin_deg': 3.0, 'pcom_fit': True},
 }
 DEFAULT_PLANNER = 'full'
 

@@ -24,6 +24,7 @@ from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
 from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
 from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
+from push_planner.planning.pcom_fit import PcomFit
 from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
                                           predict_changes)
@@ -67,6 +68,8 @@ class PlannerConfig:
                                            # cos >= this (stage 2's filter of grazing pushes)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
+    pcom_fit: bool = False                 # with track_yaw: refine the PCOM estimate by the FDE's fit
+                                           # to this episode's pushes (planning/pcom_fit.py)
     push_memory_angle_deg: float = MemoryConfig.angle_scale_deg  # ... stored pushes whose direction
                                            # differs by this much weigh exp(-1/2)
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
@@ -122,6 +125,7 @@ class Decision:
     predicted: np.ndarray | None = None   # stage 2: FDE's prediction for the chosen push
     planning_time: float = 0.0            # s spent in decide()
     alternatives: np.ndarray | None = None  # stage 2: (K, 4) the next-best pushes (start, end)
+    pcom: np.ndarray | None = None        # the PCOM it planned with (the given one, or pcom_fit's)
 
 
 class TwoStagePlanner:
@@ -143,7 +147,9 @@ class TwoStagePlanner:
         self._yaw: YawTracker | None = None
         self._expected_turn = 0.0       # the FDE's predicted turn of the last push (yaw tracking)
         self._memory: PushMemory | None = None
-        self._last_push: tuple | None = None   # (contact, direction, vcom, yaw, predicted) for the memory
+        self._last_push: tuple | None = None   # (contact, direction, vcom, yaw, predicted, end, normal,
+                                               # area) for the memory and the PCOM fit
+        self._fit: PcomFit | None = None
         self._radius = 0.0
         self._state: MaskState | None = None
 
@@ -163,6 +169,7 @@ class TwoStagePlanner:
             self._yaw = YawTracker(self.camera, mask, self.symmetry)
             self._memory = (PushMemory(MemoryConfig(angle_scale_deg=self.config.push_memory_angle_deg))
                             if self.config.push_memory else None)
+            self._fit = PcomFit(self.fde, state.contour, state.vcom) if self.config.pcom_fit else None
         self._last_push = None
         self.stage = STAGE_TRANSLATE
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
@@ -196,6 +203,9 @@ class TwoStagePlanner:
             self._yaw.update(mask, self._expected_turn)
             self._expected_turn = 0.0
             self._remember(state)
+            if self._fit is not None:
+                pcom, _ = self._fit.estimate(pcom, state.vcom, self._yaw.yaw)
+                self._pcom = pcom
         err = self.errors(mask, state)
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
                           math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
@@ -323,10 +333,13 @@ class TwoStagePlanner:
 
     def _remember(self, state: MaskState) -> None:
         """The last push's residual into the memory, now that the mask shows what it did."""
-        if self._memory is not None and self._last_push is not None and state.valid:
-            contact, direction, vcom, yaw, predicted = self._last_push
+        if self._last_push is not None and state.valid:
+            contact, direction, vcom, yaw, predicted, end, normal, area = self._last_push
             observed = (*(np.asarray(state.vcom, float) - vcom), self._yaw.yaw - yaw)
-            self._memory.add(contact, direction, vcom, yaw, predicted, observed)
+            if self._memory is not None:
+                self._memory.add(contact, direction, vcom, yaw, predicted, observed)
+            if self._fit is not None:
+                self._fit.add(end, contact, normal, vcom, yaw, area, observed)
         self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
@@ -343,11 +356,13 @@ class TwoStagePlanner:
                                                              self._pcom, s.area), c.point, (end - start)[None],
                                              s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
-            if self._memory is not None and contact is not None:
+            if (self._memory is not None or self._fit is not None) and contact is not None:
+                c = first_contacts(s.contour, s.normals, start[None], end[None])
                 self._last_push = (np.asarray(contact, float), end - start, np.asarray(s.vcom, float),
-                                   self._yaw.yaw, np.asarray(predicted, float))
+                                   self._yaw.yaw, np.asarray(predicted, float), end, c.normal[0], s.area)
         return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
-                        err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives)
+                        err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives,
+                        self._pcom)
 
     def _end(self, err: GoalErrors | None, outcome: int, reason: str, t0) -> Decision:
         last = self.stage
