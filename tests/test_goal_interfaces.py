@@ -216,7 +216,7 @@ def test_markers_and_a_live_parameter(graph, watch):
     stage2 = [s.reason for s in watch.statuses if s.stage == PS.STAGE_ORIENT]
     assert stage2 and all('/100 candidates valid' in r for r in stage2), stage2
     assert watch.markers, 'no /push/markers'
-    goal, contour, _subgoal, push, _pcom, _others = watch.markers[0].markers
+    goal, contour, _subgoal, push, _pcom, _others, _spread = watch.markers[0].markers
     assert any(len(m.markers[5].points) >= 2 for m in watch.markers), 'no faded candidates'
     assert goal.header.frame_id == 'table' and len(goal.points) > 10 and len(contour.points) > 10
     assert push.type == push.ARROW and len(push.points) == 2

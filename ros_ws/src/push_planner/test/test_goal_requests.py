@@ -1,4 +1,5 @@
 """Goal requests without ROS: repeats, the relative turn, tolerances, what the graph lacks; markers."""
+import dataclasses
 import math
 
 import numpy as np
@@ -66,9 +67,10 @@ def test_markers_of_a_decision():
     vcom = SQUARE.mean(axis=0)
     markers = decision_markers(Time(),
                                SQUARE + 0.1, SQUARE, vcom, d, np.array([0.02, 0.02])).markers
-    goal, contour, subgoal, push, pcom, others = markers
+    goal, contour, subgoal, push, pcom, others, spread = markers
     assert all(m.header.frame_id == 'table' and m.ns == 'push' for m in markers)
-    assert [m.id for m in markers] == [0, 1, 2, 3, 4, 5]
+    assert [m.id for m in markers] == [0, 1, 2, 3, 4, 5, 6]
+    assert spread.action == spread.DELETE                  # no PCOM fit: no spread to show
     assert others.type == others.LINE_LIST and len(others.points) == 4 and others.color.a < push.color.a
     assert (others.points[2].y, others.points[3].y) == (-0.05, -0.01)     # the second alternative
     assert len(goal.points) == len(SQUARE) + 1 and goal.points[0] == goal.points[-1]   # closed outline
@@ -76,6 +78,12 @@ def test_markers_of_a_decision():
     assert (pcom.pose.position.x, pcom.pose.position.y) == (0.02, 0.02)
     np.testing.assert_allclose(moved_contour(SQUARE, vcom, d.subgoal)[0], [0.05, 0.0], atol=1e-12)
     assert subgoal.action == subgoal.ADD
+    fitted = dataclasses.replace(d, pcom=np.array([0.03, 0.01]), pcom_std=0.004)
+    _, _, _, _, pcom, _, spread = decision_markers(Time(), SQUARE + 0.1, SQUARE, vcom, fitted,
+                                                   np.array([0.02, 0.02])).markers
+    assert (pcom.pose.position.x, pcom.pose.position.y) == (0.03, 0.01)    # the PCOM planned with
+    assert spread.type == spread.CYLINDER and spread.scale.x == pytest.approx(0.008)
+    assert (spread.pose.position.x, spread.pose.position.y) == (0.03, 0.01)
     done = Decision(3, 1, None, None, 0.01, 0.01, False, True, 1, 'done')
     ended = decision_markers(goal.header.stamp, SQUARE, SQUARE, vcom, done, None).markers
-    assert [m.action for m in ended[2:]] == [ended[2].DELETE] * 4
+    assert [m.action for m in ended[2:]] == [ended[2].DELETE] * 5

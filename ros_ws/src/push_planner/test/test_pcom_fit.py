@@ -101,6 +101,7 @@ def test_the_full_planner_plans_with_the_fitted_pcom():
         assert not d.done, d.reason
         pcom = state.vcom + _rot(truth, pose[2])
         errors.append(np.linalg.norm(d.pcom - pcom))
+        assert math.isnan(d.pcom_std) == (len(errors) == 1)       # a spread once a push is in
         c = first_contacts(state.contour, state.normals, d.start[None], d.end[None])
         feats = np.concatenate([d.end - state.vcom, c.point[0] - state.vcom, c.normal[0], state.vcom,
                                 pcom - state.vcom, [state.area]])

@@ -2,8 +2,9 @@
 
 One array per decision, every marker in namespace `push` with a fixed id (each replaces its
 predecessor in RViz or Foxglove): the goal outline, the current contour, the sub-goal outline,
-the chosen push as an arrow, the PCOM estimate, and the next-best stage-2 pushes as faded lines.
-A marker with nothing to show is a DELETE.
+the chosen push as an arrow, the PCOM the planner planned with (its PCOM fit's, else the given
+estimate), the next-best stage-2 pushes as faded lines, and the fit's one-sigma disc about the
+PCOM. A marker with nothing to show is a DELETE.
 """
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from push_perception.contract import TABLE_FRAME
 
-GOAL, CONTOUR, SUBGOAL, PUSH, PCOM, CANDIDATES = range(6)
+GOAL, CONTOUR, SUBGOAL, PUSH, PCOM, CANDIDATES, PCOM_SPREAD = range(7)
 Z = 0.001                                        # m above the table, so the lines are not hidden
 
 
@@ -47,7 +48,10 @@ def moved_contour(contour: np.ndarray, vcom, change) -> np.ndarray | None:
 
 
 def decision_markers(stamp, goal_contour, contour, vcom, decision, pcom) -> MarkerArray:
-    """The markers of one decision (contours in m, `table`; pcom (x, y) or None)."""
+    """The markers of one decision (contours in m, `table`; pcom (x, y) or None: the given
+    estimate, shown unless the decision carries the PCOM it planned with)."""
+    if getattr(decision, 'pcom', None) is not None:
+        pcom = decision.pcom
     goal = _outline(GOAL, stamp, goal_contour, (0.1, 0.8, 0.1, 0.9))
     current = _outline(CONTOUR, stamp, contour, (0.2, 0.4, 1.0, 0.9))
     subgoal = _outline(SUBGOAL, stamp, moved_contour(contour, vcom, decision.subgoal), (1.0, 0.7, 0.0, 0.7))
@@ -73,4 +77,12 @@ def decision_markers(stamp, goal_contour, contour, vcom, decision, pcom) -> Mark
         others.scale.x = 0.002
         others.points = [Point(x=float(x), y=float(y), z=Z) for row in alternatives
                          for x, y in (row[:2], row[2:])]
-    return MarkerArray(markers=[goal, current, subgoal, push, estimate, others])
+    spread = _marker(PCOM_SPREAD, Marker.CYLINDER, stamp, (0.9, 0.1, 0.9, 0.3))
+    std = getattr(decision, 'pcom_std', float('nan'))
+    if estimate.action == Marker.DELETE or not np.isfinite(std):
+        spread.action = Marker.DELETE
+    else:
+        spread.pose.position = estimate.pose.position
+        spread.scale.x = spread.scale.y = 2.0 * float(std)
+        spread.scale.z = 0.001
+    return MarkerArray(markers=[goal, current, subgoal, push, estimate, others, spread])

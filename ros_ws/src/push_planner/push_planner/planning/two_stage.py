@@ -126,6 +126,7 @@ class Decision:
     planning_time: float = 0.0            # s spent in decide()
     alternatives: np.ndarray | None = None  # stage 2: (K, 4) the next-best pushes (start, end)
     pcom: np.ndarray | None = None        # the PCOM it planned with (the given one, or pcom_fit's)
+    pcom_std: float = float('nan')        # pcom_fit's posterior spread of it (m; NaN without the fit)
 
 
 class TwoStagePlanner:
@@ -198,13 +199,13 @@ class TwoStagePlanner:
         if not state.valid:
             return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
         cfg = self.config
-        self._state, self._pcom = state, np.asarray(pcom, float)
+        self._state, self._pcom, self._pcom_std = state, np.asarray(pcom, float), math.nan
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
             self._expected_turn = 0.0
             self._remember(state)
             if self._fit is not None:
-                pcom, _ = self._fit.estimate(pcom, state.vcom, self._yaw.yaw)
+                pcom, self._pcom_std = self._fit.estimate(pcom, state.vcom, self._yaw.yaw)
                 self._pcom = pcom
         err = self.errors(mask, state)
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
@@ -362,7 +363,7 @@ class TwoStagePlanner:
                                    self._yaw.yaw, np.asarray(predicted, float), end, c.normal[0], s.area)
         return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
                         err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives,
-                        self._pcom)
+                        self._pcom, self._pcom_std)
 
     def _end(self, err: GoalErrors | None, outcome: int, reason: str, t0) -> Decision:
         last = self.stage
