@@ -18,7 +18,7 @@ PRESETS: dict[str, dict] = {
     'paper': {},
     'full': {'track_yaw': True, 'stage2_search': 'lookahead', 'stage1_lateral_offset': 0.01,
              'stage1_lateral_lines': 4, 'stage1_choice': 'cost', 'push_memory': True,
-             'lookahead_uniform_roots': 100, 'stop_margin_deg': 3.0, 'pcom_fit': True},
+             'lookahead_uniform_roots': 100, 'pcom_fit': True},
 }
 DEFAULT_PLANNER = 'full'
 
