@@ -46,3 +46,13 @@ def test_frame_and_centroid_poses_round_trip_and_goal_is_relative():
     t = sample_trial(spec, 0, 0, 0)
     g = planner_goal(t, true_yaw=t.target[2] - 0.3 + 2 * math.pi)
     assert (g.x, g.y) == (t.target[0], t.target[1]) and g.yaw == pytest.approx(0.3)
+
+
+def test_the_oracle_pcom_methods_plan_with_the_true_pcom_as_given():
+    """`full` refines its PCOM by the fit; with the true PCOM (`oracle-pcom`) it must not, not
+    even when an ablation's override asks for the fit."""
+    from push_planner.evaluation.methods import METHODS, method_config
+    assert method_config(METHODS['full']).pcom_fit and method_config(METHODS['no-ppe']).pcom_fit
+    assert not method_config(METHODS['oracle-pcom']).pcom_fit
+    assert not method_config(METHODS['oracle-pcom'], overrides={'pcom_fit': True}).pcom_fit
+    assert method_config(METHODS['random'], 100, 7).candidate_source == 'uniform'

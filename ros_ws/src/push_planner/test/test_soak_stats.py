@@ -4,7 +4,9 @@ import subprocess
 import sys
 import threading
 
-from push_planner.bench.soak import growth, node_pids, process_stats
+import pytest
+
+from push_planner.bench.soak import growth, node_pids, process_stats, rss_slope
 
 
 def test_process_stats_see_threads_and_descriptors_of_this_process():
@@ -44,3 +46,10 @@ def test_growth_is_relative_per_node_and_reading():
     before = {'sim': {'rss_kb': 1000, 'threads': 10, 'fds': 20}}
     after = {'sim': {'rss_kb': 1100, 'threads': 10, 'fds': 15}}
     assert growth(before, after) == {'sim': {'rss_kb': 0.1, 'threads': 0.0, 'fds': -0.25}}
+
+
+def test_rss_slope_is_the_leak_rate_and_zero_on_a_plateau():
+    trace = [{'sim': 1000 + 8 * k, 'ppe': 500} for k in range(20)]
+    slope = rss_slope(trace)
+    assert slope['sim'] == pytest.approx(8.0) and slope['ppe'] == pytest.approx(0.0, abs=1e-9)
+    assert rss_slope(trace[:1]) == {}

@@ -4,8 +4,8 @@
 worker in this process, torch 1 thread, trained models when present) of the methods `paper` and
 `full`, with timers around the parts of `TwoStagePlanner.decide`; medians over the stage-2
 decisions of: the whole decide(), the goal errors (`relative_pose`, paper) or the yaw tracking
-(`YawTracker.update`, full), the sub-goal mask, and the choice (`choose_push`, paper; CAP
-candidates and the look-ahead search, full). bench_planner times the choice alone, on one mask
+(`YawTracker.update`, full), the PCOM fit's update and estimate (full), the sub-goal mask, and
+the choice (`choose_push`, paper; CAP candidates and the look-ahead search, full). bench_planner times the choice alone, on one mask
 with untrained models; for comparison, the same choice with these models on that mask.
 """
 from __future__ import annotations
@@ -26,12 +26,13 @@ from push_planner.bench.bench_eval import _untrained_models
 from push_planner.evaluation.evaluate import models_trained, run_fast
 from push_planner.models.weights import models_dir
 from push_planner.evaluation.trials import make_trials
-from push_planner.planning import orientation, two_stage
+from push_planner.planning import orientation, pcom_fit, two_stage
 from push_sim.objects import library_path, load_objects
 
 PARTS = {'goal_errors': (two_stage, 'goal_errors'), 'yaw_tracking': (orientation.YawTracker, 'update'),
          'subgoal': (two_stage, 'make_subgoal'), 'choose_push': (two_stage, 'choose_push'),
          'candidates': (two_stage, 'candidate_pushes'), 'search': (two_stage, 'search'),
+         'pcom_fit_add': (pcom_fit.PcomFit, 'add'), 'pcom_fit_estimate': (pcom_fit.PcomFit, 'estimate'),
          'decide': (two_stage.TwoStagePlanner, 'decide')}
 
 

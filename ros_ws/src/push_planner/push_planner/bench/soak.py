@@ -6,10 +6,9 @@ novel object at a random pose), sends a random goal on /push/goal (its yaw compo
 would, on the /push/object_pose of a mask stamped after the reset) and waits for the episode to
 end; success is judged on ground truth (/sim/ground_truth: true centroid within 5 cm of the goal,
 turn within 10 deg). Resident memory, threads and open file descriptors of every node are read
-from /proc after the warm-up episodes (`--warmup`, 10: models loaded, and the sim's memory,
-which grows by ~20 MB over its first ~20 resets and then stays flat, mostly settled) and after
-the last; the report also gives the growth from the first episode and every node's memory after
-each episode. Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or
+from /proc after the warm-up episodes (`--warmup`, 30: models loaded, and the sim's memory,
+which grows by ~20 MB over its first few tens of resets at most and then stays flat) and after the last; the report also gives the growth from the first episode, every
+node's memory after each episode and its slope after the warm-up (kB per episode). Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or
 more after the warm-up.
 
     python -m push_planner.bench.soak --episodes 100 --out bench/soak.json
@@ -62,6 +61,15 @@ def node_pids(parent: int) -> dict:
 def growth(before: dict, after: dict) -> dict:
     """Relative change of each node's memory, threads and descriptors."""
     return {n: {k: (after[n][k] - before[n][k]) / before[n][k] for k in before[n]} for n in before}
+
+
+def rss_slope(trace: list[dict]) -> dict:
+    """Each node's least-squares RSS slope over the episodes of `trace` (kB per episode): near
+    zero where its memory has levelled off, the leak rate where it has not."""
+    if len(trace) < 2:
+        return {}
+    x = np.arange(len(trace), dtype=float)
+    return {n: float(np.polyfit(x, [t[n] for t in trace], 1)[0]) for n in trace[0]}
 
 
 class Soak:
@@ -198,6 +206,7 @@ def run(args) -> int:
               'after_last_episode': after, 'growth': change,
               'growth_from_first_episode': growth(first, after) if alive and first else None, 'max_rss_growth_allowed': MAX_GROWTH, 'ok': ok, 'seed': args.seed,
               'rss_kb_after_each_episode': trace,
+              'rss_kb_per_episode_after_warmup': rss_slope(trace[args.warmup:]),
               'per_episode': episodes}
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -212,7 +221,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--episodes', type=int, default=100)
     parser.add_argument('--timeout', type=float, default=120.0, help='seconds one episode may take')
-    parser.add_argument('--warmup', type=int, default=10, help='episodes before the first reading')
+    parser.add_argument('--warmup', type=int, default=30, help='episodes before the first reading')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--domain-id', type=int, default=88)
     parser.add_argument('--out', default='bench/soak.json')

@@ -4,8 +4,10 @@ Every method runs through the same harness, on the same trials, with one of the 
 `planning.presets` (`paper`: the seed paper's method; `full`: this project's planner):
 - `paper` / `full`: stage-2 candidates from CAP, scored by FDE, PCOM from the PPE;
 - `paper-random` / `random`: stage-2 candidates uniform in the action space, same FDE, same count;
-- `paper-no-ppe` / `no-ppe`: the PCOM taken as the VCOM (no PPE);
-- `paper-oracle-pcom` / `oracle-pcom`: the simulator's true PCOM in place of the PPE's estimate;
+- `paper-no-ppe` / `no-ppe`: the PCOM taken as the VCOM (no PPE; `full`'s PCOM fit still refines it
+  from the pushes, with the VCOM as its prior);
+- `paper-oracle-pcom` / `oracle-pcom`: the simulator's true PCOM in place of the PPE's estimate,
+  planned with as it is (`full`'s PCOM fit off);
 - `paper-oracle-model` / `oracle-model`: the simulator as the stage-2 forward model
   (oracle_model.py), PCOM from the PPE: the ceiling of better learned models.
 """
@@ -44,6 +46,7 @@ _VARIANTS = (('', 'cap', 'ppe', False, 'CAP/FDE, PCOM from PPE'),
              ('oracle-pcom', 'cap', 'oracle', False, 'CAP/FDE, true PCOM'),
              ('oracle-model', 'cap', 'ppe', True, 'CAP, simulator as forward model, PPE'))
 _PLANNERS = {'paper': "the paper's 2-stage method", 'full': 'the full planner'}
+ORACLE_PCOM = {'ppe': {}, 'vcom': {}, 'oracle': {'pcom_fit': False}}   # the true PCOM is planned with as given
 
 
 def _method_name(planner: str, variant: str) -> str:
@@ -70,6 +73,15 @@ class Models:
         return cls(load_cap(d / 'cap.pt'), load_fde(d / 'fde.pt'), load_ppe(d / 'ppe.pt'))
 
 
+def method_config(method: Method, candidates: int = 500, planner_seed: int = 0,
+                  overrides: dict | None = None):
+    """The PlannerConfig a method runs: its planner's preset, the overrides, its candidate source;
+    with the true PCOM, no PCOM fit (the oracle is planned with as it is)."""
+    return preset_config(method.planner, **{'candidates': candidates, **(overrides or {}),
+                                            'candidate_source': method.candidate_source,
+                                            'seed': planner_seed, **ORACLE_PCOM[method.pcom_source]})
+
+
 def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
                    candidates: int = 500, planner_seed: int = 0,
                    oracle_candidates: int = DEFAULT_CANDIDATES, record: bool = False,
@@ -81,9 +93,7 @@ def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec
     camera = CameraModel.from_dict(world.camera_info())
     initial = centroid_pose(spec, world.object_pose())
     goal = planner_goal(trial, initial[2])
-    config = preset_config(method.planner, **{'candidates': candidates, **(overrides or {}),
-                                              'candidate_source': method.candidate_source,
-                                              'seed': planner_seed})
+    config = method_config(method, candidates, planner_seed, overrides)
     planner = TwoStagePlanner(models.cap, models.fde, camera, config)
     if method.oracle_model:
         planner = OracleModelPlanner(planner, world, oracle_candidates)
