@@ -291,8 +291,8 @@ def _interp_normals(normals: np.ndarray, idx: np.ndarray, t: np.ndarray) -> np.n
     return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
 
 
-def _inside(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """(N,) crossing-number point-in-polygon test."""
+def inside_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """(N,) whether each point lies inside the closed polygon (crossing-number test)."""
     a, b = poly[None, :, :], np.roll(poly, -1, axis=0)[None, :, :]
     px, py = points[:, None, 0], points[:, None, 1]
     crosses = (a[..., 1] > py) != (b[..., 1] > py)
@@ -402,7 +402,7 @@ def _start_overlaps(P, E, elen, u, S, radius: float):
     dist2 = (S[:, None, 0] - cx) ** 2 + (S[:, None, 1] - cy) ** 2
     rows = np.arange(len(S))
     ic = np.argmin(dist2, axis=1)
-    overlaps = (dist2[rows, ic] < radius * radius) | _inside(S, P)
+    overlaps = (dist2[rows, ic] < radius * radius) | inside_polygon(S, P)
     return overlaps, ic, tc[rows, ic], np.stack([cx[rows, ic], cy[rows, ic]], axis=1)
 
 

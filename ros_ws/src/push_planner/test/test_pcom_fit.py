@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import torch
 
-from push_perception.geometry import first_contacts, mask_state
+from push_perception.geometry import first_contacts, inside_polygon, mask_state
 from push_planner.planning.goal import Goal
-from push_planner.planning.pcom_fit import FitConfig, PcomFit, inside
+from push_planner.planning.pcom_fit import FitConfig, PcomFit
 from push_planner.planning.presets import preset_config
 from push_planner.planning.two_stage import TwoStagePlanner
 
@@ -34,14 +34,14 @@ def _rot(v, yaw):
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
-def test_inside_follows_a_concave_polygon():
+def test_inside_polygon_follows_a_concave_polygon():
     points = np.array([[0.01, 0.01], [0.06, 0.01], [0.06, 0.05], [0.01, 0.06], [-0.01, 0.01], [0.09, 0.02]])
-    np.testing.assert_array_equal(inside(points, L_SHAPE), [True, True, False, True, False, False])
+    np.testing.assert_array_equal(inside_polygon(points, L_SHAPE), [True, True, False, True, False, False])
 
 
 def test_the_grid_fills_the_contour_only():
     fit = PcomFit(LeverFde(), L_SHAPE + (0.1, -0.05), np.array([0.1, -0.05]))
-    assert len(fit.grid) > 100 and np.all(inside(fit.grid, L_SHAPE))
+    assert len(fit.grid) > 100 and np.all(inside_polygon(fit.grid, L_SHAPE))
 
 
 def test_no_push_gives_the_prior():

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from push_perception.geometry import inside_polygon
 from push_planner.planning.stage2 import predict_changes
 
 
@@ -37,16 +38,6 @@ def _rotate(v: np.ndarray, yaw) -> np.ndarray:
     return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
 
 
-def inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """(N,) whether each point lies inside the closed polygon (even-odd rule)."""
-    x, y = points[:, 0:1], points[:, 1:2]
-    a, b = polygon, np.roll(polygon, -1, axis=0)
-    crosses = (a[None, :, 1] > y) != (b[None, :, 1] > y)
-    with np.errstate(divide='ignore', invalid='ignore'):
-        at = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / (b[None, :, 1] - a[None, :, 1])
-    return (np.sum(crosses & (x < at), axis=1) % 2) == 1
-
-
 class PcomFit:
     """Posterior over the PCOM of one episode's object given its pushes so far."""
 
@@ -58,7 +49,7 @@ class PcomFit:
         s = self.config.spacing
         gx, gy = np.meshgrid(np.arange(lo[0] + s / 2, hi[0], s), np.arange(lo[1] + s / 2, hi[1], s))
         grid = np.column_stack([gx.ravel(), gy.ravel()])
-        self.grid = grid[inside(grid, local)]
+        self.grid = grid[inside_polygon(grid, local)]
         self._loglik: list[np.ndarray] = []     # (G,) per push, oldest first
 
     def __len__(self) -> int:
