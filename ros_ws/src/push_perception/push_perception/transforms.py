@@ -24,3 +24,9 @@ def wrap_angle(angle):
     if np.ndim(angle) == 0:
         return (float(angle) + math.pi) % (2.0 * math.pi) - math.pi
     return (np.asarray(angle, float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def rotate_vectors(v: np.ndarray, yaw) -> np.ndarray:
+    """(N,2) vectors v turned by yaw (a scalar or (N,), rad)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])

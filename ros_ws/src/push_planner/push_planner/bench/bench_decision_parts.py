@@ -5,8 +5,9 @@ worker in this process, torch 1 thread, trained models when present) of the meth
 `full`, with timers around the parts of `TwoStagePlanner.decide`; medians over the stage-2
 decisions of: the whole decide(), the goal errors (`relative_pose`, paper) or the yaw tracking
 (`YawTracker.update`, full), the PCOM fit's update and estimate (full), the sub-goal mask, and
-the choice (`choose_push`, paper; CAP candidates and the look-ahead search, full). bench_planner times the choice alone, on one mask
-with untrained models; for comparison, the same choice with these models on that mask.
+the choice (`choose_push`, paper; CAP candidates and the look-ahead search, full). bench_planner
+times the choice alone, on one mask with untrained models; for comparison, the same choice with
+these models on that mask.
 """
 from __future__ import annotations
 

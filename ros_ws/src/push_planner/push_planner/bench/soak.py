@@ -7,9 +7,10 @@ would, on the /push/object_pose of a mask stamped after the reset) and waits for
 end; success is judged on ground truth (/sim/ground_truth: true centroid within 5 cm of the goal,
 turn within 10 deg). Resident memory, threads and open file descriptors of every node are read
 from /proc after the warm-up episodes (`--warmup`, 30: models loaded, and the sim's memory,
-which grows by ~20 MB over its first few tens of resets at most and then stays flat) and after the last; the report also gives the growth from the first episode, every
-node's memory after each episode and its slope after the warm-up (kB per episode). Writes a JSON report; exits 1 if a node died or the memory of one grew by 10 % or
-more after the warm-up.
+which grows by ~20 MB over its first few tens of resets at most and then stays flat) and after
+the last; the report also gives the growth from the first episode, every node's memory after
+each episode and its slope after the warm-up (kB per episode). Writes a JSON report; exits 1 if
+a node died or the memory of one grew by 10 % or more after the warm-up.
 
     python -m push_planner.bench.soak --episodes 100 --out bench/soak.json
 """

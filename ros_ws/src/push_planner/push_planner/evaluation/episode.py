@@ -46,6 +46,8 @@ class StepLog:
     contact_made: bool = False
     ppe_time: float = 0.0              # s in update_tracker after the push
     mask: np.ndarray | None = None     # the mask, when run_episode(keep_masks=True)
+    planned_pcom: np.ndarray | None = None   # the PCOM the decision planned with (Decision.pcom:
+                                             # the full planner's PCOM fit, else `pcom`)
 
 
 @dataclass
@@ -114,10 +116,11 @@ class _Recorder(episode_loop.EpisodeListener):
         vcom = np.asarray(frame.state.vcom, float)
         self.log.steps.append(StepLog(
             d.stage, d.step, vcom, frame.state.area, np.asarray(pcom, float),
-            np.asarray(pcom if d.pcom is None else d.pcom, float) if self.pcom_is_estimate else vcom.copy(),
+            np.asarray(pcom, float) if self.pcom_is_estimate else vcom.copy(),
             np.asarray(self.world.true_pcom(), float), np.asarray(self.world.object_pose(), float),
             d.position_error, d.orientation_error, d.dyaw, d.ambiguous, d.planning_time, d.reason,
-            d.start, d.end, d.subgoal, d.predicted, mask=frame.mask if self.keep_masks else None))
+            d.start, d.end, d.subgoal, d.predicted, mask=frame.mask if self.keep_masks else None,
+            planned_pcom=np.asarray(pcom if d.pcom is None else d.pcom, float)))
 
     def on_push(self, d, report, pcom_seconds: float) -> None:
         step = self.log.steps[-1]

@@ -46,7 +46,6 @@ _VARIANTS = (('', 'cap', 'ppe', False, 'CAP/FDE, PCOM from PPE'),
              ('oracle-pcom', 'cap', 'oracle', False, 'CAP/FDE, true PCOM'),
              ('oracle-model', 'cap', 'ppe', True, 'CAP, simulator as forward model, PPE'))
 _PLANNERS = {'paper': "the paper's 2-stage method", 'full': 'the full planner'}
-ORACLE_PCOM = {'ppe': {}, 'vcom': {}, 'oracle': {'pcom_fit': False}}   # the true PCOM is planned with as given
 
 
 def _method_name(planner: str, variant: str) -> str:
@@ -79,7 +78,8 @@ def method_config(method: Method, candidates: int = 500, planner_seed: int = 0,
     with the true PCOM, no PCOM fit (the oracle is planned with as it is)."""
     return preset_config(method.planner, **{'candidates': candidates, **(overrides or {}),
                                             'candidate_source': method.candidate_source,
-                                            'seed': planner_seed, **ORACLE_PCOM[method.pcom_source]})
+                                            'seed': planner_seed,
+                                            **({'pcom_fit': False} if method.pcom_source == 'oracle' else {})})
 
 
 def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
@@ -102,7 +102,7 @@ def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec
     steps = [StepRecord(s.stage, centroid_pose(spec, s.pose), centroid_pose(spec, s.pose_after),
                         s.planning_time) for s in log.steps if s.push_ok]
     trial_record = TrialRecord(initial, trial.target, centroid_pose(spec, log.final_pose), steps)
-    pcom_error = (float(np.mean([np.linalg.norm(s.pcom_estimate - s.true_pcom) for s in log.steps]))
+    pcom_error = (float(np.mean([np.linalg.norm(s.planned_pcom - s.true_pcom) for s in log.steps]))
                   if tracker is not None else None)
     messages = None
     if record:

@@ -122,7 +122,8 @@ class TrialResult:
     planner_succeeded: bool
     reason: str
     seconds: float
-    pcom_error: float | None = None     # mean |PPE estimate - true PCOM| over decisions (m)
+    pcom_error: float | None = None     # mean |PCOM planned with - true PCOM| over decisions (m):
+                                        # the PPE estimate, or full's PCOM fit of it
     messages: list | None = None        # the episode as serialized messages (evaluate --record)
 
 

@@ -50,7 +50,7 @@ def moved_contour(contour: np.ndarray, vcom, change) -> np.ndarray | None:
 def decision_markers(stamp, goal_contour, contour, vcom, decision, pcom) -> MarkerArray:
     """The markers of one decision (contours in m, `table`; pcom (x, y) or None: the given
     estimate, shown unless the decision carries the PCOM it planned with)."""
-    if getattr(decision, 'pcom', None) is not None:
+    if decision.pcom is not None:
         pcom = decision.pcom
     goal = _outline(GOAL, stamp, goal_contour, (0.1, 0.8, 0.1, 0.9))
     current = _outline(CONTOUR, stamp, contour, (0.2, 0.4, 1.0, 0.9))
@@ -78,7 +78,7 @@ def decision_markers(stamp, goal_contour, contour, vcom, decision, pcom) -> Mark
         others.points = [Point(x=float(x), y=float(y), z=Z) for row in alternatives
                          for x, y in (row[:2], row[2:])]
     spread = _marker(PCOM_SPREAD, Marker.CYLINDER, stamp, (0.9, 0.1, 0.9, 0.3))
-    std = getattr(decision, 'pcom_std', float('nan'))
+    std = decision.pcom_std
     if estimate.action == Marker.DELETE or not np.isfinite(std):
         spread.action = Marker.DELETE
     else:

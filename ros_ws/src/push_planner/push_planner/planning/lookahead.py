@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from push_perception.geometry import PUSH_FORWARD, MaskState
+from push_perception.transforms import rotate_vectors
 from push_planner.planning.orientation import symmetric_error
 from push_planner.planning.stage2 import in_workspace, predict_changes, reproject, uniform_actions
 
@@ -130,12 +131,6 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
     return SearchResult(index, float(best[index]) if index >= 0 else math.inf, evaluated, ranking), predicted
 
 
-def _rotated(v: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """(N,2) vectors v turned by yaw (N,)."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
-
-
 def _expand(state: MaskState, frontier: _Nodes, branch: int, rng, forward: float, clearance: float):
     """(parent row, ends, contacts, normals) of `branch` uniform pushes per frontier node that
     survive re-projection onto its contour, in world coordinates."""
@@ -143,15 +138,15 @@ def _expand(state: MaskState, frontier: _Nodes, branch: int, rng, forward: float
     s, e, c, n, kept = reproject(state, s, d, forward, clearance=clearance)
     rows = np.repeat(np.arange(len(frontier.yaw)), branch)
     yaw, vcom = frontier.yaw[rows], frontier.vcom[rows]
-    s, e, c = (_rotated(x - state.vcom, yaw) + vcom for x in (s, e, c))
+    s, e, c = (rotate_vectors(x - state.vcom, yaw) + vcom for x in (s, e, c))
     kept &= in_workspace(s, e)
-    return rows[kept], e[kept], c[kept], _rotated(n[kept], yaw[kept])
+    return rows[kept], e[kept], c[kept], rotate_vectors(n[kept], yaw[kept])
 
 
 def _children(parents: _Nodes, rows: np.ndarray, changes: np.ndarray, goal_xy, order: int) -> _Nodes:
     """The nodes that the predicted changes make of the parents' rows (one change per row)."""
     vcom = parents.vcom[rows] + changes[:, :2]
-    pcom = _rotated(parents.pcom[rows] - parents.vcom[rows], changes[:, 2]) + vcom
+    pcom = rotate_vectors(parents.pcom[rows] - parents.vcom[rows], changes[:, 2]) + vcom
     err = np.empty((len(changes), 3))
     err[:, :2] = goal_xy - vcom
     err[:, 2] = symmetric_error(parents.error[rows, 2] - changes[:, 2], order)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from push_perception.geometry import inside_polygon
+from push_perception.transforms import rotate_vectors
 from push_planner.planning.stage2 import predict_changes
 
 
@@ -30,12 +31,6 @@ class FitConfig:
     rotation_noise_deg: float = 5.0     # ... and its turn
     prior_scale: float = 0.01           # m: the spread of the PPE's estimate around the truth
     size: int = 32                      # pushes kept (the oldest are dropped)
-
-
-def _rotate(v: np.ndarray, yaw) -> np.ndarray:
-    """(N,2) vectors v turned by yaw (scalar or (N,))."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
 
 
 class PcomFit:
@@ -62,7 +57,7 @@ class PcomFit:
         if not len(self.grid) or not np.all(np.isfinite(observed)):
             return
         cfg, vcom = self.config, np.asarray(vcom, float)
-        pred = predict_changes(self.fde, end, contact, normal, vcom, _rotate(self.grid, yaw) + vcom, area)
+        pred = predict_changes(self.fde, end, contact, normal, vcom, rotate_vectors(self.grid, yaw) + vcom, area)
         err = pred - observed
         loglik = -((err[:, :2] ** 2).sum(1) / (2 * cfg.translation_noise ** 2)
                    + err[:, 2] ** 2 / (2 * math.radians(cfg.rotation_noise_deg) ** 2))
@@ -75,10 +70,10 @@ class PcomFit:
         if not self._loglik:
             return prior, math.nan
         vcom = np.asarray(vcom, float)
-        prior_local = _rotate((prior - vcom)[None], -yaw)[0]
+        prior_local = rotate_vectors((prior - vcom)[None], -yaw)[0]
         logp = sum(self._loglik) - ((self.grid - prior_local) ** 2).sum(1) / (2 * self.config.prior_scale ** 2)
         w = np.exp(logp - logp.max())
         w /= w.sum()
         mean = w @ self.grid
         std = float(math.sqrt(max(w @ ((self.grid - mean) ** 2).sum(1), 0.0)))
-        return _rotate(mean[None], yaw)[0] + vcom, std
+        return rotate_vectors(mean[None], yaw)[0] + vcom, std

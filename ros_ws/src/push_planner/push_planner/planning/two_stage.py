@@ -68,10 +68,10 @@ class PlannerConfig:
                                            # cos >= this (stage 2's filter of grazing pushes)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
-    pcom_fit: bool = False                 # with track_yaw: refine the PCOM estimate by the FDE's fit
-                                           # to this episode's pushes (planning/pcom_fit.py)
     push_memory_angle_deg: float = MemoryConfig.angle_scale_deg  # ... stored pushes whose direction
                                            # differs by this much weigh exp(-1/2)
+    pcom_fit: bool = False                 # with track_yaw: refine the PCOM estimate by the FDE's fit
+                                           # to this episode's pushes (planning/pcom_fit.py)
     stage2_search: str = 'subgoal'         # 'subgoal' (the paper's one step) or 'lookahead'
     lookahead_depth: int = 3               # pushes per searched sequence
     lookahead_beam: int = 6                # nodes expanded per depth
