@@ -66,8 +66,13 @@ def record_pushes(bag, ros_node) -> None:
                            *INPUTS, '/push/object_state'])
         procs.start(['ros2', 'run', 'push_sim', 'sim', '--ros-args', '-p', 'mode:=fast'])
         procs.start(['ros2', 'run', 'push_perception', 'perception'])
+        # Ready when perception has a state out, the sim takes commands and the recorder has
+        # subscribed to what it records (beside this node on the states, beside perception on the
+        # masks): under load its discovery can lag the pushes, which then go unrecorded.
         assert spin_until(ros_node, lambda: any(s.valid for s in states)
-                          and pub.get_subscription_count() > 0, 60)
+                          and pub.get_subscription_count() > 0
+                          and ros_node.count_subscribers('/push/object_state') >= 2
+                          and ros_node.count_subscribers('/push/mask') >= 2, 60)
         for k, end_x in enumerate((-0.02, 0.0)):
             cmd = PushCommand(id=k + 1)
             cmd.header.frame_id = 'table'                  # drivers refuse unstamped commands
