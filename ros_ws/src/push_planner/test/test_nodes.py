@@ -53,6 +53,7 @@ class Driver:
         spec = ObjectSpec('l_block', 'polygon', 0.04, 0.3, 0.5, L_BLOCK, pcom=(0.008, 0.0))
         self.world.reset(spec, (-0.05, -0.04, 0.2))
         self.mode, self.publishing = 'execute', False
+        self.republish = None            # a mask message that _tick sends again (the same stamp)
         self.commands, self.results, self.statuses, self.pcoms = [], [], [], []
         self.times = {}                  # ('command' | 'result', id) -> monotonic time
         self.before_result = None
@@ -68,7 +69,7 @@ class Driver:
         n.create_subscription(PointStamped, '/push/pcom', lambda m: self._keep(self.pcoms, m), RELIABLE)
         self.poses = []
         n.create_subscription(PoseStamped, '/push/object_pose', lambda m: self._keep(self.poses, m), LATCHED)
-        self.valid_states = 0
+        self.valid_states = self.invalid_states = 0
         n.create_subscription(ObjectState, '/push/object_state', self._on_state, 10)
         n.create_timer(0.3, self._tick)
         self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
@@ -82,6 +83,7 @@ class Driver:
 
     def _on_state(self, msg):
         self.valid_states += int(msg.valid)
+        self.invalid_states += int(not msg.valid)
 
     def _publish_mask(self):
         msg = mask_to_image(self.world.render_mask(), self.node.get_clock().now().to_msg())
@@ -101,7 +103,10 @@ class Driver:
         q.x, q.y, q.z, q.w = info['quaternion']
         self.pose_pub.publish(pose)
         with self.lock:
-            self._publish_mask()
+            if self.republish is not None:
+                self.mask_pub.publish(self.republish)
+            else:
+                self._publish_mask()
 
     def _on_command(self, msg: PushCommand):
         self._keep(self.commands, msg)
@@ -380,6 +385,36 @@ def test_masks_that_stop_coming_end_the_episode(models, monkeypatch):
         end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end and 'no mask for' in end.reason and 'mask_timeout 0.5 s' in end.reason, end
         assert not driver.commands, 'the planner pushed without a fresh mask'
+    except AssertionError as err:
+        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
+    finally:
+        procs.__exit__(None, None, None)
+        driver.close()
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_a_mask_measured_again_once_the_camera_is_known_starts_the_episode(models, monkeypatch):
+    """The first mask comes before camera_info (perception rejects it); the driver republishes the
+    same mask, same stamp, with the camera model (as the sim does), and perception now measures it:
+    a goal must start pushing from that frame, not fail with 'not tracked'."""
+    driver = Driver(171)
+    procs, nodes = _graph(171, models, monkeypatch)
+    try:
+        _up(driver, nodes)
+        assert driver.wait(lambda: driver.node.count_subscribers('/push/mask') >= 2, 30.0)
+        time.sleep(1.0)
+        first = mask_to_image(driver.world.render_mask(), driver.node.get_clock().now().to_msg())
+        driver.mask_pub.publish(first)
+        assert driver.wait(lambda: driver.invalid_states > 0, 20.0), 'perception did not reject the mask'
+        time.sleep(1.0)                                # the planner has tracked the rejected state
+        driver.mode, driver.republish, driver.publishing = 'hold', first, True
+        assert driver.wait(lambda: driver.valid_states > 0, 20.0), 'perception never measured the mask'
+        time.sleep(0.5)
+        g = _accepted_goal(driver, 0.1, 0.05, 0.5)
+        assert driver.wait(lambda: driver.commands, 30.0), driver.status_of(g)
+        assert driver.commands[0].goal_id == g
+        assert driver.status_of(g, PlannerStatus.OUTCOME_FAILED) is None
     except AssertionError as err:
         raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
     finally:

@@ -156,7 +156,7 @@ class Planner(Node):
         self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
         self._cond = threading.Condition()
         self._tracker = PoseTracker()
-        self._tracked_stamp = None
+        self._tracked_key = None
         self._pose_msg: PoseStamped | None = None
         self._obs = Observations(self, plane_height, int(param(self, 'frame_buffer', 16,
                                  'masks and object states kept for matching', read_only=True)),
@@ -220,8 +220,10 @@ class Planner(Node):
         frame = self.frames.latest()
         if frame is None or self._obs.camera is None:
             return None
-        if frame.stamp != self._tracked_stamp:
-            self._tracked_stamp = frame.stamp
+        # a mask's state can come again with the same stamp, valid this time (perception had no
+        # camera model for it, the driver republished it): track it again then
+        if (frame.stamp, frame.state.valid) != self._tracked_key:
+            self._tracked_key = (frame.stamp, frame.state.valid)
             pose = self._tracker.update(frame.mask, frame.state, self._obs.camera)
             if pose is not None and pose.reason:
                 self.get_logger().info(f'object pose: new track {pose.track} ({pose.reason}): yaw 0 '
