@@ -26,6 +26,7 @@ run stage1-turn-choice full --set stage1_choice=turn --set stage1_lateral_lines=
 run stage1-grazing-lines full --set stage1_min_incidence=0
 run stage1-2-lines full --set stage1_lateral_lines=2
 run stage1-6-lines full --set stage1_lateral_lines=6
+run stop-margin-1cm full --set stop_margin=0.01
 run stop-margin-3deg full --set stop_margin_deg=3
 run stop-margin-4deg full --set stop_margin_deg=4
 python scripts/ablation_doc.py --dir "$OUT" --out docs/ABLATIONS.md

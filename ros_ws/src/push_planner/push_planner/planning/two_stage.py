@@ -51,8 +51,9 @@ class PlannerConfig:
     stage2_max_steps: int = 26             # the paper's limit
     position_tolerance: float = 0.05       # goal region (m)
     orientation_tolerance_deg: float = 10.0
-    stop_margin: float = 0.01              # the planner stops this far inside the goal region (m) ...
+    stop_margin: float = 0.005             # the planner stops this far inside the goal region (m) ...
     stop_margin_deg: float = 2.0           # ... and (deg): a margin for its mask-based estimate
+                                           # (the VCOM's error: bench_vcom)
     push_forward: float = 0.025            # the paper's convention: end beyond first contact (m)
     stage1_long_forward: float = 0.025     # stage-1 forward when far from the goal (m)
     stage1_long_distance: float = 0.10     # "far": position error above this (m)
@@ -232,9 +233,9 @@ class TwoStagePlanner:
     def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
         cfg = self.config
         forward = cfg.stage1_long_forward if err.position > cfg.stage1_long_distance else cfg.push_forward
-        push, contact, predicted = None, None, None
+        push, contact, normal, predicted = None, None, None, None
         if cfg.stage1_lateral_offset > 0:
-            push, contact, predicted = self._turning_greedy(state, err, pcom, forward)
+            push, contact, normal, predicted = self._turning_greedy(state, err, pcom, forward)
         if push is None:
             push = greedy_push(state, self.goal.position, pcom, forward, cfg.stage1_approach,
                                clearance=self.clearance)
@@ -242,24 +243,24 @@ class TwoStagePlanner:
             return self._end(err, OUTCOME_FAILED, 'stage 1: no push toward the goal fits the workspace', t0)
         self.steps[STAGE_TRANSLATE] += 1
         return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0,
-                          predicted=predicted, contact=contact)
+                          predicted=predicted, contact=contact, normal=normal)
 
     def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
-        """(push, its first contact, its predicted change) of the stage-1 lines beside the PCOM: the
-        best by `stage1_choice` of those that meet the contour at cos >= `stage1_min_incidence`;
-        (None, None, None) if none does."""
+        """(push, its first contact and normal, its predicted change) of the stage-1 lines beside the
+        PCOM: the best by `stage1_choice` of those that meet the contour at cos >=
+        `stage1_min_incidence`; all None if none does."""
         o = self.config.stage1_lateral_offset
         offsets = [0.0] + [k * s * o for k in range(1, self.config.stage1_lateral_lines + 1) for s in (-1, 1)]
         pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward,
                                  self.config.stage1_approach, clearance=self.clearance)
         if not pushes:
-            return None, None, None
+            return None, None, None, None
         starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
         c = first_contacts(state.contour, state.normals, starts, ends)
         direction = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)
         eligible = c.touch & (-(direction * c.normal).sum(1) >= self.config.stage1_min_incidence)
         if not eligible.any():
-            return None, None, None
+            return None, None, None, None
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
                                                     state.area), c.point, ends - starts, state.vcom)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
@@ -269,7 +270,7 @@ class TwoStagePlanner:
         else:
             score = np.abs(turn_left)
         k = int(np.argmin(np.where(eligible, score, np.inf)))
-        return pushes[k], c.point[k], predicted[k]
+        return pushes[k], c.point[k], c.normal[k], predicted[k]
 
     def _orient(self, mask, state, err: GoalErrors, pcom, note: str, t0) -> Decision:
         cfg = self.config
@@ -313,7 +314,7 @@ class TwoStagePlanner:
                           + (f' and {len(extra[0])}/{cfg.lookahead_uniform_roots} uniform roots' if extra else '')
                           + f', {result.evaluated} predictions, {result.value:.1f} pushes to go',
                           t0, sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]),
-                          contact=roots[2][i])
+                          contact=roots[2][i], normal=roots[3][i])
 
     def _search_config(self) -> SearchConfig:
         cfg = self.config
@@ -344,23 +345,24 @@ class TwoStagePlanner:
         self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
-              alternatives=None, contact=None):
+              alternatives=None, contact=None, normal=None):
         """The Decision for a push; with yaw tracking also its predicted turn and, for the push
-        memory, its first contact (computed here unless the caller has it with its prediction)."""
+        memory and the PCOM fit, its first contact and normal (computed here unless the caller has
+        them with its prediction)."""
         start, end = np.asarray(start, float), np.asarray(end, float)
         if self._yaw is not None:
             s = self._state
-            if predicted is None:
+            if predicted is None or normal is None:
                 c = first_contacts(s.contour, s.normals, start[None], end[None])
-                contact = c.point[0] if c.touch[0] else None
-                predicted = (self._corrected(predict_changes(self.fde, end[None], c.point, c.normal, s.vcom,
-                                                             self._pcom, s.area), c.point, (end - start)[None],
-                                             s.vcom)[0] if c.touch[0] else np.zeros(3))
+                contact, normal = (c.point[0], c.normal[0]) if c.touch[0] else (None, None)
+                if predicted is None:
+                    predicted = (self._corrected(predict_changes(self.fde, end[None], c.point, c.normal, s.vcom,
+                                                                 self._pcom, s.area), c.point,
+                                                 (end - start)[None], s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
             if (self._memory is not None or self._fit is not None) and contact is not None:
-                c = first_contacts(s.contour, s.normals, start[None], end[None])
                 self._last_push = (np.asarray(contact, float), end - start, np.asarray(s.vcom, float),
-                                   self._yaw.yaw, np.asarray(predicted, float), end, c.normal[0], s.area)
+                                   self._yaw.yaw, np.asarray(predicted, float), end, normal, s.area)
         return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
                         err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives,
                         self._pcom, self._pcom_std)

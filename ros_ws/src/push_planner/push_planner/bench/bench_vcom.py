@@ -1,0 +1,60 @@
+"""How far the mask's VCOM lies from the footprint's true centroid: what the stop margin must cover.
+
+The planner judges the goal region on the VCOM of the current mask (`geometry.mask_state`), the
+evaluator on the simulator's centroid; the planner's `stop_margin` keeps it inside by more than
+their difference. For every object of the training, validation and symmetric libraries: POSES
+seeded poses with the centroid uniform in |x|, |y| <= 0.21 m (off-centre: the camera's parallax
+is largest there), the distance between the two. Prints bench lines: mean, 95th percentile and
+largest distance (mm) over all poses, and the planner's default stop margin beside them.
+`python -m push_planner.bench.bench_vcom [--poses N]`
+"""
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from push_perception.cli import parse_strict
+from push_perception.geometry import CameraModel, mask_state
+from push_planner.planning.two_stage import PlannerConfig
+from push_sim.objects import library_path, load_objects
+from push_sim.world import PushWorld
+
+LIBRARIES = ('train', 'validation', 'symmetric')
+POSES = 20
+LIMIT = 0.21
+
+
+def vcom_errors(poses: int, seed: int = 0) -> np.ndarray:
+    """(objects x poses,) |VCOM - centroid| (m) over the libraries' objects."""
+    world = PushWorld('fast')
+    rng = np.random.default_rng(seed)
+    errors = []
+    try:
+        for lib in LIBRARIES:
+            for spec in load_objects(library_path(lib)):
+                for _ in range(poses):
+                    world.reset(spec, (*rng.uniform(-LIMIT, LIMIT, 2), rng.uniform(-np.pi, np.pi)))
+                    camera = CameraModel.from_dict(world.camera_info())
+                    state = mask_state(world.render_mask(), camera)
+                    errors.append(float(np.hypot(*(state.vcom - world.centroid()))))
+    finally:
+        world.close()
+    return np.asarray(errors)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--poses', type=int, default=POSES, help='poses per object')
+    args = parse_strict(parser, argv)
+    mm = 1000 * vcom_errors(args.poses)
+    for name, value in (('vcom_error_mean_mm', mm.mean()), ('vcom_error_p95_mm', np.percentile(mm, 95)),
+                        ('vcom_error_max_mm', mm.max()),
+                        ('planner_stop_margin_mm', 1000 * PlannerConfig().stop_margin)):
+        print(json.dumps({'name': name, 'value': round(float(value), 3), 'unit': 'mm'}), flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
