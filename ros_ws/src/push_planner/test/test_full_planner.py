@@ -13,7 +13,7 @@ from push_planner.planning.lookahead import SearchConfig, _expand, _Nodes, cost_
 from push_planner.planning.orientation import CONTINUOUS, YawTracker, symmetric_error, symmetry_order
 from push_planner.planning.presets import PRESETS, preset_config
 from push_planner.planning.stage2 import in_workspace, project_candidates, reproject, uniform_actions
-from push_planner.planning.two_stage import STAGE_TRANSLATE, TwoStagePlanner
+from push_planner.planning.two_stage import OUTCOME_FAILED, STAGE_TRANSLATE, TwoStagePlanner
 
 from synthetic_masks import K, place, polygon_mask, prism_mask, top_camera  # noqa: E402
 
@@ -277,3 +277,22 @@ def test_stage1_turns_where_the_cost_to_go_says_it_pays(camera, choice, lines_fa
         d = planner.decide(mask, state, state.vcom)
         assert d.stage == STAGE_TRANSLATE and d.end[0] > d.start[0]
         assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
+
+
+def test_an_outline_that_no_longer_matches_the_first_mask_ends_the_episode(camera):
+    """The L block turned by 20 deg and moved is still the L block: the planner pushes on. A mask
+    whose outline matches the first one at no turn (here a square; in the simulator an object
+    tipped onto its edge) ends the episode FAILED instead of being judged against the goal."""
+    mask = polygon_mask(camera, place(L_SHAPE, 0.0, 0.0, 0.0))
+    state = mask_state(mask, camera)
+    for later, ends in ((L_SHAPE, False), (SQUARE, True)):
+        planner = TwoStagePlanner(None, PivotFde(), camera, preset_config('full', push_memory=False))
+        planner.start(Goal(state.vcom[0] + 0.15, state.vcom[1], 0.5), mask, state)
+        planner.decide(mask, state, state.vcom)
+        moved = polygon_mask(camera, place(later, 0.02, 0.01, math.radians(20)))
+        moved_state = mask_state(moved, camera)
+        d = planner.decide(moved, moved_state, moved_state.vcom)
+        assert d.done == ends, d.reason
+        if ends:
+            assert d.outcome == OUTCOME_FAILED and 'no longer matches the first mask' in d.reason
+            assert 'has tipped over' in d.reason          # the failure taxonomy's phrase

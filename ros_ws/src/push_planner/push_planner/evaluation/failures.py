@@ -5,7 +5,8 @@ A failed trial's cause comes from what the planner reported (`TrialResult.planne
 
 - `false success`: the planner claimed success, the ground truth says no;
 - `step limit`: the stage-2 step limit or the episode's step cap ended it;
-- `tipped over`: the object tipped over (the simulator refuses to push it then): a push on a
+- `tipped over`: the object tipped over (the simulator refuses to push it then) or the planner
+  saw its outline stop matching the first mask (a tilted object leaning on its edge): a push on a
   side narrow for the object's height (a 2.5 cm wide, 3 cm tall bar) or the impact of a fast
   push; the planner does not model tipping;
 - `rejected push`: the driver rejected or failed a push for another reason;
@@ -30,7 +31,7 @@ CAUSES = (STEP_LIMIT, FALSE_SUCCESS, TIPPED, REJECTED_PUSH, OUT_OF_VIEW, NO_CAND
 # (cause, phrases of the planner's and drivers' reasons, lower case); the first match wins.
 _PHRASES = (
     (STEP_LIMIT, ('stage 2 step limit', 'step cap')),
-    (TIPPED, ('has tipped over',)),
+    (TIPPED, ('has tipped over',)),                 # the driver's refusal and the planner's outline check
     (REJECTED_PUSH, ('push rejected', 'by the driver')),
     (OUT_OF_VIEW, ('lost the object',)),
     (NO_CANDIDATE, ('no push toward', 'candidates touches', 'no candidate keeps')),

@@ -39,6 +39,8 @@ MAX_OBJECT_HEIGHT = 0.05       # m: the tallest object the parallax correction a
 TRACK_WINDOW_DEG = 45.0        # one push turns the object by less than this beyond its predicted turn
 LOST_OVERLAP = 0.8             # a best match in the window below this: the push turned the object past
                                # the window (validation shapes: right matches 0.85-1.0)
+SHAPE_LOST_OVERLAP = 0.75      # a best match at any turn below this: the outline is no longer that of
+                               # the first mask (tipped over, lifted, another object)
 
 
 def polygon_centroid(poly: np.ndarray) -> np.ndarray:

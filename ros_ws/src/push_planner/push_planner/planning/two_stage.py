@@ -23,7 +23,7 @@ from push_planner.planning.goal import Goal, GoalErrors, goal_errors, goal_mask,
 from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
 from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
-from push_planner.planning.orientation import YawTracker, symmetric_error, symmetry_order
+from push_planner.planning.orientation import SHAPE_LOST_OVERLAP, YawTracker, symmetric_error, symmetry_order
 from push_planner.planning.pcom_fit import PcomFit
 from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
@@ -204,6 +204,10 @@ class TwoStagePlanner:
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
             self._expected_turn = 0.0
+            if self._yaw.overlap < SHAPE_LOST_OVERLAP:      # a tilted object's mask is not its footprint
+                return self._end(None, OUTCOME_FAILED, f'the outline no longer matches the first mask '
+                                 f'(best overlap {self._yaw.overlap:.2f} < {SHAPE_LOST_OVERLAP}): the object '
+                                 'has tipped over or was lifted or replaced', t0)
             self._remember(state)
             if self._fit is not None:
                 pcom, self._pcom_std = self._fit.estimate(pcom, state.vcom, self._yaw.yaw)
