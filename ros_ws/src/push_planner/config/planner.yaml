@@ -18,7 +18,7 @@ planner:
     # stage2_max_steps: 26            # the episode fails after this many stage-2 pushes (the paper's limit)
     # position_tolerance: 0.05        # m: goal region (the paper's +-5 cm)
     # orientation_tolerance_deg: 10.0 # deg: goal region (the paper's +-10 deg)
-    # stop_margin: 0.01               # m: success is declared this far inside the goal region ...
+    # stop_margin: 0.005              # m: success is declared this far inside the goal region ...
     # stop_margin_deg: 2.0            # deg: ... a margin for the error of the mask-based estimate
     # push_forward: 0.025             # m: pushes end this far beyond the first contact (the paper's convention)
     # stage1_long_forward: 0.025      # m: stage-1 forward when far from the goal (= push_forward: off)
