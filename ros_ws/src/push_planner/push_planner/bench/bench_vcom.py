@@ -2,10 +2,9 @@
 
 The planner judges the goal region on the VCOM of the current mask (`geometry.mask_state`), the
 evaluator on the simulator's centroid; the planner's `stop_margin` keeps it inside by more than
-their difference. For every object of the training, validation and symmetric libraries: POSES
-seeded poses with the centroid uniform in |x|, |y| <= 0.21 m (off-centre: the camera's parallax
-is largest there), the distance between the two. Prints bench lines: mean, 95th percentile and
-largest distance (mm) over all poses, and the planner's default stop margin beside them.
+their difference. Over POSES off-centre poses of every library object (`off_centre`, where the
+camera's parallax is largest), the distance between the two. Prints bench lines: mean, 95th
+percentile and largest distance (mm) over all poses, and the planner's default stop margin.
 `python -m push_planner.bench.bench_vcom [--poses N]`
 """
 from __future__ import annotations
@@ -16,32 +15,16 @@ import json
 import numpy as np
 
 from push_perception.cli import parse_strict
-from push_perception.geometry import CameraModel, mask_state
+from push_planner.bench.off_centre import library_poses
 from push_planner.planning.two_stage import PlannerConfig
-from push_sim.objects import library_path, load_objects
-from push_sim.world import PushWorld
 
-LIBRARIES = ('train', 'validation', 'symmetric')
 POSES = 20
-LIMIT = 0.21
 
 
 def vcom_errors(poses: int, seed: int = 0) -> np.ndarray:
     """(objects x poses,) |VCOM - centroid| (m) over the libraries' objects."""
-    world = PushWorld('fast')
-    rng = np.random.default_rng(seed)
-    errors = []
-    try:
-        for lib in LIBRARIES:
-            for spec in load_objects(library_path(lib)):
-                for _ in range(poses):
-                    world.reset(spec, (*rng.uniform(-LIMIT, LIMIT, 2), rng.uniform(-np.pi, np.pi)))
-                    camera = CameraModel.from_dict(world.camera_info())
-                    state = mask_state(world.render_mask(), camera)
-                    errors.append(float(np.hypot(*(state.vcom - world.centroid()))))
-    finally:
-        world.close()
-    return np.asarray(errors)
+    return np.asarray([np.hypot(*(state.vcom - centroid))
+                       for _, _, _, state, centroid in library_poses(poses, seed)])
 
 
 def main(argv=None) -> int:
