@@ -111,14 +111,21 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
         assert spin_until(ros_node, lambda: replay.poll() is not None, 60), output_of(replay)
         spin_until(ros_node, lambda: False, 1.0)
         assert replay.returncode == 0, output_of(replay)
-    # The sim publishes a mask and its camera_info at once, so the bag may hold the first mask
-    # before any camera_info; replayed, perception rightly refuses that one mask. Every other
-    # recorded state comes back exactly.
+    # The sim publishes a mask and its camera_info at once, and the recorder subscribes to each
+    # topic as discovery shows it, so the bag may hold a first mask or two before the camera model;
+    # replayed, perception rightly refuses those (one more may race its camera_info across
+    # topics). Every other recorded state comes back exactly.
+    seen, before_camera = set(), 0
+    for m in read_messages(bag, INPUTS):
+        if m.topic == '/push/mask':
+            before_camera += not {'/push/camera_info', '/push/camera_pose'} <= seen
+        else:
+            seen.add(m.topic)
     early = [s for s in replayed if s.reason.startswith('no camera_info')]
     measured = states_by_stamp(s for s in replayed if not s.reason.startswith('no camera_info'))
     info = (len(replayed), set(s.reason for s in replayed), output_of(replay))
     missing = set(recorded) - set(measured)
-    assert len(missing) <= len(early) <= 1 and set(measured) <= set(recorded), info
+    assert len(missing) <= len(early) <= max(1, before_camera) and set(measured) <= set(recorded), info
     assert all(recorded[stamp] == value for stamp, value in measured.items()), info
 
 
