@@ -73,7 +73,10 @@ def record_pushes(bag, ros_node) -> None:
                           and pub.get_subscription_count() > 0
                           and ros_node.count_subscribers('/push/object_state') >= 2
                           and ros_node.count_subscribers('/push/mask') >= 2, 60)
+        # The masks are best effort and each stamp's goes out again at 2 Hz: before every push
+        # let the current one be republished twice, so the recorder, matched by now, holds it.
         for k, end_x in enumerate((-0.02, 0.0)):
+            spin_until(ros_node, lambda: False, 1.2)
             cmd = PushCommand(id=k + 1)
             cmd.header.frame_id = 'table'                  # drivers refuse unstamped commands
             cmd.header.stamp = ros_node.get_clock().now().to_msg()
@@ -99,7 +102,7 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
     recorded = {stamp: value for stamp, value in states_by_stamp(
         deserialize_message(m.data, ObjectState)
         for m in read_messages(bag, ['/push/object_state'])).items() if stamp in masks}
-    assert len(recorded) >= 3                           # one per push, and the start's mostly
+    assert len(recorded) >= 3                           # the start's and one per push
     replayed = []
     ros_node.create_subscription(ObjectState, '/push/object_state', replayed.append, RELIABLE)
     with Processes(141) as procs:
