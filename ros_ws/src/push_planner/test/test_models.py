@@ -34,6 +34,46 @@ def test_fde_maps_features_to_deltas_in_physical_units():
     assert torch.isfinite(model.loss(torch.as_tensor(feats), torch.as_tensor(deltas).float()))
 
 
+def _turned(feats: np.ndarray, angle: float) -> np.ndarray:
+    """The features of the same push and object turned by `angle` about the table's origin."""
+    c, s = math.cos(angle), math.sin(angle)
+    r = np.array([[c, -s], [s, c]], np.float32)
+    out = feats.copy()
+    for a in (0, 2, 4, 6, 8):          # end, contact and PCOM relative to the VCOM, normal, VCOM
+        out[:, a:a + 2] = feats[:, a:a + 2] @ r.T
+    return out
+
+
+@pytest.mark.parametrize('frame, turns_with_the_push', [('push', True), ('table', False)])
+def test_only_the_push_frame_fde_turns_its_prediction_with_the_push(frame, turns_with_the_push):
+    torch.manual_seed(0)
+    model = FDE(frame=frame)
+    feats = np.random.default_rng(0).normal(0.0, 0.03, size=(50, 11)).astype(np.float32)
+    feats[:, 10] = 0.006
+    model.set_normalisation(feats, np.random.default_rng(1).normal(0.0, 0.02, (50, 3)))
+    with torch.no_grad():
+        before = model(torch.as_tensor(feats)).numpy()
+        after = model(torch.as_tensor(_turned(feats, 1.1))).numpy()
+    c, s = math.cos(1.1), math.sin(1.1)
+    expected = np.column_stack([before[:, :2] @ np.array([[c, -s], [s, c]]).T, before[:, 2]])
+    assert np.allclose(after, expected, atol=1e-5) == turns_with_the_push
+
+
+def test_the_push_frame_fde_predicts_the_mean_change_of_its_frame_turned_back():
+    model = FDE(frame='push')
+    feats = np.zeros((2, 11), np.float32)
+    feats[:, 0:2] = [[0.03, 0.0], [0.0, 0.03]]       # the ends: pushes along +x and along +y
+    feats[:, 10] = 0.006
+    model.set_normalisation(feats[:1].repeat(4, 0), np.array([[0.02, 0.005, 0.1]] * 4))
+    with torch.no_grad():
+        model.net[-1].weight.zero_()
+        model.net[-1].bias.zero_()
+        out = model(torch.as_tensor(feats)).numpy()
+    np.testing.assert_allclose(out, [[0.02, 0.005, 0.1], [-0.005, 0.02, 0.1]], atol=1e-6)
+    with pytest.raises(ValueError, match='frame must be one of'):
+        FDE(frame='object')
+
+
 def test_delta_errors_units():
     errs = delta_errors(np.array([[0.002, -0.001, math.radians(3)]]), np.zeros((1, 3)))
     assert errs['mae_dx_mm'] == pytest.approx(2.0)

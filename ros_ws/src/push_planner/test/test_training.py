@@ -64,10 +64,11 @@ def test_optimisation_reduces_every_loss(ds):
     steps = ds.steps()[:64]
     x = torch.as_tensor(dataset_features(ds, steps))
     y = torch.as_tensor(ds['delta'][steps[:, 0], steps[:, 1]])
-    fde = FDE()
-    fde.set_normalisation(x.numpy(), y.numpy())
-    first, last = _steps_reduce(lambda: fde.loss(x, y), fde.parameters(), 1e-3)
-    assert last < 0.8 * first
+    for frame in ('table', 'push'):
+        fde = FDE(frame=frame)
+        fde.set_normalisation(x.numpy(), y.numpy())
+        first, last = _steps_reduce(lambda: fde.loss(x, y), fde.parameters(), 1e-3)
+        assert last < 0.8 * first, frame
 
     ppe = PPE()
     crop, crop_next, feats, target, mask = dataset_batch(ds, np.arange(16))
@@ -86,6 +87,17 @@ def test_optimisation_reduces_every_loss(ds):
     masks = torch.as_tensor(ds.crops('crop', steps[:32, 0], steps[:32, 1]))
     first, last = _steps_reduce(lambda: ae.loss(masks), ae.parameters(), 1e-3, steps=15)
     assert last < 0.7 * first
+
+
+def test_a_push_frame_fde_trains_and_loads_as_one(data_dir, ds, tmp_path):
+    train_fde.main(['--data-dir', str(data_dir), '--out-dir', str(tmp_path), '--epochs', '1',
+                    '--batch-size', '16', '--frame', 'push'])
+    assert json.loads((tmp_path / 'fde.json').read_text())['model_args'] == {'hidden': 64, 'frame': 'push'}
+    fde = load_fde(tmp_path / 'fde.pt')
+    assert fde.frame == 'push' and fde.in_mean.shape == (9,)
+    steps = ds.steps()[:10]
+    x = torch.as_tensor(dataset_features(ds, steps))
+    assert torch.isfinite(fde(x)).all()
 
 
 def _cfg(cls, data_dir, out_dir, **kw):

@@ -1,8 +1,15 @@
-"""Forward Dynamic Estimator: an MLP (64, 64, 3) from the 11 push features to (dx, dy, dyaw).
+"""Forward Dynamic Estimator: an MLP (64, 64, 3) from the push features to (dx, dy, dyaw).
 
-Inputs are `push_perception.geometry.fde_features` rows (metres); outputs are the VCOM change
-(m, table frame) and the yaw change (rad). Input and output mean/std of the training set are
-buffers, so a saved state_dict is self-contained; `forward` takes and returns physical units.
+Inputs are `push_perception.geometry.fde_features` rows (metres, table frame); outputs are the
+VCOM change (m, table frame) and the yaw change (rad). Input and output mean/std of the training
+set are buffers, so a saved state_dict is self-contained; `forward` takes and returns physical
+units. `frame` says where the network works:
+- 'table' (the shipped weights): on the 11 features as they are, so it has to learn from data
+  that turning a push turns its outcome with it;
+- 'push': on the 9 features that remain in the push's own frame (x along the push, from the first
+  contact toward the end; the table position of the VCOM dropped), its (dx, dy) turned back to the
+  table. A push and its outcome, turned together, are then the same example, and the prediction
+  turns with the push exactly.
 """
 from __future__ import annotations
 
@@ -13,35 +20,75 @@ from torch import nn
 from push_perception.transforms import wrap_angle
 
 N_FEATURES = 11
+N_PUSH_FEATURES = 9
+FRAMES = ('table', 'push')
+
+
+def _into(u: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """(B, 2) vectors v in the frame whose x axis is the unit vector u (B, 2)."""
+    return torch.stack([u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1], u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]], 1)
+
+
+def _out_of(u: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """(B, 2) vectors v given in the frame of u, back in the table frame."""
+    return torch.stack([u[:, 0] * v[:, 0] - u[:, 1] * v[:, 1], u[:, 1] * v[:, 0] + u[:, 0] * v[:, 1]], 1)
 
 
 class FDE(nn.Module):
-    def __init__(self, hidden: int = 64):
+    def __init__(self, hidden: int = 64, frame: str = 'table'):
         super().__init__()
-        self.net = nn.Sequential(nn.Linear(N_FEATURES, hidden), nn.ReLU(),
+        if frame not in FRAMES:
+            raise ValueError(f'frame must be one of {FRAMES}, got {frame!r}')
+        self.frame = frame
+        n_in = N_FEATURES if frame == 'table' else N_PUSH_FEATURES
+        self.net = nn.Sequential(nn.Linear(n_in, hidden), nn.ReLU(),
                                  nn.Linear(hidden, hidden), nn.ReLU(), nn.Linear(hidden, 3))
-        self.register_buffer('in_mean', torch.zeros(N_FEATURES))
-        self.register_buffer('in_std', torch.ones(N_FEATURES))
+        self.register_buffer('in_mean', torch.zeros(n_in))
+        self.register_buffer('in_std', torch.ones(n_in))
         self.register_buffer('out_mean', torch.zeros(3))
         self.register_buffer('out_std', torch.ones(3))
 
+    def _direction(self, features: torch.Tensor) -> torch.Tensor:
+        """(B, 2) unit push directions: from the first contact toward the end."""
+        d = features[:, 0:2] - features[:, 2:4]
+        return d / d.norm(dim=1, keepdim=True).clamp_min(1e-9)
+
+    def inputs(self, features: torch.Tensor) -> torch.Tensor:
+        """(B, 11) features -> the network's inputs (unnormalised): themselves, or in the push frame."""
+        if self.frame == 'table':
+            return features
+        u = self._direction(features)
+        return torch.cat([_into(u, features[:, a:a + 2]) for a in (0, 2, 4, 8)] + [features[:, 10:11]], 1)
+
+    def targets(self, features: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor:
+        """(B, 3) table-frame deltas -> the network's targets (unnormalised)."""
+        if self.frame == 'table':
+            return deltas
+        return torch.cat([_into(self._direction(features), deltas[:, :2]), deltas[:, 2:]], 1)
+
     def set_normalisation(self, features: np.ndarray, deltas: np.ndarray) -> None:
-        """Mean/std of training features (N, 11) and deltas (N, 3); std floored at 1e-6."""
-        for name, data in (('in', features), ('out', deltas)):
-            data = torch.as_tensor(np.asarray(data), dtype=torch.float32)
+        """Mean/std of the network's inputs and targets over training features (N, 11) and deltas
+        (N, 3); std floored at 1e-6."""
+        x = torch.as_tensor(np.asarray(features), dtype=torch.float32)
+        y = torch.as_tensor(np.asarray(deltas), dtype=torch.float32)
+        for name, data in (('in', self.inputs(x)), ('out', self.targets(x, y))):
             getattr(self, f'{name}_mean').copy_(data.mean(0))
             getattr(self, f'{name}_std').copy_(data.std(0).clamp_min(1e-6))
 
     def forward_normalised(self, features: torch.Tensor) -> torch.Tensor:
-        return self.net((features - self.in_mean) / self.in_std)
+        """(B, 11) features -> the network's normalised outputs (in its frame)."""
+        return self.net((self.inputs(features) - self.in_mean) / self.in_std)
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
-        """(B, 11) features -> (B, 3) predicted (dx, dy, dyaw) in m, m, rad."""
-        return self.forward_normalised(features) * self.out_std + self.out_mean
+        """(B, 11) features -> (B, 3) predicted (dx, dy, dyaw) in m, m, rad (table frame)."""
+        out = self.forward_normalised(features) * self.out_std + self.out_mean
+        if self.frame == 'table':
+            return out
+        return torch.cat([_out_of(self._direction(features), out[:, :2]), out[:, 2:]], 1)
 
     def loss(self, features: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor:
         """MSE in the normalised output space (so metres and radians weigh alike)."""
-        target = (deltas - self.out_mean) / self.out_std
+        target = (self.targets(features, deltas) - self.out_mean) / self.out_std
         return nn.functional.mse_loss(self.forward_normalised(features), target)
 
 

@@ -1,4 +1,4 @@
-"""Trains the FDE on a push dataset: `train_fde --data-dir data/train --epochs 50`."""
+"""Trains the FDE on a push dataset: `train_fde --data-dir data/train --epochs 50 [--frame push]`."""
 from __future__ import annotations
 
 import dataclasses
@@ -6,7 +6,7 @@ import json
 
 import torch
 
-from push_planner.models.fde import FDE, dataset_features, delta_errors
+from push_planner.models.fde import FDE, FRAMES, dataset_features, delta_errors
 from push_planner.training.training import TrainConfig, fit, load_split, parse_config, seed_everything
 
 
@@ -15,6 +15,12 @@ class FdeConfig(TrainConfig):
     lr: float = 1e-4
     epochs: int = 50
     hidden: int = 64
+    frame: str = 'table'    # 'table' | 'push': where the network works (models/fde.py)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.frame not in FRAMES:
+            raise ValueError(f'--frame must be one of {FRAMES}, got {self.frame!r}')
 
 
 def _tensors(ds):
@@ -29,7 +35,7 @@ def train(cfg: FdeConfig) -> dict:
     seed_everything(cfg.seed)
     train_ds, val_ds = load_split(cfg)
     (xt, yt), (xv, yv) = _tensors(train_ds), _tensors(val_ds)
-    model = FDE(cfg.hidden)
+    model = FDE(cfg.hidden, cfg.frame)
     model.set_normalisation(xt.numpy(), yt.numpy())
     model.to(cfg.device)
     xt, yt, xv, yv = (a.to(cfg.device) for a in (xt, yt, xv, yv))
@@ -38,7 +44,7 @@ def train(cfg: FdeConfig) -> dict:
         with torch.no_grad():
             return {'val_errors': delta_errors(model(xv).cpu().numpy(), yv.cpu().numpy())}
 
-    return fit(model, 'fde', cfg, {'hidden': cfg.hidden},
+    return fit(model, 'fde', cfg, {'hidden': cfg.hidden, 'frame': cfg.frame},
                lambda idx: model.loss(xt[idx], yt[idx]), lambda idx: model.loss(xv[idx], yv[idx]),
                len(xt), len(xv), final_metrics=final)
 

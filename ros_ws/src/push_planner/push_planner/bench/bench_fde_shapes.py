@@ -1,0 +1,102 @@
+"""How far the FDE's prediction of one push lies from the simulator's outcome, library by library.
+
+Stage 2 ranks pushes by the FDE's predicted change, so on shapes the FDE never saw its error per
+push bounds how precisely one push places the object: the planner stops inside a yaw window of
++-(orientation tolerance - stop margin). For every object of the training, validation and novel
+libraries: POSES seeded poses (the PCOM drawn as the object's YAML says), PUSHES uniform pushes
+per pose re-projected as the planner re-projects its candidates (`stage2.reproject`), each from
+the same state; the FDE's prediction given the true PCOM (the model's own error, not the PPE's)
+against the outcome, defined as the training data define it (the VCOM's move between the masks,
+the true turn). Prints bench lines per library: RMS error of the turn (deg) and of the VCOM's
+move (mm), the RMS turn and move themselves (the errors of predicting no change); per object, the
+turn's RMS error; and the planner's yaw window.
+`python -m push_planner.bench.bench_fde_shapes [--poses N] [--pushes K] [--models DIR]`
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+import torch
+
+from push_perception.cli import parse_strict
+from push_perception.geometry import CameraModel, mask_state
+from push_perception.transforms import wrap_angle
+from push_planner.models.fde import load_fde
+from push_planner.planning.limits import start_clearance
+from push_planner.planning.stage2 import in_workspace, predict_changes, reproject, uniform_actions
+from push_planner.planning.two_stage import PlannerConfig
+from push_sim.objects import library_path, load_objects
+from push_sim.world import PushWorld
+
+LIBRARIES = ('train', 'validation', 'novel')
+POSES, PUSHES = 6, 8
+POSE_LIMIT = 0.12                # centroid within |x|, |y| <= this (m): the data's pose range
+
+
+def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, world) -> np.ndarray:
+    """(M, 6) predicted (dx, dy, dyaw) and observed (dx, dy, dyaw) of the pushes made on `spec`."""
+    rows = []
+    for _ in range(poses):
+        world.reset(spec, (*rng.uniform(-POSE_LIMIT, POSE_LIMIT, 2), rng.uniform(-np.pi, np.pi)), rng=rng)
+        camera = CameraModel.from_dict(world.camera_info())
+        state = mask_state(world.render_mask(), camera)
+        starts, d = uniform_actions(state, 4 * pushes, rng)
+        starts, ends, contacts, normals, kept = reproject(state, starts, d, clearance=start_clearance(camera))
+        idx = np.flatnonzero(kept & in_workspace(starts, ends))[:pushes]
+        predicted = predict_changes(fde, ends[idx], contacts[idx], normals[idx], state.vcom,
+                                    world.true_pcom(), state.area)
+        saved, yaw = world.save_state(), world.object_pose()[2]
+        try:
+            for i, p in zip(idx, predicted):
+                world.restore_state(saved)
+                if not world.push(starts[i], ends[i]).ok:
+                    continue
+                after = mask_state(world.render_mask(), camera)
+                if after.valid:
+                    rows.append([*p, *(after.vcom - state.vcom), wrap_angle(world.object_pose()[2] - yaw)])
+        finally:
+            world.discard_state(saved)
+    return np.asarray(rows, float).reshape(-1, 6)
+
+
+def _emit(name: str, value: float, unit: str) -> None:
+    print(json.dumps({'name': name, 'value': round(float(value), 3), 'unit': unit}), flush=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--poses', type=int, default=POSES, help='poses per object')
+    parser.add_argument('--pushes', type=int, default=PUSHES, help='pushes per pose')
+    parser.add_argument('--models', default='models', help='folder of fde.pt')
+    parser.add_argument('--seed', type=int, default=0)
+    args = parse_strict(parser, argv)
+    torch.set_num_threads(1)
+    fde = load_fde(f'{args.models}/fde.pt')
+    rng, world = np.random.default_rng(args.seed), PushWorld('fast')
+    try:
+        for lib in LIBRARIES:
+            every = []
+            for spec in load_objects(library_path(lib)):
+                r = push_errors(fde, spec, args.poses, args.pushes, rng, world)
+                every.append(r)
+                turn = np.degrees(wrap_angle(r[:, 2] - r[:, 5]))
+                _emit(f'fde_turn_rms_error_{lib}/{spec.name}', math.sqrt(np.mean(turn ** 2)), 'deg')
+            r = np.concatenate(every)
+            turn = np.degrees(wrap_angle(r[:, 2] - r[:, 5]))
+            _emit(f'fde_turn_rms_error_{lib}', math.sqrt(np.mean(turn ** 2)), 'deg')
+            _emit(f'fde_move_rms_error_{lib}', 1000 * math.sqrt(np.mean(((r[:, :2] - r[:, 3:5]) ** 2).sum(1))), 'mm')
+            _emit(f'observed_turn_rms_{lib}', np.degrees(math.sqrt(np.mean(r[:, 5] ** 2))), 'deg')
+            _emit(f'observed_move_rms_{lib}', 1000 * math.sqrt(np.mean((r[:, 3:5] ** 2).sum(1))), 'mm')
+            _emit(f'fde_pushes_{lib}', len(r), 'count')
+    finally:
+        world.close()
+    cfg = PlannerConfig()
+    _emit('planner_yaw_window_half_width', cfg.orientation_tolerance_deg - cfg.stop_margin_deg, 'deg')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
