@@ -3,12 +3,14 @@
 # SEQUENCES (default 57000, the paper's dataset size) and WORKERS set the data size and the
 # parallelism; shards already on disk are kept (an interrupted run resumes). The training budgets
 # below fit a 2-core CPU in about half an hour: the encoder sees a sample of the masks, the PPE
-# and CAP a subset of the sequences (each model's .json records what it used).
+# and CAP a subset of the sequences (each model's .json records what it used). FDE_FRAME (default
+# table, the shipped weights' frame; or push) is where the FDE works (docs/ARCHITECTURE.md).
 set -euo pipefail
 SEQUENCES=${SEQUENCES:-57000}
 WORKERS=${WORKERS:-$(nproc)}
 DATA=${DATA:-data}
 MODELS=${MODELS:-models}
+FDE_FRAME=${FDE_FRAME:-table}
 log() { echo "[models] $(date +%T) $*"; }
 
 log "data: $SEQUENCES training sequences, 2000 held-out, 2000 on novel objects"
@@ -26,7 +28,8 @@ OMP_NUM_THREADS=1 ros2 run push_planner train_ppe --data-dir "$DATA/train" --out
   --max-sequences 24000 --epochs 15 &
 ppe=$!
 wait "$encoder"
-OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS"
+OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS" \
+  --frame "$FDE_FRAME"
 OMP_NUM_THREADS=1 ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" \
   --encoder "$MODELS/encoder.pt" --max-sequences 30000
 wait "$ppe"
