@@ -12,7 +12,7 @@ included), on the same trials.
 from __future__ import annotations
 
 import argparse
-import json
+import functools
 import pathlib
 import tempfile
 import time
@@ -25,12 +25,12 @@ from push_planner.evaluation.methods import METHODS
 from push_planner.models.weights import models_dir
 from push_planner.evaluation.trials import make_trials
 from push_sim.objects import library_path, load_objects
+from push_planner.bench.emit import emit
 
 EVAL_TRIALS = 100
 
 
-def _emit(name: str, value: float, unit: str) -> None:
-    print(json.dumps({'name': name, 'value': round(float(value), 3), 'unit': unit}), flush=True)
+_emit = functools.partial(emit, digits=3)
 
 
 def _untrained_models(folder: pathlib.Path) -> pathlib.Path:

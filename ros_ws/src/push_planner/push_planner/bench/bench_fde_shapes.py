@@ -15,7 +15,7 @@ turn's RMS error; and the planner's yaw window.
 from __future__ import annotations
 
 import argparse
-import json
+import functools
 import math
 
 import numpy as np
@@ -30,6 +30,7 @@ from push_planner.planning.stage2 import in_workspace, predict_changes, reprojec
 from push_planner.planning.two_stage import PlannerConfig
 from push_sim.objects import library_path, load_objects
 from push_sim.world import PushWorld
+from push_planner.bench.emit import emit
 
 LIBRARIES = ('train', 'validation', 'novel')
 POSES, PUSHES = 6, 8
@@ -62,8 +63,7 @@ def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, wo
     return np.asarray(rows, float).reshape(-1, 6)
 
 
-def _emit(name: str, value: float, unit: str) -> None:
-    print(json.dumps({'name': name, 'value': round(float(value), 3), 'unit': unit}), flush=True)
+_emit = functools.partial(emit, digits=3)
 
 
 def main(argv=None) -> int:

@@ -10,7 +10,6 @@ PpeTracker.update. Inference times are medians over repeats.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import tempfile
 import time
@@ -26,10 +25,7 @@ from push_planner.models.fde import load_fde
 from push_planner.planning.costs import change_cost
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.training.synthetic_data import write_synthetic_dataset
-
-
-def _emit(name: str, value: float, unit: str) -> None:
-    print(json.dumps({'name': name, 'value': round(float(value), 6), 'unit': unit}), flush=True)
+from push_planner.bench.emit import emit as _emit
 
 
 def _median_ms(fn, repeats: int = 50) -> float:

@@ -11,7 +11,6 @@ PPE update (crops, contact, LSTM step). bench_decision_parts times whole decisio
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
@@ -30,12 +29,9 @@ from push_planner.planning.stage2 import choose_push
 from push_planner.planning.presets import preset_config
 from push_planner.planning.subgoal import make_subgoal
 from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
+from push_planner.bench.emit import emit as _emit
 
 L_BLOCK = [[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]]
-
-
-def _emit(name: str, value: float, unit: str) -> None:
-    print(json.dumps({'name': name, 'value': round(float(value), 6), 'unit': unit}), flush=True)
 
 
 def _median_ms(fn, repeats: int) -> float:

@@ -10,11 +10,11 @@ percentile and largest distance (mm) over all poses, and the planner's default s
 from __future__ import annotations
 
 import argparse
-import json
 
 import numpy as np
 
 from push_perception.cli import parse_strict
+from push_planner.bench.emit import emit
 from push_planner.bench.off_centre import library_poses
 from push_planner.planning.two_stage import PlannerConfig
 
@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     for name, value in (('vcom_error_mean_mm', mm.mean()), ('vcom_error_p95_mm', np.percentile(mm, 95)),
                         ('vcom_error_max_mm', mm.max()),
                         ('planner_stop_margin_mm', 1000 * PlannerConfig().stop_margin)):
-        print(json.dumps({'name': name, 'value': round(float(value), 3), 'unit': 'mm'}), flush=True)
+        emit(name, value, 'mm', digits=3)
     return 0
 
 
