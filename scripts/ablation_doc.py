@@ -20,7 +20,7 @@ from push_planner.evaluation.results_table import fmt  # noqa: E402
 REFERENCE = 'full'
 ORDER = ('paper', 'neither', 'no-uniform-roots', 'no-push-memory', 'no-pcom-fit', 'memory-angle-20', 'uniform-roots-200',
          'wider-search', 'depth-4', 'stage1-turn-choice', 'stage1-grazing-lines', 'stage1-2-lines',
-         'stage1-6-lines', 'stop-margin-1cm', 'stop-margin-3deg', 'stop-margin-4deg')
+         'stage1-6-lines', 'stop-margin-1cm', 'stop-margin-3deg', 'stop-margin-4deg', 'paper-fde')
 HEADER = ('| variant | planner fields changed | acc [95 % Wilson] | paired trials | success a - full '
           '| only a / only full succeeded | stage-2 pushes a - full | all pushes a - full '
           '| verdict: success | verdict: stage-2 pushes |\n'
@@ -39,13 +39,17 @@ def load(folder: pathlib.Path) -> tuple[dict, dict]:
     return rows, json.loads((folder / 'results.json').read_text())
 
 
-def changed(results: dict) -> str:
+def changed(results: dict, reference: dict) -> str:
+    """What the variant changed against `full`: its method, its planner fields, its weights."""
     if results['method'] != REFERENCE:
         return f"method `{results['method']}`"
-    return ', '.join(f'`{k}={json.dumps(v)}`' for k, v in (results.get('planner_overrides') or {}).items()) or '-'
+    parts = [f'`{k}={json.dumps(v)}`' for k, v in (results.get('planner_overrides') or {}).items()]
+    if results.get('models_dir') != reference.get('models_dir'):
+        parts.append(f"weights `{results['models_dir']}`")
+    return ', '.join(parts) or '-'
 
 
-def row(name: str, variant: tuple, reference: dict) -> str:
+def row(name: str, variant: tuple, reference: dict, ref_results: dict) -> str:
     rows, results = variant
     keys = sorted(set(rows) & set(reference))
     ok_a = [float(rows[k]['success']) for k in keys]
@@ -57,7 +61,7 @@ def row(name: str, variant: tuple, reference: dict) -> str:
     w = statistics.wilson(int(sum(ok_a)), len(keys))
     only_a = sum(1 for a, b in zip(ok_a, ok_b) if a > b)
     only_b = sum(1 for a, b in zip(ok_a, ok_b) if b > a)
-    return (f"| `{name}` | {changed(results)} | {fmt(w['rate'])} [{fmt(w['low'])}, {fmt(w['high'])}] | "
+    return (f"| `{name}` | {changed(results, ref_results)} | {fmt(w['rate'])} [{fmt(w['low'])}, {fmt(w['high'])}] | "
             f"{len(keys)} | {signed(acc)} | {only_a} / {only_b} | {signed(s2)} | {signed(total)} | "
             f"{statistics.verdict(acc, 'higher')} | {statistics.verdict(s2, 'lower')} |")
 
@@ -81,7 +85,7 @@ def document(folder: pathlib.Path) -> str:
         f"`full`: acc {fmt(ref_results['overall']['acc'])} over {len(reference)} trials.",
         '',
         HEADER,
-        *[row(n, load(folder / n), reference) for n in names],
+        *[row(n, load(folder / n), reference, ref_results) for n in names],
         '',
     ]
     return '\n'.join(lines)

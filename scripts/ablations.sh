@@ -29,4 +29,11 @@ run stage1-6-lines full --set stage1_lateral_lines=6
 run stop-margin-1cm full --set stop_margin=0.01
 run stop-margin-3deg full --set stop_margin_deg=3
 run stop-margin-4deg full --set stop_margin_deg=4
+# The FDE as the paper trains it (table frame, 50 epochs, Adam 1e-4; models/paper_fde) with the
+# shipped CAP and PPE.
+paper_fde_models="$OUT/paper-fde-models"
+mkdir -p "$paper_fde_models"
+cp models/cap.pt models/cap.json models/ppe.pt models/ppe.json models/paper_fde/fde.pt \
+  models/paper_fde/fde.json "$paper_fde_models/"
+run paper-fde full --models-dir "$paper_fde_models"
 python scripts/ablation_doc.py --dir "$OUT" --out docs/ABLATIONS.md

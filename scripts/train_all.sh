@@ -2,15 +2,17 @@
 # make models: data generation and training of every model, then the model card's metrics.
 # SEQUENCES (default 57000, the paper's dataset size) and WORKERS set the data size and the
 # parallelism; shards already on disk are kept (an interrupted run resumes). The training budgets
-# below fit a 2-core CPU in about half an hour: the encoder sees a sample of the masks, the PPE
-# and CAP a subset of the sequences (each model's .json records what it used). FDE_FRAME (default
-# table, the shipped weights' frame; or push) is where the FDE works (docs/ARCHITECTURE.md).
+# below fit a 2-core CPU in well under an hour: the encoder sees a sample of the masks, the PPE
+# and CAP a subset of the sequences (each model's .json records what it used). The FDE trains in
+# the push frame for 120 epochs at Adam 3e-4 (the paper's 50 at 1e-4 had not converged);
+# FDE_FRAME=table trains it in the table frame; models/paper_fde holds one trained as the paper
+# does (docs/ARCHITECTURE.md).
 set -euo pipefail
 SEQUENCES=${SEQUENCES:-57000}
 WORKERS=${WORKERS:-$(nproc)}
 DATA=${DATA:-data}
 MODELS=${MODELS:-models}
-FDE_FRAME=${FDE_FRAME:-table}
+FDE_FRAME=${FDE_FRAME:-push}
 log() { echo "[models] $(date +%T) $*"; }
 
 log "data: $SEQUENCES training sequences, 2000 held-out, 2000 on novel objects"
@@ -29,7 +31,9 @@ OMP_NUM_THREADS=1 ros2 run push_planner train_ppe --data-dir "$DATA/train" --out
 ppe=$!
 wait "$encoder"
 OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS" \
-  --frame "$FDE_FRAME"
+  --frame "$FDE_FRAME" --epochs 120 --lr 3e-4
+OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS/paper_fde" \
+  --frame table   # the paper's FDE (50 epochs, Adam 1e-4), for make ablations' `paper-fde`
 OMP_NUM_THREADS=1 ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" \
   --encoder "$MODELS/encoder.pt" --max-sequences 30000
 wait "$ppe"

@@ -70,6 +70,11 @@ def test_the_push_frame_fde_predicts_the_mean_change_of_its_frame_turned_back():
         model.net[-1].bias.zero_()
         out = model(torch.as_tensor(feats)).numpy()
     np.testing.assert_allclose(out, [[0.02, 0.005, 0.1], [-0.005, 0.02, 0.1]], atol=1e-6)
+    torch.manual_seed(0)
+    model.net[-1].reset_parameters()             # the `mean` baseline does not use the network
+    with torch.no_grad():
+        mean = model.mean_prediction(torch.as_tensor(feats)).numpy()
+    np.testing.assert_allclose(mean, [[0.02, 0.005, 0.1], [-0.005, 0.02, 0.1]], atol=1e-6)
     with pytest.raises(ValueError, match='frame must be one of'):
         FDE(frame='object')
 

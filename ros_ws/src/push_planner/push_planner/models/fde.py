@@ -79,12 +79,21 @@ class FDE(nn.Module):
         """(B, 11) features -> the network's normalised outputs (in its frame)."""
         return self.net((self.inputs(features) - self.in_mean) / self.in_std)
 
-    def forward(self, features: torch.Tensor) -> torch.Tensor:
-        """(B, 11) features -> (B, 3) predicted (dx, dy, dyaw) in m, m, rad (table frame)."""
-        out = self.forward_normalised(features) * self.out_std + self.out_mean
+    def _to_table(self, features: torch.Tensor, normalised: torch.Tensor) -> torch.Tensor:
+        """(B, 3) normalised network outputs -> (dx, dy, dyaw) in m, m, rad (table frame)."""
+        out = normalised * self.out_std + self.out_mean
         if self.frame == 'table':
             return out
         return torch.cat([_out_of(self._direction(features), out[:, :2]), out[:, 2:]], 1)
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """(B, 11) features -> (B, 3) predicted (dx, dy, dyaw) in m, m, rad (table frame)."""
+        return self._to_table(features, self.forward_normalised(features))
+
+    def mean_prediction(self, features: torch.Tensor) -> torch.Tensor:
+        """(B, 3) the training set's mean outcome in the network's frame, in the table frame: a
+        constant for 'table', the mean outcome turned with each push for 'push'."""
+        return self._to_table(features, torch.zeros(len(features), 3))
 
     def loss(self, features: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor:
         """MSE in the normalised output space (so metres and radians weigh alike)."""

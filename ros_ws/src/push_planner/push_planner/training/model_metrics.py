@@ -5,7 +5,8 @@
 Definitions (all on dataset steps; nothing is simulated):
 (a) FDE on held-out steps of training objects: MAE and RMSE of dx, dy (mm) and dyaw (deg) of
     - the FDE (with the true PCOM as input, as in training);
-    - `mean`: always the training-set mean delta (the FDE's stored output mean);
+    - `mean`: always the training-set mean delta in the FDE's frame (its stored output mean;
+      for a push-frame FDE turned with each push, `FDE.mean_prediction`);
     - `rigid`: the object moves rigidly with the pusher after first contact, without turning:
       u = (end - start) / |end - start|, d = max(0, (end - contact) . u + r) u with r = 0.005 m
       the pusher radius (the pusher centre touches r behind the contact point on a face normal to
@@ -18,9 +19,10 @@ Definitions (all on dataset steps; nothing is simulated):
     Best-of-N: per step, N candidates from CAP (given crop, crop_next as the goal, true PCOM) and
     N from the same uniform box; each keeps the candidates whose start lies outside the crop's
     contour and whose segment touches it (`first_contacts` on the contour of the crop); the FDE
-    predicts each one's change, and the candidate whose prediction is closest (costs.change_cost,
-    normalised MSE) to the dataset's true delta is chosen. Reported: the FDE-predicted error of
-    the chosen candidate (how the planner scores it; an optimistic proxy, the FDE judges itself),
+    predicts each one's change, and the candidate whose prediction is closest (costs.change_cost:
+    squared metres, DEG_PER_CM degrees of turn weighing as 1 cm) to the dataset's true delta is
+    chosen. Reported: the FDE-predicted error of the chosen candidate, the root of that cost in mm
+    (how the planner scores it; an optimistic proxy, the FDE judges itself),
     and, more honestly, the distance of the chosen action to the dataset's true action
     ((|start - start*| + |end - end*|) / 2, mm), each with the fraction of steps where CAP's choice
     beats the uniform's. A step where no candidate touches counts as a loss for that sampler.
@@ -69,13 +71,13 @@ def fde_metrics(fde: FDE, ds: PushDataset) -> dict:
     true = ds['delta'][s, t]
     with torch.no_grad():
         pred = fde(torch.as_tensor(dataset_features(ds, steps))).numpy()
-    mean = np.broadcast_to(fde.out_mean.numpy(), true.shape).copy()
+        mean = fde.mean_prediction(torch.as_tensor(dataset_features(ds, steps))).numpy()
     return {'steps': len(steps), 'fde': delta_errors(pred, true), 'mean': delta_errors(mean, true),
             'rigid': delta_errors(rigid_deltas(ds['action'][s, t], ds['contact'][s, t]), true)}
 
 
 def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta) -> tuple:
-    """(index of the chosen candidate or -1, its FDE-predicted error) among rel (N, 4)."""
+    """(index of the chosen candidate or -1, its FDE-predicted error in mm) among rel (N, 4)."""
     from push_perception.geometry import fde_features, first_contacts
     absolute = rel + np.tile(vcom, 2)
     hit = first_contacts(contour, normals, absolute[:, :2], absolute[:, 2:])
@@ -86,7 +88,7 @@ def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta
     with torch.no_grad():
         err = change_cost(fde(torch.as_tensor(feats)).numpy(), delta)
     best = int(np.argmin(err))
-    return int(ok[best]), float(err[best])
+    return int(ok[best]), 1000.0 * float(np.sqrt(err[best]))
 
 
 def _summary(results: np.ndarray) -> dict:
@@ -175,11 +177,11 @@ def markdown(metrics: dict) -> str:
               f'Mean NLL (cm^4 density): CAP {_fmt(c["nll"])}, uniform over the action box '
               f'{_fmt(c["uniform_nll"])}.', '',
               f'Best of {b["samples"]} candidates over {b["steps"]} steps:', '',
-              '| sampler | FDE-predicted error | action distance mm | no touch |',
+              '| sampler | FDE-predicted error mm | action distance mm | no touch |',
               '|---|---|---|---|']
     for name in ('cap', 'uniform'):
         r = b[name]
-        lines.append(f'| {name} | {_fmt(r["fde_error"], 3)} | '
+        lines.append(f'| {name} | {_fmt(r["fde_error"], 2)} | '
                      f'{_fmt(r["action_distance_mm"], 1)} | {_fmt(r["no_touch_frac"])} |')
     lines += ['',
               f'CAP beats uniform on FDE-predicted error in {_fmt(b["cap_wins_fde_error"])} of '
