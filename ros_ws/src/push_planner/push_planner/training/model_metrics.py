@@ -69,9 +69,10 @@ def fde_metrics(fde: FDE, ds: PushDataset) -> dict:
     steps = ds.steps()
     s, t = steps[:, 0], steps[:, 1]
     true = ds['delta'][s, t]
+    features = torch.as_tensor(dataset_features(ds, steps))
     with torch.no_grad():
-        pred = fde(torch.as_tensor(dataset_features(ds, steps))).numpy()
-        mean = fde.mean_prediction(torch.as_tensor(dataset_features(ds, steps))).numpy()
+        pred = fde(features).numpy()
+        mean = fde.mean_prediction(features).numpy()
     return {'steps': len(steps), 'fde': delta_errors(pred, true), 'mean': delta_errors(mean, true),
             'rigid': delta_errors(rigid_deltas(ds['action'][s, t], ds['contact'][s, t]), true)}
 
