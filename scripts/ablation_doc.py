@@ -1,6 +1,7 @@
 """Generates docs/ABLATIONS.md from the variants `make ablations` ran (out/ablations/*/trials.jsonl).
 
-Every variant is paired with `full` on the same validation trials (object and trial index):
+Every variant is paired with `full` on the same validation trials (object and trial index), the
+named ones in the order below, then any other folder (an ad hoc variant) by name:
 acc with its Wilson interval, the paired differences in success, stage-2 pushes and all pushes
 with their paired-bootstrap intervals, and the verdict of evaluation.statistics.
 `python scripts/ablation_doc.py [--dir out/ablations] [--out docs/ABLATIONS.md]`
@@ -69,6 +70,8 @@ def row(name: str, variant: tuple, reference: dict, ref_results: dict) -> str:
 def document(folder: pathlib.Path) -> str:
     reference, ref_results = load(folder / REFERENCE)
     names = [n for n in ORDER if (folder / n / 'trials.jsonl').exists()]
+    names += sorted(p.name for p in folder.iterdir()                 # any other variant, e.g. ad hoc
+                    if p.name not in (*ORDER, REFERENCE) and (p / 'trials.jsonl').exists())
     lines = [
         '# Ablations of the full planner',
         '',

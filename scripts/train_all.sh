@@ -6,17 +6,20 @@
 # and CAP a subset of the sequences (each model's .json records what it used). The FDE trains in
 # the push frame for 120 epochs at Adam 3e-4 (the paper's 50 at 1e-4 had not converged);
 # FDE_FRAME=table trains it in the table frame; models/paper_fde holds one trained as the paper
-# does (docs/ARCHITECTURE.md).
+# does (docs/ARCHITECTURE.md). The PPE's spread head (its own uncertainty) learns afterwards on
+# SPREAD_SEQUENCES sequences of their own seed, which the PPE has not seen.
 set -euo pipefail
 SEQUENCES=${SEQUENCES:-57000}
 WORKERS=${WORKERS:-$(nproc)}
 DATA=${DATA:-data}
 MODELS=${MODELS:-models}
 FDE_FRAME=${FDE_FRAME:-push}
+SPREAD_SEQUENCES=${SPREAD_SEQUENCES:-8000}
 log() { echo "[models] $(date +%T) $*"; }
 
-log "data: $SEQUENCES training sequences, 2000 held-out, 2000 on novel objects"
+log "data: $SEQUENCES training sequences, $SPREAD_SEQUENCES for the PPE's spread, 2000 held-out, 2000 on novel objects"
 ros2 run push_sim datagen --sequences "$SEQUENCES" --workers "$WORKERS" --seed 0 --out "$DATA/train"
+ros2 run push_sim datagen --sequences "$SPREAD_SEQUENCES" --workers "$WORKERS" --seed 3 --out "$DATA/spread"
 ros2 run push_sim datagen --sequences 2000 --workers "$WORKERS" --seed 1 --out "$DATA/heldout"
 ros2 run push_sim datagen --sequences 2000 --workers "$WORKERS" --seed 2 \
   --objects "$(python -c 'from push_sim.objects import library_path; print(library_path("novel"))')" \
@@ -37,6 +40,7 @@ OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out
 OMP_NUM_THREADS=1 ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" \
   --encoder "$MODELS/encoder.pt" --max-sequences 30000
 wait "$ppe"
+OMP_NUM_THREADS=1 ros2 run push_planner train_ppe_spread --data-dir "$DATA/spread" --models-dir "$MODELS"
 
 log "model card metrics"
 ros2 run push_planner model_metrics --models-dir "$MODELS" --heldout "$DATA/heldout" --novel "$DATA/novel"

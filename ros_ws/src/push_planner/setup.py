@@ -6,6 +6,7 @@ package_name = 'push_planner'
 console_scripts = [
     'train_fde = push_planner.training.train_fde:main',
     'train_ppe = push_planner.training.train_ppe:main',
+    'train_ppe_spread = push_planner.training.train_ppe_spread:main',
     'train_cap = push_planner.training.train_cap:main',
     'train_encoder = push_planner.training.train_encoder:main',
     'model_metrics = push_planner.training.model_metrics:main',

@@ -32,7 +32,10 @@ def test_variants_are_paired_with_full_on_the_same_trials(tmp_path):
              [True] * (n - 10) + [False] * 10, [4] * n)          # 10 fewer successes, 2 more pushes each
     _variant(tmp_path / 'depth-4', 'full', {'lookahead_depth': 4}, [True] * n, [2] * n)
     _variant(tmp_path / 'paper-fde', 'full', {}, [True] * n, [3] * n, models_dir='out/paper-fde-models')
+    _variant(tmp_path / 'ad-hoc', 'full', {'lookahead_beam': 8}, [True] * n, [2] * n)
     doc = _ablation_doc().document(tmp_path)
+    rows = [line.split('`')[1] for line in doc.splitlines() if line.startswith('| `')]
+    assert rows == ['no-push-memory', 'depth-4', 'paper-fde', 'ad-hoc']     # named order, then the rest
     memory = next(line for line in doc.splitlines() if line.startswith('| `no-push-memory`'))
     cells = [c.strip() for c in memory.strip('|').split('|')]
     assert cells[1] == '`push_memory=false`' and cells[3] == str(n)

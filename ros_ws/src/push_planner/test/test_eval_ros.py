@@ -42,3 +42,25 @@ def test_compare_paths_runs_the_same_goal_through_both(tmp_path, monkeypatch):
     for side in ('fast', 'ros'):
         assert row[f'pushes_{side}'] > 0 and row[f'reason_{side}']
         assert 0 <= row[f'stage2_steps_{side}'] <= 26
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_a_graph_already_on_the_domain_is_refused(tmp_path):
+    """Nodes left on the domain (e.g. by a killed run) would mix their pushes and statuses with
+    the runner's: it refuses to start and names what it found."""
+    import rclpy
+    from push_msgs.msg import PlannerStatus
+    from push_planner.evaluation.trials import RosTrialRunner
+    from push_sim.objects import load_objects
+    (tmp_path / 'box.yaml').write_text(BOX)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=72)
+    stray = rclpy.create_node('stray_planner', context=context)
+    stray.create_publisher(PlannerStatus, '/push/status', 10)
+    try:
+        with pytest.raises(RuntimeError, match='ROS domain 72 already has publishers of /push/status'):
+            RosTrialRunner(load_objects(tmp_path / 'box.yaml'), 72, tmp_path, {})
+    finally:
+        stray.destroy_node()
+        context.try_shutdown()

@@ -8,7 +8,8 @@ import torch
 from push_planner.models.cap import CAP, uniform_nll
 from push_planner.models.encoder import MaskAutoencoder, MaskEncoder, tile_masks
 from push_planner.models.fde import FDE, delta_errors
-from push_planner.models.ppe import PPE, PpeTracker, sequence_weights, step_features, weighted_mse
+from push_planner.models.ppe import (PPE, PpeTracker, sequence_weights, spread_nll, step_features,
+                                     weighted_mse)
 
 torch.set_num_threads(1)
 
@@ -131,6 +132,35 @@ def test_ppe_shapes_and_tracker_matches_batch_forward():
     assert tracker.steps == 5
     tracker.reset()
     np.testing.assert_allclose(tracker.estimate(vcom[3]), vcom[3])
+
+
+def test_spread_nll_is_least_at_the_errors_own_sigma():
+    rng = np.random.default_rng(0)
+    err2 = torch.as_tensor((rng.normal(0, 0.7, (20000, 2)) ** 2).sum(1))
+    grid = torch.linspace(-1.5, 0.5, 201)
+    nll = torch.stack([spread_nll(g.expand_as(err2), err2) for g in grid])
+    assert float(torch.exp(grid[int(torch.argmin(nll))])) == pytest.approx(0.7, rel=0.03)
+
+
+def test_tracker_spread_is_the_prior_then_the_heads():
+    torch.manual_seed(0)
+    model = PPE().eval()
+    model.spread_prior.fill_(1.3)
+    rng = np.random.default_rng(1)
+    crop, crop_next = _masks(1, 3, 1), _masks(1, 3, 2)
+    action, vcom = rng.normal(0, 0.05, (3, 4)), rng.normal(0, 0.05, (3, 2))
+    vcom_next, contact, normal = vcom + 0.01, vcom + 0.03, np.tile([0.0, 1.0], (3, 1))
+    feats = torch.as_tensor(step_features(action, vcom, vcom_next, contact, normal))[None]
+    with torch.no_grad():
+        sigma = torch.exp(model.log_spread(model.encode(crop, crop_next, feats)[0]))[0].numpy() / 100
+    tracker = PpeTracker(model)
+    assert tracker.std == pytest.approx(0.013)
+    for t in range(3):
+        tracker.update(crop[0, t].numpy(), crop_next[0, t].numpy(), action[t], vcom[t], vcom_next[t],
+                       contact[t], normal[t])
+        assert tracker.std == pytest.approx(float(sigma[t]), rel=1e-5) and tracker.std > 0
+    tracker.reset()
+    assert tracker.std == pytest.approx(0.013)
 
 
 def test_step_features_are_relative_to_vcom_in_cm():

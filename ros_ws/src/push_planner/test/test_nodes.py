@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pytest
 import rclpy
-from geometry_msgs.msg import PointStamped, PoseStamped
+from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
 from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -67,6 +67,9 @@ class Driver:
         n.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
         n.create_subscription(PlannerStatus, '/push/status', lambda m: self._keep(self.statuses, m), RELIABLE)
         n.create_subscription(PointStamped, '/push/pcom', lambda m: self._keep(self.pcoms, m), RELIABLE)
+        self.pcom_covariances = []
+        n.create_subscription(PoseWithCovarianceStamped, '/push/pcom_covariance',
+                              lambda m: self._keep(self.pcom_covariances, m), RELIABLE)
         self.poses = []
         n.create_subscription(PoseStamped, '/push/object_pose', lambda m: self._keep(self.poses, m), LATCHED)
         self.valid_states = self.invalid_states = 0
@@ -296,6 +299,15 @@ def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
         stamps = [r.mask_stamp for r in driver.results[:2]]
         got = driver.wait(lambda: all(any(p.header.stamp == s for p in driver.pcoms) for s in stamps), 10.0)
         assert got, 'no PCOM estimate for the masks after the pushes'
+        # Each estimate comes with the PPE's own spread: the same stamp and point, a variance > 0.
+        got = driver.wait(lambda: all(any(c.header.stamp == s for c in driver.pcom_covariances)
+                                      for s in stamps), 10.0)
+        assert got, 'no PCOM covariance for the masks after the pushes'
+        for s in stamps:
+            p = next(p for p in driver.pcoms if p.header.stamp == s)
+            c = next(c for c in driver.pcom_covariances if c.header.stamp == s)
+            assert (c.pose.pose.position.x, c.pose.pose.position.y) == (p.point.x, p.point.y)
+            assert c.header.frame_id == 'table' and c.pose.covariance[0] == c.pose.covariance[7] > 0
         progress = driver.wait(lambda: [s for s in driver.statuses if s.goal_id == g2 and s.total_steps >= 1], 10.0)
         assert progress and progress[0].stage in (PlannerStatus.STAGE_TRANSLATE, PlannerStatus.STAGE_ORIENT)
         assert all(s.goal.x == pytest.approx(-0.1) for s in progress)

@@ -11,7 +11,8 @@ from push_planner.models.encoder import MaskAutoencoder, load_encoder, tile_mask
 from push_planner.models.fde import FDE, dataset_features, load_fde
 from push_planner.models.ppe import PPE, dataset_batch, load_ppe, weighted_mse
 from push_planner.training.synthetic_data import write_synthetic_dataset
-from push_planner.training import model_metrics, train_cap, train_encoder, train_fde, train_ppe
+from push_planner.training import (model_metrics, train_cap, train_encoder, train_fde, train_ppe,
+                                   train_ppe_spread)
 from push_planner.models.weights import WeightsError, load_model, save_model
 
 torch.set_num_threads(1)
@@ -110,6 +111,21 @@ def test_training_entry_points_write_reloadable_weights(data_dir, ds, tmp_path):
     m = train_fde.train(_cfg(train_fde.FdeConfig, data_dir, out))
     assert m['n_val'] > 0 and np.isfinite(m['best_val_loss']) and 'mae_dx_mm' in m['val_errors']
     train_ppe.train(_cfg(train_ppe.PpeConfig, data_dir, out))
+    batch = dataset_batch(ds, np.arange(4))
+    before = load_ppe(out / 'ppe.pt')(*batch[:3])[0]
+    state = torch.load(out / 'ppe.pt', weights_only=True)          # as saved before the spread head
+    torch.save({k: v for k, v in state.items() if not k.startswith('spread')}, out / 'ppe.pt')
+    with pytest.raises(WeightsError, match='missing spread'):
+        load_ppe(out / 'ppe.pt')
+    spread = train_ppe_spread.train(train_ppe_spread.SpreadConfig(data_dir=str(data_dir), models_dir=str(out),
+                                                                  epochs=30))
+    ppe = load_ppe(out / 'ppe.pt')
+    torch.testing.assert_close(ppe(*batch[:3])[0], before, rtol=0, atol=0)   # the estimate is kept
+    assert spread['val_nll_curve'][spread['best_epoch'] - 1] == min(spread['val_nll_curve'])
+    assert float(ppe.spread_prior) * 10 == pytest.approx(spread['spread_prior_mm'])
+    info = json.loads((out / 'ppe.json').read_text())
+    assert info['metrics']['spread']['val']['steps'] > 0 and 'best_val_loss' in info['metrics']
+    assert info['config']['spread']['epochs'] == 30 and info['config']['epochs'] in (1, 2)
     train_encoder.main(['--data-dir', str(data_dir), '--out-dir', str(out), '--epochs', '1',
                         '--max-masks', '64'])
     m = train_cap.train(_cfg(train_cap.CapConfig, data_dir, out, encoder=str(out / 'encoder.pt')))
@@ -126,7 +142,6 @@ def test_training_entry_points_write_reloadable_weights(data_dir, ds, tmp_path):
     fde = load_fde(out / 'fde.pt')
     assert not torch.equal(fde.in_std, torch.ones(11))  # normalisation travelled with the weights
     torch.testing.assert_close(fde(x), load_fde(out / 'fde.pt')(x))
-    batch = dataset_batch(ds, np.arange(4))
     torch.testing.assert_close(load_ppe(out / 'ppe.pt')(*batch[:3])[0],
                                load_ppe(out / 'ppe.pt')(*batch[:3])[0])
     masks = torch.as_tensor(ds.crops('crop', steps[:, 0], steps[:, 1]))
@@ -141,6 +156,8 @@ def test_training_entry_points_write_reloadable_weights(data_dir, ds, tmp_path):
     assert metrics['fde']['rigid']['mae_dyaw_deg'] == pytest.approx(
         np.degrees(np.abs(ds['delta'][ds.step_mask()][:, 2]).mean()), rel=1e-4)
     assert metrics['ppe']['count'][0] == len(ds) and len(metrics['ppe']['ppe_pcom_error_mm']) == 8
+    calibration = metrics['ppe']['spread']
+    assert calibration['steps'] == ds.lengths.sum() and 0 <= calibration['within_1_sigma'] <= calibration['within_2_sigma']
     assert metrics['cap']['best_of_n']['steps'] == 5
     assert np.isfinite(metrics['cap']['nll']) and np.isfinite(metrics['cap']['uniform_nll'])
     assert '| rigid |' in (out / 'metrics.md').read_text()

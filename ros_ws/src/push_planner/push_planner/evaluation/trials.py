@@ -36,6 +36,8 @@ from push_sim.objects import ObjectSpec, sample_pcom
 
 SEED_STRIDE = 1_000_003
 MAX_TARGET_DRAWS = 100
+FOREIGN_GRAPH_WAIT = 2.0   # s the node-graph runner looks for nodes already on its domain ...
+FOREIGN_GRAPH_LEAVE = 15.0  # ... and, if it finds some, waits for them to leave
 
 
 @dataclass(frozen=True)
@@ -173,12 +175,26 @@ class RosTrialRunner:
         self._truth = n.create_client(GetGroundTruth, '/sim/ground_truth')
         self._goals_sent = 0
         try:
+            self._refuse_foreign_graph(domain_id)
             self._start_nodes(planner_params, use_ppe, start_timeout)
         except Exception:
             self.close()
             raise
 
     # ---- processes ----------------------------------------------------------------------
+    def _refuse_foreign_graph(self, domain_id: int) -> None:
+        """RuntimeError if a driver or planner already runs on this domain (e.g. the nodes of an
+        earlier run that was killed): its pushes and statuses would mix with this run's."""
+        topics = ('/push/status', '/push/result', '/push/mask')
+
+        def found():
+            return [t for t in topics if self.node.count_publishers(t)]
+        if self._spin_until(found, FOREIGN_GRAPH_WAIT):       # a graph stopped just now leaves soon
+            self._spin_until(lambda: not found(), FOREIGN_GRAPH_LEAVE)
+        if found():
+            raise RuntimeError(f'ROS domain {domain_id} already has publishers of {", ".join(found())}: '
+                               'another node graph runs there (stop it, or choose another --domain-id)')
+
     def _start_nodes(self, planner_params: dict, use_ppe: bool, timeout: float) -> None:
         args = {'sim': {'mode': 'fast', 'push_speed': 0.0, 'mask_rate': 5.0},
                 'perception': {}, 'ppe': {}, 'planner': planner_params}
@@ -200,12 +216,14 @@ class RosTrialRunner:
                                  and n.count_publishers('/push/object_state') >= 1, timeout)
         if not ready:
             raise RuntimeError('node graph did not come up within '
-                               f'{timeout:.0f} s:\n{self.node_output()}')
+                               f'{timeout:.0f} s:\n{self.node_output(running=True)}')
 
-    def node_output(self, tail: int = 2000) -> str:
-        """The last output of every node that has exited (for error messages)."""
-        return '\n'.join(f'--- {name} exited with {p.returncode}:\n{self._log_tail(name, tail)}'
-                          for name, p in self._procs.items() if p.poll() is not None)
+    def node_output(self, tail: int = 2000, running: bool = False) -> str:
+        """The last output of every node that has exited, and with `running` of the others too
+        (for error messages)."""
+        return '\n'.join(f'--- {name} ' + ('running' if p.poll() is None else f'exited with {p.returncode}')
+                          + f':\n{self._log_tail(name, tail)}'
+                          for name, p in self._procs.items() if running or p.poll() is not None)
 
     def _log_tail(self, name: str, tail: int) -> str:
         log = self._logs[name]
@@ -316,7 +334,7 @@ class RosTrialRunner:
                 if done is not None:
                     break
                 raise RuntimeError(f'trial {trial.index} of {trial.object_name} did not end within '
-                                   f'{self.trial_timeout:.0f} s')
+                                   f'{self.trial_timeout:.0f} s:\n{self.node_output(running=True)}')
             msg = self._events.pop(0)
             if isinstance(msg, PS) and msg.goal_id == goal_id:
                 if msg.stage == PS.STAGE_DONE:

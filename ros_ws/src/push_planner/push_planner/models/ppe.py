@@ -5,6 +5,11 @@ the VCOM before the push, concatenated with the push relative to that VCOM (star
 displacement, the contact relative to the VCOM (all in cm) and the contact's outward normal.
 Output: the PCOM after the step relative to the VCOM after the step, table frame (cm inside the
 module, metres outside). Loss: the paper's weighted MSE, equation (4).
+
+Its own uncertainty: a second head on the same LSTM output gives log sigma of an isotropic 2-D
+Gaussian around the estimate (sigma per axis, cm), trained afterwards with the estimate frozen
+(`train_ppe_spread`, negative log-likelihood of the estimate's errors); before the first push the
+spread is `spread_prior`, the training data's RMS distance of the PCOM from the VCOM per axis.
 """
 from __future__ import annotations
 
@@ -42,8 +47,14 @@ def weighted_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -
     return (sequence_weights(mask) * err).sum(1).mean()
 
 
+def spread_nll(log_sigma: torch.Tensor, squared_error: torch.Tensor) -> torch.Tensor:
+    """Mean negative log-likelihood (up to a constant) of errors with squared norms (K,) under
+    isotropic 2-D Gaussians of per-axis log sigma (K,), both in cm units."""
+    return (2 * log_sigma + 0.5 * squared_error * torch.exp(-2 * log_sigma)).mean()
+
+
 class PPE(nn.Module):
-    def __init__(self, code: int = 32, hidden: int = 64, fc: int = 32):
+    def __init__(self, code: int = 32, hidden: int = 64, fc: int = 32, spread_fc: int = 16):
         super().__init__()
         self.conv = nn.Sequential(
             nn.Conv2d(3, 8, 5, stride=2, padding=2), nn.ReLU(),
@@ -53,17 +64,29 @@ class PPE(nn.Module):
             nn.Flatten(), nn.Linear(16 * 4 * 4, code), nn.ReLU())
         self.lstm = nn.LSTM(code + N_STEP_FEATURES, hidden, num_layers=2, batch_first=True)
         self.head = nn.Sequential(nn.Linear(hidden, fc), nn.ReLU(), nn.Linear(fc, 2))
+        self.spread = nn.Sequential(nn.Linear(hidden, spread_fc), nn.ReLU(), nn.Linear(spread_fc, 1))
+        self.register_buffer('spread_prior', torch.tensor(1.0))   # cm, set by train_ppe_spread
+
+    def encode(self, crop: torch.Tensor, crop_next: torch.Tensor, feats: torch.Tensor,
+               state=None) -> tuple[torch.Tensor, tuple]:
+        """crop, crop_next (B, T, 64, 64) {0,1}, feats (B, T, 10) -> (LSTM output (B, T, hidden),
+        (h, c))."""
+        b, t = crop.shape[:2]
+        a, n = crop.float(), crop_next.float()
+        images = torch.stack([a, n, n - a], dim=2).flatten(0, 1)
+        code = self.conv(images).view(b, t, -1)
+        return self.lstm(torch.cat([code, feats], -1), state)
 
     def forward(self, crop: torch.Tensor, crop_next: torch.Tensor, feats: torch.Tensor,
                 state=None) -> tuple[torch.Tensor, tuple]:
         """crop, crop_next (B, T, 64, 64) {0,1}, feats (B, T, 10) -> (PCOM - VCOM_next in cm
         (B, T, 2), (h, c))."""
-        b, t = crop.shape[:2]
-        a, n = crop.float(), crop_next.float()
-        images = torch.stack([a, n, n - a], dim=2).flatten(0, 1)
-        code = self.conv(images).view(b, t, -1)
-        out, state = self.lstm(torch.cat([code, feats], -1), state)
+        out, state = self.encode(crop, crop_next, feats, state)
         return self.head(out), state
+
+    def log_spread(self, out: torch.Tensor) -> torch.Tensor:
+        """LSTM outputs (..., hidden) -> (...) log sigma (cm) of the estimate's error per axis."""
+        return 3.0 * torch.tanh(self.spread(out)[..., 0] / 3.0)
 
 
 def dataset_batch(ds, idx: np.ndarray, device: str = 'cpu'):
@@ -98,6 +121,44 @@ def errors_by_step(model: PPE, ds, batch_size: int = 256) -> dict:
                 'count': count.astype(int).tolist()}
 
 
+@torch.no_grad()
+def step_outputs(model: PPE, ds, batch_size: int = 256) -> tuple[torch.Tensor, torch.Tensor, np.ndarray]:
+    """(LSTM outputs (K, hidden), squared estimate errors (K,) in cm^2, push index t (K,) from 1)
+    of every real step of the sequences of ds."""
+    model.eval()
+    outs, errs, steps = [], [], []
+    for i in range(0, len(ds), batch_size):
+        idx = np.arange(i, min(i + batch_size, len(ds)))
+        crop, crop_next, feats, target, mask = dataset_batch(ds, idx)
+        out, _ = model.encode(crop, crop_next, feats)
+        outs.append(out[mask])
+        errs.append((model.head(out) - target).pow(2).sum(-1)[mask])
+        steps.append(np.nonzero(mask.numpy())[1] + 1)
+    return torch.cat(outs), torch.cat(errs), np.concatenate(steps)
+
+
+@torch.no_grad()
+def spread_calibration(model: PPE, ds) -> dict:
+    """How well the PPE's own sigma describes its errors on ds: the fraction of steps whose error
+    lies within 1 and 2 sigma (0.393 and 0.865 for a calibrated isotropic 2-D Gaussian), the
+    NLL per step under the head's sigma and under the best constant sigma for these very errors
+    (a baseline fitted on the test data: the head must beat it by using the input), and by push
+    t = 1..8 the mean sigma and the RMS error per axis (mm)."""
+    out, err2, t = step_outputs(model, ds)
+    log_sigma = model.log_spread(out)
+    sigma = torch.exp(log_sigma)
+    ratio = (err2.sqrt() / sigma).numpy()
+    constant = 0.5 * torch.log(err2.mean() / 2)            # the MLE of a constant log sigma
+    by_step = [(t == k) for k in range(1, 9)]
+    return {'within_1_sigma': float(np.mean(ratio <= 1)), 'within_2_sigma': float(np.mean(ratio <= 2)),
+            'nll': float(spread_nll(log_sigma, err2)),
+            'nll_constant_sigma': float(spread_nll(constant.expand_as(err2), err2)),
+            'sigma_mm': [float(10 * sigma[torch.from_numpy(m)].mean()) if m.any() else None for m in by_step],
+            'rms_error_per_axis_mm': [float(10 * np.sqrt(err2.numpy()[m].mean() / 2)) if m.any() else None
+                                      for m in by_step],
+            'steps': int(len(t))}
+
+
 class PpeTracker:
     """Streaming PCOM estimate for the PPE node: one `update` per executed push."""
 
@@ -109,6 +170,7 @@ class PpeTracker:
         """Forget the pushes so far (new object or episode)."""
         self._state = None
         self._offset = np.zeros(2)
+        self.std = float(self.model.spread_prior) / CM   # m per axis: the estimate's own spread
         self.steps = 0
 
     def estimate(self, vcom) -> np.ndarray:
@@ -122,8 +184,9 @@ class PpeTracker:
         feats = torch.from_numpy(step_features(action, vcom, vcom_next, contact, normal))
         a = torch.as_tensor(np.asarray(crop, np.float32))[None, None]
         n = torch.as_tensor(np.asarray(crop_next, np.float32))[None, None]
-        out, self._state = self.model(a, n, feats[None, None], self._state)
-        self._offset = out[0, 0].double().numpy() / CM
+        out, self._state = self.model.encode(a, n, feats[None, None], self._state)
+        self._offset = self.model.head(out)[0, 0].double().numpy() / CM
+        self.std = float(torch.exp(self.model.log_spread(out[0, 0]))) / CM
         self.steps += 1
         return self.estimate(vcom_next)
 

@@ -1,4 +1,5 @@
-"""PPE node: tracks the PCOM of the current episode with the PPE's LSTM, publishes /push/pcom.
+"""PPE node: tracks the PCOM of the current episode with the PPE's LSTM, publishes /push/pcom and
+/push/pcom_covariance.
 
 An episode starts with the first /push/status of a new goal id in stage 1 or 2 (the planner's,
 whether the goal came from /push/goal or the PushToPose action; a repeated goal starts nothing):
@@ -10,7 +11,10 @@ without a push) resets the LSTM: its history no longer describes the object. Aft
 frame before it (the latest one when its /push/command arrived) and the frame after it (the mask
 stamped PushResult.mask_stamp, or the first one after the result when that stamp is zero); frames
 pair /push/mask with /push/object_state by stamp. Every estimate is a PointStamped in `table`
-whose stamp is the stamp of the mask it belongs to, so the planner can match the two.
+whose stamp is the stamp of the mask it belongs to, so the planner can match the two; beside it,
+with the same stamp, the PPE's own uncertainty: a PoseWithCovarianceStamped at the same point
+whose x and y variances are the PPE's sigma squared (its spread head; before the first push its
+prior), the other entries zero (RViz draws it as an ellipse).
 
 Model files: parameter model_path; by default `<models>/ppe.pt` where <models> is $PUSH_MODELS_DIR
 if set, else the repository's models/ folder found from this package's source.
@@ -19,7 +23,7 @@ from __future__ import annotations
 
 import time
 
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
 from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rclpy.node import Node
 
@@ -54,6 +58,7 @@ class PcomEstimator(Node):
         self._goal_time = 0.0
         self._waiting = []           # (result, arrival count at result time, wall time)
         self._pub = self.create_publisher(PointStamped, '/push/pcom', RELIABLE)
+        self._cov_pub = self.create_publisher(PoseWithCovarianceStamped, '/push/pcom_covariance', RELIABLE)
         self._goal_id = 0            # the goal of the current episode
         self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
@@ -165,7 +170,7 @@ class PcomEstimator(Node):
         rel = (pcom - after.state.vcom) * 1000
         self.get_logger().info(f'push {result.id}: PCOM ({pcom[0]:.3f}, {pcom[1]:.3f}), '
                                f'{rel[0]:+.1f}, {rel[1]:+.1f} mm from the VCOM, '
-                               f'{self._tracker.steps} pushes')
+                               f'sigma {self._tracker.std * 1000:.1f} mm, {self._tracker.steps} pushes')
         self._publish(pcom, after.stamp)
 
     def _publish(self, point, stamp: int) -> None:
@@ -174,6 +179,13 @@ class PcomEstimator(Node):
         msg.header.frame_id = TABLE_FRAME
         msg.point.x, msg.point.y = float(point[0]), float(point[1])
         self._pub.publish(msg)
+        cov = PoseWithCovarianceStamped()
+        cov.header = msg.header
+        cov.pose.pose.position.x, cov.pose.pose.position.y = msg.point.x, msg.point.y
+        cov.pose.pose.orientation.w = 1.0
+        variance = float(self._tracker.std) ** 2
+        cov.pose.covariance[0] = cov.pose.covariance[7] = variance
+        self._cov_pub.publish(cov)
 
 
 def main(args=None):

@@ -12,7 +12,8 @@ Definitions (all on dataset steps; nothing is simulated):
       the pusher radius (the pusher centre touches r behind the contact point on a face normal to
       u) and the dataset's contact point; dyaw = 0.
 (b) PPE on novel objects: mean |PCOM estimate - true PCOM| (mm) after push t = 1..8 vs the
-    baseline PCOM = VCOM (after the push).
+    baseline PCOM = VCOM (after the push); its own sigma against those errors
+    (`ppe.spread_calibration`: coverage of 1 and 2 sigma, NLL vs the best constant sigma).
 (c) CAP on held-out steps: mean NLL (-log density over the action relative to the VCOM, in cm^4)
     vs a uniform density over the box spanned per coordinate by the evaluated steps' own actions
     relative to the VCOM (min..max: the most favourable box for the uniform).
@@ -40,7 +41,7 @@ from push_perception.contract import PUSHER_RADIUS
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_planner.models.cap import CAP, dataset_targets, encode_steps, load_cap, uniform_nll
 from push_planner.models.fde import FDE, dataset_features, delta_errors, load_fde
-from push_planner.models.ppe import errors_by_step, load_ppe
+from push_planner.models.ppe import errors_by_step, load_ppe, spread_calibration
 from push_planner.planning.costs import change_cost
 from push_planner.training.dataset import PushDataset
 _CAMERA_HEIGHT = 1.5
@@ -172,6 +173,15 @@ def markdown(metrics: dict) -> str:
               '| PPE | ' + ' | '.join(_fmt(x, 1) for x in p['ppe_pcom_error_mm']) + ' |',
               '| PCOM = VCOM | ' + ' | '.join(_fmt(x, 1) for x in p['vcom_pcom_error_mm']) + ' |',
               '| sequences | ' + ' | '.join(str(x) for x in p['count']) + ' |']
+    if 'spread' in p:
+        u = p['spread']
+        lines += ['', f'The PPE\'s own sigma on the same steps ({u["steps"]}): the error lies within '
+                  f'1 sigma in {_fmt(u["within_1_sigma"])} of the steps and within 2 sigma in '
+                  f'{_fmt(u["within_2_sigma"])} (0.39 and 0.86 if calibrated); NLL {_fmt(u["nll"])} '
+                  f'against {_fmt(u["nll_constant_sigma"])} for the best constant sigma on these errors.', '',
+                  '| t | ' + ' | '.join(str(t + 1) for t in range(8)) + ' |', '|---' * 9 + '|',
+                  '| mean sigma mm | ' + ' | '.join(_fmt(x, 1) for x in u['sigma_mm']) + ' |',
+                  '| RMS error per axis mm | ' + ' | '.join(_fmt(x, 1) for x in u['rms_error_per_axis_mm']) + ' |']
     c = metrics['cap']
     b = c['best_of_n']
     lines += ['', f'### CAP on held-out steps ({c["steps"]})', '',
@@ -198,7 +208,7 @@ def compute(models_dir, heldout_dir, novel_dir, max_sequences: int = 0, samples:
     heldout = PushDataset.load(heldout_dir, max_sequences or None)
     novel = PushDataset.load(novel_dir, max_sequences or None)
     return {'definitions': __doc__, 'fde': fde_metrics(fde, heldout),
-            'ppe': errors_by_step(ppe, novel),
+            'ppe': {**errors_by_step(ppe, novel), 'spread': spread_calibration(ppe, novel)},
             'cap': cap_metrics(cap, fde, heldout, samples, max_cap_steps, seed)}
 
 
