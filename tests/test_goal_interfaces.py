@@ -132,10 +132,13 @@ def test_a_goal_republished_at_1hz_settles_with_the_true_turn(graph, watch):
         end = watch.ended(goal_id)
         assert end.outcome == PS.OUTCOME_SUCCEEDED, end.reason
         watch.statuses[:] = [s for s in watch.statuses if s.goal_id >= goal_id]
-        pushes = len(watch.commands)
         watch.until(lambda: False, 12.0)                        # ~12 more copies of the goal
         assert watch.ended(goal_id).outcome == PS.OUTCOME_SUCCEEDED
-        assert len(watch.commands) == pushes, 'a repeated goal moved the object again'
+        # Commands and statuses are separate topics, so a command issued before the end may be
+        # delivered after its status: count the ones the planner issued after it.
+        ended_ns = end.header.stamp.sec * 10**9 + end.header.stamp.nanosec
+        late = [c for _, c in watch.commands if c.header.stamp.sec * 10**9 + c.header.stamp.nanosec > ended_ns]
+        assert not late, 'a repeated goal moved the object again'
         assert {s.goal_id for s in watch.statuses} == {goal_id}, 'a repeat became a new goal'
     finally:
         pub.terminate()
