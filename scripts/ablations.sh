@@ -26,6 +26,8 @@ run stage1-turn-choice full --set stage1_choice=turn --set stage1_lateral_lines=
 run stage1-grazing-lines full --set stage1_min_incidence=0
 run stage1-2-lines full --set stage1_lateral_lines=2
 run stage1-6-lines full --set stage1_lateral_lines=6
+run stage1-handover-5cm full --set stage1_tolerance=0.05
+run stage1-handover-12cm full --set stage1_tolerance=0.12
 run stop-margin-1cm full --set stop_margin=0.01
 run stop-margin-3deg full --set stop_margin_deg=3
 run stop-margin-4deg full --set stop_margin_deg=4

@@ -14,6 +14,7 @@ planner:
     # subgoal_max_rotation_deg: 15.0  # deg: largest rotation of one sub-goal
     # deg_per_cm: 10.0                # stage-2 cost: this many degrees of yaw error weigh as 1 cm
     # stage1_tolerance: 0.02          # m: stage 1 hands over to stage 2 below this position error
+                                    # (0.12: fewer pushes in all, more in stage 2; docs/ARCHITECTURE.md)
     # stage1_max_steps: 30            # stage 1 hands over to stage 2 after this many pushes
     # stage2_max_steps: 26            # the episode fails after this many stage-2 pushes (the paper's limit)
     # position_tolerance: 0.05        # m: goal region (the paper's +-5 cm)

@@ -113,10 +113,11 @@ def test_training_entry_points_write_reloadable_weights(data_dir, ds, tmp_path):
     train_ppe.train(_cfg(train_ppe.PpeConfig, data_dir, out))
     batch = dataset_batch(ds, np.arange(4))
     before = load_ppe(out / 'ppe.pt')(*batch[:3])[0]
-    state = torch.load(out / 'ppe.pt', weights_only=True)          # as saved before the spread head
+    state = torch.load(out / 'ppe.pt', weights_only=True)
     torch.save({k: v for k, v in state.items() if not k.startswith('spread')}, out / 'ppe.pt')
-    with pytest.raises(WeightsError, match='missing spread'):
+    with pytest.raises(WeightsError, match='missing spread'):     # weights without the spread head
         load_ppe(out / 'ppe.pt')
+    torch.save(state, out / 'ppe.pt')
     spread = train_ppe_spread.train(train_ppe_spread.SpreadConfig(data_dir=str(data_dir), models_dir=str(out),
                                                                   epochs=30))
     ppe = load_ppe(out / 'ppe.pt')

@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from push_planner.nodes.bringup import stop_group
+from push_planner.nodes.stop_with_parent import guarded
 
 NODES = ('sim', 'perception', 'ppe', 'planner')
 OBJECTS = ('arrow', 'u_block', 'j_hook', 'half_disk')
@@ -167,8 +168,8 @@ class Soak:
 def run(args) -> int:
     env = {**os.environ, 'ROS_DOMAIN_ID': str(args.domain_id), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     with open(args.log, 'w') as log:
-        bringup = subprocess.Popen([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args',
-                                    'mode:=fast', 'object:=arrow'], env=env, stdout=log,
+        bringup = subprocess.Popen(guarded([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args',
+                                            'mode:=fast', 'object:=arrow']), env=env, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True)
     soak = Soak(args.domain_id)
     rng = np.random.default_rng(args.seed)

@@ -38,6 +38,7 @@ from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
 from push_planner.nodes.bringup import stop_group
+from push_planner.nodes.stop_with_parent import guarded
 from push_planner.planning.goal import Goal, goal_mask, truth_errors
 from push_planner.planning.two_stage import PlannerConfig
 
@@ -141,8 +142,8 @@ def run(args) -> int:
     sim_args = [f'mode:={args.mode}', f'object:={args.object}', f'initial_x:={args.start[0]}',
                 f'initial_y:={args.start[1]}', f'initial_yaw:={args.start[2]}', f'seed:={args.seed}']
     record = ['--record', args.record] if args.record else []
-    bringup = subprocess.Popen([sys.executable, '-m', 'push_planner.nodes.bringup', *record,
-                                '--sim-args', *sim_args],
+    bringup = subprocess.Popen(guarded([sys.executable, '-m', 'push_planner.nodes.bringup', *record,
+                                        '--sim-args', *sim_args]),
                                stdout=subprocess.DEVNULL if args.quiet else None, stderr=subprocess.STDOUT
                                if args.quiet else None, start_new_session=True)
     rclpy.init()

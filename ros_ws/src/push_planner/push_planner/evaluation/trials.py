@@ -31,6 +31,7 @@ from push_perception.transforms import quaternion_from_yaw, wrap_angle, yaw_from
 from push_planner.evaluation.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE, StepRecord,
                                              TrialRecord, pose_errors)
 from push_planner.nodes.bringup import stop_group
+from push_planner.nodes.stop_with_parent import guarded
 from push_planner.planning.goal import Goal
 from push_sim.objects import ObjectSpec, sample_pcom
 
@@ -205,7 +206,7 @@ class RosTrialRunner:
             for key, value in args[name].items():
                 cmd += ['-p', f'{key}:={value}']
             self._logs[name] = tempfile.TemporaryFile('w+')
-            self._procs[name] = subprocess.Popen(cmd, env=self._env, stdout=self._logs[name],
+            self._procs[name] = subprocess.Popen(guarded(cmd), env=self._env, stdout=self._logs[name],
                                                  stderr=subprocess.STDOUT, text=True,
                                                  start_new_session=True)
         n = self.node

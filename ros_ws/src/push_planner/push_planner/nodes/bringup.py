@@ -16,6 +16,7 @@ import sys
 import time
 
 from push_perception.cli import parse_strict
+from push_planner.nodes.stop_with_parent import guarded
 
 NODES = [('push_sim', 'sim'), ('push_perception', 'perception'), ('push_planner', 'ppe'),
          ('push_planner', 'planner')]
@@ -96,16 +97,16 @@ def main(argv=None) -> int:
     except (FileNotFoundError, ValueError) as error:
         print(f'bringup: {error}', file=sys.stderr)
         return 1
-    procs = [subprocess.Popen(cmd) for cmd in cmds]
+    procs = [subprocess.Popen(guarded(cmd)) for cmd in cmds]     # each stops when bringup dies
     print(f'bringup: started {", ".join(os.path.basename(c[0]) for c in cmds)} '
           f'(pids {", ".join(str(p.pid) for p in procs)}); Ctrl-C stops them', flush=True)
     code, grace = 0, 0.0
     try:
         while all(p.poll() is None for p in procs):
             time.sleep(0.2)
-        ended = next(p for p in procs if p.poll() is not None)
-        code = ended.returncode
-        print(f'bringup: {os.path.basename(ended.args[0])} exited with {code}; stopping the others',
+        ended = next(i for i, p in enumerate(procs) if p.poll() is not None)
+        code = procs[ended].returncode
+        print(f'bringup: {os.path.basename(cmds[ended][0])} exited with {code}; stopping the others',
               file=sys.stderr)
     except KeyboardInterrupt:
         grace = 3.0

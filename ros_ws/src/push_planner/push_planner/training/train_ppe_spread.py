@@ -6,8 +6,7 @@ data must be sequences the PPE was not trained on (make models generates them wi
 seed): on its own training sequences its errors are smaller than on new ones, and the spread
 would be too. `spread_prior` becomes the training split's RMS distance of the PCOM from the VCOM
 before any push, per axis. Rewrites models/ppe.pt and adds a `spread` entry (config,
-validation calibration, wall time) to the config and metrics of models/ppe.json. Weights from
-before the spread head (no `spread` keys) load with a fresh head.
+validation calibration, wall time) to the config and metrics of models/ppe.json.
 """
 from __future__ import annotations
 
@@ -20,7 +19,7 @@ import numpy as np
 import torch
 
 from push_planner.models.ppe import CM, PPE, spread_calibration, spread_nll, step_outputs
-from push_planner.models.weights import check_fits, load_state, read_info, save_model
+from push_planner.models.weights import load_model, read_info, save_model
 from push_planner.training.training import load_split, minibatches, parse_config, seed_everything
 
 
@@ -43,23 +42,11 @@ def prior_spread(ds) -> float:
     return float(np.sqrt((d ** 2).sum(1).mean() / 2))
 
 
-def load_estimator(path, info: dict) -> PPE:
-    """The PPE in `path`; weights saved before the spread head existed get a fresh one."""
-    model = PPE(**info['model_args'])
-    state = load_state(path)
-    own = model.state_dict()
-    if all(k.startswith('spread') for k in own if k not in state):
-        state = {**own, **state}
-    check_fits(model, state, path)
-    model.load_state_dict(state)
-    return model.eval()
-
-
 def train(cfg: SpreadConfig) -> dict:
     rng = seed_everything(cfg.seed)
     path = pathlib.Path(cfg.models_dir) / 'ppe.pt'
     info = read_info(path)
-    model = load_estimator(path, info)
+    model = load_model(PPE, path)
     train_ds, val_ds = load_split(cfg)
     start = time.perf_counter()
     out, err2, _ = step_outputs(model, train_ds)
