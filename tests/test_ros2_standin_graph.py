@@ -114,8 +114,9 @@ def test_action_send_goal_ctrl_c_cancels(procs, peer):
         seen += proc.stdout.readline()
     assert 'Goal accepted with ID' in seen
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(timeout=20) == 0
-    assert output_of(proc).endswith('Canceling goal...\nGoal canceled.\n')
+    code = proc.wait(timeout=20)
+    out = output_of(proc)
+    assert code == 0 and out.endswith('Canceling goal...\nGoal canceled.\n'), f'exit {code}:\n{seen}{out}'
 
 
 def test_pub_rate_beside_times(procs, ros_node):

@@ -310,7 +310,7 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     Exact for the polygon: the disc centre's path is intersected with the polygon grown by radius
     (edges offset outward, discs at vertices). A start that already overlaps gets travel 0 and the
     closest contour point. Only the (push, edge) pairs whose edge reaches into the strip of
-    half-width radius around the push line are evaluated (a matrix product screens them), and
+    half-width radius around the push line are evaluated (compiled: `contact_kernels`), and
     only starts near the polygon's bounding box are tested for overlap: the results are those of
     evaluating every pair.
     """
@@ -324,39 +324,14 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     elen = np.maximum(np.linalg.norm(E, axis=1), 1e-12)
     u = E / elen[:, None]
     ne = np.stack([u[:, 1], -u[:, 0]], axis=1)
-    n_push, n_edge = len(S), len(P)
+    n_push = len(S)
 
-    # Screen: signed offsets of the vertices from each push line; an edge can be met (as an offset
-    # edge or at its first vertex) only if its offsets reach into [-radius, radius].
-    closed = np.vstack([P, P[:1]])
-    h = np.column_stack([d, d[:, 1] * S[:, 0] - d[:, 0] * S[:, 1]]) @ np.stack(
-        [closed[:, 1], -closed[:, 0], np.ones(n_edge + 1)])
+    # Only edges with a vertex within the strip of half-width radius around the push line can be
+    # met, as an offset edge or at that vertex: the kernel tests those pairs alone. (Imported here:
+    # numba's import costs a process that never asks for a contact half a second.)
+    from push_perception.contact_kernels import first_hits
     bound = radius + _SCREEN_MARGIN
-    above, below = h > bound, h < -bound
-    outside = (above[:, :-1] & above[:, 1:]) | (below[:, :-1] & below[:, 1:])
-    r, j = np.divmod(np.flatnonzero(~outside), n_edge)
-    (sx, sy, dx, dy), (px, py, nx, ny, ux, uy) = np.vstack([S.T, d.T]), np.vstack([P.T, ne.T, u.T])
-    wx, wy = sx[r] - px[j], sy[r] - py[j]              # gathers from 1-D columns: faster
-    dx, dy, nx, ny, ux, uy = dx[r], dy[r], nx[j], ny[j], ux[j], uy[j]
-    # Edges offset outward by radius, entered from outside (d . ne < 0).
-    dn = dx * nx + dy * ny
-    wn = wx * nx + wy * ny
-    with np.errstate(divide='ignore', invalid='ignore'):
-        s_edge = (radius - wn) / dn
-        te = ((wx + s_edge * dx) * ux + (wy + s_edge * dy) * uy) / elen[j]
-    s_edge = np.where((dn < -1e-12) & (s_edge >= 0) & (te >= 0) & (te <= 1), s_edge, np.inf)
-    # Discs at the vertices.
-    b = wx * dx + wy * dy
-    disc = b * b - (wx * wx + wy * wy - radius * radius)
-    s_vert = -b - np.sqrt(np.maximum(disc, 0.0))
-    s_vert = np.where((disc >= 0) & (s_vert >= 0) & (length[r] > 0), s_vert, np.inf)
-
-    se, first_e = _first_minima(s_edge, r, n_push)
-    sv, first_v = _first_minima(s_vert, r, n_push)
-    ie, iv = np.zeros(n_push, dtype=np.intp), np.zeros(n_push, dtype=np.intp)
-    ie[r[first_e]], iv[r[first_v]] = j[first_e], j[first_v]
-    t_edge = np.zeros(n_push)
-    t_edge[r[first_e]] = np.clip(te[first_e], 0, 1)
+    se, ie, t_edge, sv, iv = first_hits(P, ne, u, elen, S, d, length, radius, bound)
     use_edge = se <= sv
     travel = np.where(use_edge, se, sv)
     se = np.where(np.isfinite(se), se, 0.0)
@@ -378,19 +353,6 @@ def first_contacts(contour, normals, starts, ends, radius: float = PUSHER_RADIUS
     normal[~touch] = np.nan
     travel[~touch] = np.inf
     return Contacts(touch, point, normal, travel, overlaps)
-
-
-def _first_minima(values: np.ndarray, rows: np.ndarray, n_rows: int) -> tuple[np.ndarray, np.ndarray]:
-    """(per row the smallest of its values, inf if it has none; the positions in `values` of each
-    row's first smallest one) for values grouped by row in column order (np.argmin's choice)."""
-    best = np.full(n_rows, np.inf)
-    np.minimum.at(best, rows, values)
-    at = np.flatnonzero(values == best[rows])
-    first = np.ones(len(at), dtype=bool)
-    first[1:] = rows[at[1:]] != rows[at[:-1]]
-    at = at[first]
-    best[rows[at]] = values[at]                  # the first one's value (its sign, if zero)
-    return best, at
 
 
 def _start_overlaps(P, E, elen, u, S, radius: float):
@@ -442,13 +404,8 @@ def clear_starts(contour, starts, directions, clearance: float, step: float = 0.
     x = out - centre
     lifted = np.column_stack([x, x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1], np.ones(len(x))])
     close = np.flatnonzero((lifted @ to_points).min(axis=1) < (clearance + _SCREEN_MARGIN) ** 2)
-    for _ in range(int(round(max_back / step)) + 1):
-        gap = np.sqrt(((out[close, None, :] - P[None]) ** 2).sum(-1).min(axis=1))
-        close = close[gap < clearance]
-        if not len(close):
-            return out
-        out[close] -= step * d[close]
-    out[close] = np.nan
+    from push_perception.contact_kernels import back_off
+    back_off(P, out, d, close, clearance, step, int(round(max_back / step)) + 1)
     return out
 
 
