@@ -6,7 +6,8 @@
     ros2 run push_planner bringup --record bags/run1   # and a recorder (ros2 run push_planner record)
 
 Each node is its own process; Ctrl-C stops them all, and if one exits the others are stopped and
-its exit code is returned.
+its exit code is returned. Each runs through `stop_with_parent`, so it also stops (SIGINT) when
+bringup itself is killed.
 """
 import argparse
 import os
