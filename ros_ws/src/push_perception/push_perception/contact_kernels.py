@@ -70,3 +70,13 @@ def back_off(P, out, d, rows, clearance, step, n_steps):
                 break
             x, y = x - step * d[r, 0], y - step * d[r, 1]
         out[r, 0], out[r, 1] = (x, y) if clear else (np.nan, np.nan)
+
+
+def warm() -> None:
+    """Compiles both kernels (or loads them from the cache) on a tiny case: nodes call it while
+    they start, so that their first push is not delayed by it (1-2 s when nothing is cached)."""
+    square = np.array([[0.0, 0.0], [0.01, 0.0], [0.01, 0.01], [0.0, 0.01]])
+    normals = np.array([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
+    ones, starts, d = np.ones(4), np.array([[-0.02, 0.005]]), np.array([[1.0, 0.0]])
+    first_hits(square, normals, normals, ones, starts, d, np.ones(1), 0.005, 0.005)
+    back_off(square, starts.copy(), d, np.zeros(1, np.intp), 0.005, 0.005, 2)

@@ -41,6 +41,7 @@ from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
 from push_perception.command_id import CommandIds
+from push_perception.contact_kernels import warm as warm_contact_kernels
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE
@@ -154,6 +155,7 @@ class Planner(Node):
                                    'table-plane height (m) of the camera model (as perception)', read_only=True))
         self._cap, self._fde = load_cap(cap_path), load_fde(fde_path)
         self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
+        warm_contact_kernels()           # compiled now, not during the first decision
         self._cond = threading.Condition()
         self._tracker = PoseTracker()
         self._tracked_key = None

@@ -28,6 +28,7 @@ from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rclpy.node import Node
 
 from push_planner.planning.frames import update_tracker
+from push_perception.contact_kernels import warm as warm_contact_kernels
 from push_perception.contract import TABLE_FRAME
 from push_perception.qos import RELIABLE
 from push_planner.nodes.observations import Observations
@@ -49,6 +50,7 @@ class PcomEstimator(Node):
                                 read_only=True))
         self._tracker = PpeTracker(load_ppe(model_path))
         self.get_logger().info(f'PPE loaded from {model_path}')
+        warm_contact_kernels()           # compiled now, not during the first push's update
         self._obs = Observations(self, plane_height, buffer_size, on_update=self._drain)
         self._frames = self._obs.frames
         self._episode_started = True  # False from a goal until its initial estimate is published
