@@ -6,12 +6,14 @@ import numpy as np
 import pytest
 from conftest import spin_until, true_pose
 from geometry_msgs.msg import PointStamped, PoseStamped
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from support.processes import Processes, output_of
 
 DOMAIN = 164
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LATE_JOINER = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 pytestmark = [pytest.mark.ros, pytest.mark.domain(DOMAIN), pytest.mark.timeout(280)]
 
 
@@ -38,7 +40,9 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     from push_msgs.msg import PlannerStatus
     statuses, pcoms = [], []
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
-    pcom_sub = ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, RELIABLE)
+    # Transient local: the initial estimate comes right after the goal, and on a loaded machine
+    # the PPE's writer may match this reader only later (this reader saw the writer first).
+    pcom_sub = ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, LATE_JOINER)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
     assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1 and pcom_sub.get_publisher_count() >= 1
                       and ros_node.count_publishers('/push/object_state') >= 1, 90), 'graph did not come up'
@@ -78,6 +82,11 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     # all finite and in `table`.
     assert spin_until(ros_node, lambda: len(pcoms) >= end.total_steps + 1, 10), (len(pcoms), end.total_steps)
     assert all(p.header.frame_id == 'table' and np.isfinite([p.point.x, p.point.y]).all() for p in pcoms)
+    # /push/pcom is latched: a subscriber that comes after the episode still gets its last estimate.
+    late = []
+    ros_node.create_subscription(PointStamped, '/push/pcom', late.append, LATE_JOINER)
+    assert spin_until(ros_node, lambda: late, 10), 'a late subscriber got no PCOM estimate'
+    assert [m.header.stamp for m in late] == [pcoms[-1].header.stamp]
 
 
 def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):

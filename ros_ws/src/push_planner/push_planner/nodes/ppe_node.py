@@ -14,7 +14,8 @@ pair /push/mask with /push/object_state by stamp. Every estimate is a PointStamp
 whose stamp is the stamp of the mask it belongs to, so the planner can match the two; beside it,
 with the same stamp, the PPE's own uncertainty: a PoseWithCovarianceStamped at the same point
 whose x and y variances are the PPE's sigma squared (its spread head; before the first push its
-prior), the other entries zero (RViz draws it as an ellipse).
+prior), the other entries zero (RViz draws it as an ellipse). Both topics are latched
+(TRANSIENT_LOCAL, depth 1): a transient-local subscriber that matches late gets the latest estimate.
 
 Model files: parameter model_path; by default `<models>/ppe.pt` where <models> is $PUSH_MODELS_DIR
 if set, else the repository's models/ folder found from this package's source.
@@ -30,7 +31,7 @@ from rclpy.node import Node
 from push_planner.planning.frames import update_tracker
 from push_perception.contact_kernels import warm as warm_contact_kernels
 from push_perception.contract import TABLE_FRAME
-from push_perception.qos import RELIABLE
+from push_perception.qos import LATCHED, RELIABLE
 from push_planner.nodes.observations import Observations
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.models.weights import default_model_path
@@ -59,8 +60,9 @@ class PcomEstimator(Node):
         self._start_after = None     # (mask stamp, arrival count) of the last such push's result
         self._goal_time = 0.0
         self._waiting = []           # (result, arrival count at result time, wall time)
-        self._pub = self.create_publisher(PointStamped, '/push/pcom', RELIABLE)
-        self._cov_pub = self.create_publisher(PoseWithCovarianceStamped, '/push/pcom_covariance', RELIABLE)
+        # Latched: a subscriber that joins late (or whose discovery lags) still gets the latest.
+        self._pub = self.create_publisher(PointStamped, '/push/pcom', LATCHED)
+        self._cov_pub = self.create_publisher(PoseWithCovarianceStamped, '/push/pcom_covariance', LATCHED)
         self._goal_id = 0            # the goal of the current episode
         self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
         self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
