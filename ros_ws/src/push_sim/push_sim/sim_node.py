@@ -5,7 +5,9 @@ in order by one worker thread (the only thread that steps the physics, under a l
 the services); `command_gate` refuses stale ones (before the last reset, older than
 `max_command_age`) on arrival and again just before execution. A reset has priority over the next
 queued command. Timers republish the last mask, the joint states and the true object pose from a
-cache that the world's observer refreshes while it moves.
+cache that the world's observer refreshes while it moves. /sim/ground_truth answers with the state
+now or, given a push id, with the state right after that push: an evaluator that asks once the
+push's result has come cannot be handed the state after a later push that ran meanwhile.
 """
 import math
 import queue
@@ -30,6 +32,9 @@ from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
 from push_sim.command_gate import check_command
 from push_sim.world import PushWorld
+
+TRUTH_KEPT = 64    # executed pushes whose after-state /sim/ground_truth still answers for
+
 
 def pose_msg(x: float, y: float, yaw: float) -> Pose:
     """A planar pose as geometry_msgs/Pose on the table (z = 0)."""
@@ -77,6 +82,7 @@ class SimNode(Node):
         self._max_age = p['max_command_age']
         self._last_reset_ns = 0
         self._cache_lock = threading.Lock()
+        self._truth_after: dict = {}           # push id -> _truth() right after it (under self._lock)
         self._world = PushWorld(p['mode'], push_speed=p['push_speed'] or None,
                                 real_time=p['real_time'], observer=self._observe)
         self._episode_name = ''
@@ -226,6 +232,9 @@ class SimNode(Node):
             if outcome.executed:
                 self._observe()
                 result.mask_stamp = self._publish_mask()
+                self._truth_after[msg.id] = self._truth()
+                while len(self._truth_after) > TRUTH_KEPT:
+                    self._truth_after.pop(next(iter(self._truth_after)))
         except Exception as e:      # a broken command must not take the driver down
             result.status, result.reason = PushResult.FAILED, f'{type(e).__name__}: {e}'
             return result
@@ -270,11 +279,21 @@ class SimNode(Node):
                                f'pcom offset ({offset[0]:.3f}, {offset[1]:.3f})')
         return response
 
+    def _truth(self) -> tuple:
+        """(pose (x, y, yaw), true PCOM, footprint centroid, episode name), under self._lock."""
+        return (self._world.object_pose(), self._world.true_pcom(), self._world.centroid(),
+                self._episode_name)
+
     def _on_ground_truth(self, request, response):
         with self._lock:
-            x, y, yaw = self._world.object_pose()
-            pcom, centroid = self._world.true_pcom(), self._world.centroid()
-        response.success, response.object_name = True, self._episode_name
+            truth = self._truth_after.get(request.after_push) if request.after_push else self._truth()
+        if truth is None:
+            response.success = False
+            response.message = (f'no executed push with id {request.after_push} among the last '
+                                f'{TRUTH_KEPT}')
+            return response
+        (x, y, yaw), pcom, centroid, name = truth
+        response.success, response.object_name = True, name
         response.pose = pose_msg(x, y, yaw)
         response.pcom, response.centroid = point_msg(pcom), point_msg(centroid)
         return response

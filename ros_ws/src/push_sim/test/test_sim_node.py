@@ -69,6 +69,16 @@ def test_reset_push_and_new_mask(sim):
                     gt.centroid.y - (before[1] + moved[1])) < 0.006
     assert probe.spin_until(lambda: probe.truth, 5.0)
     assert probe.truth[-1].header.frame_id == 'table'
+    # The state right after a push, asked for by its id, is still that state after a later push.
+    after = probe.object_xy(mask)
+    second = probe.send((after[0] - 0.12, after[1]), (after[0] + 0.01, after[1]))
+    assert probe.result_for(second, 60.0).status == PushResult.EXECUTED
+    now = _call(probe, GetGroundTruth, '/sim/ground_truth', GetGroundTruth.Request())
+    then = _call(probe, GetGroundTruth, '/sim/ground_truth', GetGroundTruth.Request(after_push=cmd))
+    assert then.success and (then.pose, then.centroid, then.pcom) == (gt.pose, gt.centroid, gt.pcom)
+    assert now.centroid.x - then.centroid.x > 0.01
+    unknown = _call(probe, GetGroundTruth, '/sim/ground_truth', GetGroundTruth.Request(after_push=1))
+    assert not unknown.success and 'no executed push with id 1' in unknown.message
 
 
 def test_malformed_commands_are_rejected_with_reasons(sim):

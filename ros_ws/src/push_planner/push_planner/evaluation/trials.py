@@ -265,8 +265,11 @@ class RosTrialRunner:
             raise RuntimeError(f'{client.srv_name} did not answer within {timeout:.0f} s')
         return future.result()
 
-    def _ground_truth(self) -> tuple:
-        r = self._call(self._truth, self._msgs['GetGroundTruth'].Request())
+    def _ground_truth(self, after_push: int = 0) -> tuple:
+        """The true (cx, cy, yaw) now, or right after the executed push with id `after_push`."""
+        r = self._call(self._truth, self._msgs['GetGroundTruth'].Request(after_push=after_push))
+        if not r.success:
+            raise RuntimeError(f'/sim/ground_truth: {r.message}')
         q = r.pose.orientation
         yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
         return float(r.centroid.x), float(r.centroid.y), yaw
@@ -321,8 +324,9 @@ class RosTrialRunner:
         Statuses (planner) and results (driver) come from different publishers, so either may
         arrive first: the k-th executed result is the push announced by the status whose
         total_steps is k - 1, and the episode is over once the final status and as many
-        results as it counts pushes have arrived. The truth read when a result arrives is the
-        pose after that push (the next one needs a mask -> state -> PCOM -> decision round trip).
+        results as it counts pushes have arrived. The truth of each push is the state the sim
+        recorded right after it (asked for by its id): the planner's next push may already have
+        run when this process gets to ask, most likely on a loaded machine.
         """
         self._events.clear()
         self._send_goal(goal)
@@ -344,7 +348,7 @@ class RosTrialRunner:
                 elif msg.stage != PS.STAGE_IDLE:          # IDLE: held until the graph is ready
                     stages[int(msg.total_steps)] = int(msg.stage)
             elif isinstance(msg, PR) and msg.status == PR.EXECUTED:
-                afters.append(self._ground_truth())
+                afters.append(self._ground_truth(msg.id))
         steps, before = [], initial
         for k, after in enumerate(afters):
             steps.append(StepRecord(stages.get(k, stages.get(k - 1, 1)), before, after))
