@@ -3,7 +3,8 @@
 # the oracle-model methods on the first ORACLE_TRIALS trials of the same seeded sequence (paired);
 # `full` and `paper` on the symmetric objects (scored modulo their symmetry); the check that the
 # node graph and the in-process fast path agree; then docs/RESULTS.md.
-# oracle-model simulates ORACLE_CANDIDATES pushes per stage-2 decision and is ~5x slower.
+# The oracle-model methods simulate 16 (paper) or 48 (full) pushes per stage-2 decision: the
+# slowest part, paper-oracle-model most of it.
 # The three parts run side by side so that the cores stay busy (the node-graph check mostly waits
 # on messages); the novel-object run queues every method's trials through one pool of WORKERS
 # processes, the slow oracle-model trials first so that the last ones to finish are short. The
@@ -11,7 +12,7 @@
 # DOMAIN_ID: the ROS domain of the node-graph check.
 set -euo pipefail
 TRIALS=${TRIALS:-100}
-ORACLE_TRIALS=${ORACLE_TRIALS:-25}
+ORACLE_TRIALS=${ORACLE_TRIALS:-100}
 WORKERS=${WORKERS:-$(nproc)}
 SEED=${SEED:-0}
 OUT=${OUT:-out/eval}

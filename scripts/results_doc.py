@@ -222,11 +222,15 @@ def full_vs_paper(trials: dict) -> list[str]:
         [('full', 'paper')], trials)
 
 
-def oracle_section(trials: dict) -> list[str]:
+def oracle_section(results: dict, trials: dict) -> list[str]:
+    counts = sorted({results[m]['trials_per_object'] for m in ('oracle-model', 'paper-oracle-model')
+                     if m in results})
+    runs = ' and '.join(map(str, counts)) or 'no'
     return paired_by_object(
         '## The simulator as the forward model (ceilings), paired',
-        'The oracle-model methods ran the first trials of the same seeded sequence; each is compared '
-        'with its planner on exactly those trials.',
+        f'The oracle-model methods ran the first {runs} trials per object of the same seeded '
+        'sequence (`make eval` runs all 100; `make eval ORACLE_TRIALS=25` a quicker first part); '
+        'each is compared with its planner on exactly those trials.',
         [('oracle-model', 'full'), ('paper-oracle-model', 'paper')], trials)
 
 
@@ -307,7 +311,7 @@ def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
              '`(removed-all)` rows the paper\'s reading with the trials that did not ask for that '
              'effort kept; n: trials in each effort statistic.', '', '## Statistics', '',
              statistics.__doc__.split('\n\n', 1)[1].strip(), '',
-             *claims_section(trials), *full_vs_paper(trials), *oracle_section(trials),
+             *claims_section(trials), *full_vs_paper(trials), *oracle_section(results, trials),
              *interval_section(results), *cause_section(results), *symmetric_section(eval_dir),
              '## Per method, beside the paper', '']
     for method, res in results.items():

@@ -169,6 +169,10 @@ def test_several_methods_in_one_pool_give_the_trials_of_separate_runs(setup):
     assert results['paper']['trials_per_object'] == 2 and results['paper-oracle-model']['trials_per_object'] == 1
     assert all(r['wall_time_s'] > 0 for r in results.values())
     assert set(json.loads((shared / 'summary.json').read_text())) == set(results)
+    assert results['paper-oracle-model']['oracle_candidates'] == 4
+    assert results['paper']['oracle_candidates'] is None
+    with pytest.raises(SystemExit):
+        _run(setup, '--method', 'paper-oracle-model', '--oracle-candidates', '0')
     with pytest.raises(SystemExit):
         _run(setup, '--method', 'paper,nonsense')
     with pytest.raises(SystemExit):

@@ -215,6 +215,34 @@ def test_search_breaks_ties_by_the_first_push_progress(camera):
     assert np.sum(left < left[result.index] + 1e-9) < 0.2 * len(left)   # it was a real choice
 
 
+def test_rescore_searches_again_over_the_best_first_pushes(camera):
+    """rescore = (model, k): the k first pushes the search ranks best get their changes from
+    `model` and are the only roots of a second search (the oracle-model baseline)."""
+    state, clearance, _, roots = _square_and_roots(camera, 0)
+    goal = state.vcom + (0.08, 0.0)
+    plain, _ = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
+                      view_box(camera), np.random.default_rng(5), clearance)
+    asked = []
+
+    def truth(starts, ends, contacts, normals, vcom, pcom, area):
+        """As the fake FDE, except that the push ranked best moves the object backwards."""
+        asked.append(ends.copy())
+        d = ends - contacts
+        out = np.zeros((len(ends), 3))
+        out[:, :2] = 0.02 * d / np.linalg.norm(d, axis=1, keepdims=True)
+        out[0, :2] *= -1
+        return out
+
+    result, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
+                               view_box(camera), np.random.default_rng(5), clearance, rescore=(truth, 10))
+    top = plain.ranking[:10]
+    assert len(asked) == 1
+    np.testing.assert_array_equal(asked[0], roots[1][top])
+    assert np.isnan(np.delete(predicted, top, axis=0)).all()
+    assert result.index in top[1:] and set(result.ranking) <= set(top)
+    assert result.evaluated > plain.evaluated
+
+
 class TurningFde(torch.nn.Module):
     """A fake FDE: every push moves the object 2 cm along itself and turns it by 10 rad per metre
     that its line passes beside the PCOM, so the farther line always looks better for a turn."""

@@ -61,7 +61,7 @@ def main(argv=None) -> None:
         total = 0.0
         for method in METHODS:
             t0 = time.perf_counter()
-            run_fast(method, trials, specs, folder, args.candidates, 0, 48, 1, progress=False)
+            run_fast(method, trials, specs, folder, args.candidates, 0, None, 1, progress=False)
             per_trial = (time.perf_counter() - t0) / len(trials)
             _emit(f'eval_trial_wall_{method}_{kind}_models', per_trial, 's')
             total += per_trial * len(specs) * EVAL_TRIALS
@@ -70,7 +70,7 @@ def main(argv=None) -> None:
         many = make_trials(specs, args.throughput_trials, 0)
         for backend in ('local', 'ray'):
             t0 = time.perf_counter()
-            run_fast('full', many, specs, folder, args.candidates, 0, 48, args.workers,
+            run_fast('full', many, specs, folder, args.candidates, 0, None, args.workers,
                      progress=False, backend=backend)
             _emit(f'eval_trials_per_second_full_{backend}_{args.workers}_workers_{kind}_models',
                   len(many) / (time.perf_counter() - t0), 'trials/s')

@@ -36,8 +36,8 @@ from push_perception.cli import parse_strict
 from push_perception.transforms import wrap_angle
 from push_planner.evaluation import failures, metrics
 from push_planner.evaluation.journal import TrialJournal, result_from_json, trial_key
-from push_planner.evaluation.methods import METHODS, Models, run_fast_trial
-from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES
+from push_planner.evaluation.methods import METHODS, Models, method_config, run_fast_trial
+from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES, candidates_per_decision
 from push_planner.evaluation.results_table import method_table, summary_table
 from push_planner.evaluation.trial_bag import RECORD_MODES, should_record, write_trial_bag
 from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
@@ -253,7 +253,7 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
             'library': library if library in LIBRARIES else display_path(library),
             'trials_per_object': max(t.index for t in trials) + 1,
             'candidates': args.candidates, 'planner_overrides': args.overrides,
-            'oracle_candidates': args.oracle_candidates if METHODS[method].oracle_model else None,
+            'oracle_candidates': simulated_per_decision(method, args),
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
             'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': metrics.POSITION_TOLERANCE,
                          'orientation_tolerance_deg': metrics.ORIENTATION_TOLERANCE_DEG,
@@ -334,10 +334,19 @@ def pose_agreement(fast, ros) -> dict:
             'max_yaw_diff_deg': max(yaw, default=0.0)}
 
 
+def simulated_per_decision(method: str, args) -> int | None:
+    """The pushes an oracle-model method simulates per stage-2 decision (None for the others)."""
+    if not METHODS[method].oracle_model:
+        return None
+    search = method_config(METHODS[method], overrides=args.overrides).stage2_search
+    return candidates_per_decision(search, args.oracle_candidates)
+
+
 def journal_settings(method: str, trials: list[TrialSpec], args) -> dict:
     """What a journaled trial's result depends on besides its own spec: a resumed run must match."""
     return {'method': method, 'seed': args.seed, 'candidates': args.candidates,
-            'planner_overrides': args.overrides, 'oracle_candidates': args.oracle_candidates, 'models_dir': display_path(args.models_dir),
+            'planner_overrides': args.overrides,
+            'oracle_candidates': simulated_per_decision(method, args), 'models_dir': display_path(args.models_dir),
             'trials': [list(trial_key(t)) for t in trials]}
 
 
@@ -369,8 +378,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--models-dir', default=None, help='cap.pt, fde.pt, ppe.pt (default: '
                                                       '$PUSH_MODELS_DIR or <repo>/models)')
     p.add_argument('--candidates', type=int, default=500, help='stage-2 candidates per decision')
-    p.add_argument('--oracle-candidates', type=int, default=DEFAULT_CANDIDATES,
-                   help='oracle-model: CAP candidates simulated per decision')
+    p.add_argument('--oracle-candidates', type=int, default=None,
+                   help="oracle-model: pushes simulated per stage-2 decision (the planner's own "
+                        'best-ranked candidates; default: ' +
+                        ', '.join(f'{n} for {k}' for k, n in DEFAULT_CANDIDATES.items()) + ')')
     p.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE', dest='set',
                    help="a planner config field over every method's preset, e.g. "
                         "--set lookahead_uniform_roots=0 (ablations; repeatable)")
@@ -390,8 +401,10 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--method: {', '.join(unknown) or 'a method named twice'} (choose from "
                 f"{', '.join(METHODS)}, or all)")
     args.oracle_trials = args.trials if args.oracle_trials is None else args.oracle_trials
-    if min(args.trials, args.oracle_trials, args.workers, args.candidates) < 1:
-        p.error('--trials, --oracle-trials, --workers and --candidates must be positive')
+    if min(args.trials, args.oracle_trials, args.workers, args.candidates,
+           1 if args.oracle_candidates is None else args.oracle_candidates) < 1:
+        p.error('--trials, --oracle-trials, --oracle-candidates, --workers and --candidates must be '
+                'positive')
     if parallel.unavailable(args.backend):
         p.error(parallel.unavailable(args.backend))
     if args.record and args.record[0] not in RECORD_MODES:

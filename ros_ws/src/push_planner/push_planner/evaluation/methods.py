@@ -23,7 +23,7 @@ from push_planner.models.cap import load_cap
 from push_planner.evaluation.episode import run_episode
 from push_planner.models.fde import load_fde
 from push_planner.evaluation.metrics import StepRecord, TrialRecord
-from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES, OracleModelPlanner
+from push_planner.evaluation.oracle_model import OracleModelPlanner
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.evaluation.trials import TrialResult, TrialSpec, centroid_pose, planner_goal
 from push_planner.planning.presets import preset_config
@@ -84,7 +84,7 @@ def method_config(method: Method, candidates: int = 500, planner_seed: int = 0,
 
 def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
                    candidates: int = 500, planner_seed: int = 0,
-                   oracle_candidates: int = DEFAULT_CANDIDATES, record: bool = False,
+                   oracle_candidates: int | None = None, record: bool = False,
                    overrides: dict | None = None) -> TrialResult:
     """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth.
     record: also return the episode as messages (trial_bag.episode_messages). overrides:

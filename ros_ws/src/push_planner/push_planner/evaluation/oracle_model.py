@@ -1,14 +1,17 @@
 """The `oracle-model` baselines: the simulator itself as the stage-2 forward model.
 
 `OracleModelPlanner` wraps a TwoStagePlanner through its public API. Stage 1 is unchanged. With
-the full planner's look-ahead, the first push of every searched sequence is simulated (the first
-`candidates` root candidates on a copy of the physics state; the others are dropped) and the
-deeper pushes use the FDE: the ceiling that a better one-step model would give the search.
-With the paper's sub-goal search, a stage-2 decision draws the same CAP candidates the planner drew (a generator seeded like the
-planner's, advanced in step with it), keeps the first `candidates` that survive re-projection,
+the full planner's look-ahead, the search runs as usual (the planner's own model for every push),
+then the `candidates` first pushes it ranks best are simulated on a copy of the physics state and
+searched again as the only roots, their first push with its true change and the deeper ones with
+the FDE: the ceiling that a better one-step model would give the search, among the first pushes
+the search itself would take.
+With the paper's sub-goal search, a stage-2 decision draws the same CAP candidates the planner drew
+(a generator seeded like the planner's, advanced in step with it), keeps the `candidates` that
+survive re-projection and that the FDE ranks best by the planner's own cost (`costs.change_cost`),
 tries each on a copy of the physics state (save_state, push, measure, restore_state) and executes
 the one whose true change (centroid displacement, yaw change) is closest to the required change
-in the planner's own cost (`costs.change_cost`). Its planning time includes the planner's own
+in that cost. Both ceilings thus re-score the planner's own shortlist. Its planning time includes the planner's own
 FDE decision, computed and discarded (a `scorer` hook in stage2.choose_push would avoid it).
 """
 from __future__ import annotations
@@ -24,11 +27,20 @@ from push_perception.geometry import table_crop
 from push_perception.transforms import wrap_angle
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_planner.planning.costs import change_cost
-from push_planner.planning.stage2 import cap_actions, project_candidates
+from push_planner.planning.stage2 import cap_actions, predict_changes, project_candidates
 from push_planner.planning.subgoal import make_subgoal
 from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
 
-DEFAULT_CANDIDATES = 48
+# Pushes simulated per stage-2 decision, per stage-2 search, chosen on the validation shapes
+# (seed 3, 20 trials each, paired): for the look-ahead 16 instead of 48 took +0.07 [+0.02, +0.12]
+# stage-2 pushes; for the paper's choice 16 was not distinguishable from 48 (+0.00 [-0.34, +0.29])
+# at less than half the time.
+DEFAULT_CANDIDATES = {'lookahead': 48, 'subgoal': 16}
+
+
+def candidates_per_decision(search: str, requested: int | None = None) -> int:
+    """The pushes an oracle simulates per decision: `requested`, else the search's default."""
+    return DEFAULT_CANDIDATES[search] if requested is None else int(requested)
 
 
 def simulated_changes(world, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
@@ -51,19 +63,18 @@ def simulated_changes(world, starts: np.ndarray, ends: np.ndarray) -> np.ndarray
 class OracleModelPlanner:
     """A TwoStagePlanner whose stage-2 pushes are chosen by simulating candidates in `world`."""
 
-    def __init__(self, planner: TwoStagePlanner, world, candidates: int = DEFAULT_CANDIDATES):
+    def __init__(self, planner: TwoStagePlanner, world, candidates: int | None = None):
+        candidates = candidates_per_decision(planner.config.stage2_search, candidates)
         if candidates < 1:
             raise ValueError(f'oracle candidates must be positive, got {candidates}')
-        self.planner, self.world, self.candidates = planner, world, int(candidates)
+        self.planner, self.world, self.candidates = planner, world, candidates
         self._generator = torch.Generator().manual_seed(planner.config.seed)
         if planner.config.stage2_search == 'lookahead':
-            planner.root_changes = self._simulated_roots
+            planner.rescore_roots = (self._simulated_roots, self.candidates)
 
     def _simulated_roots(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
-        """True changes of the first `candidates` root pushes (NaN rows for the rest)."""
-        out = np.full((len(starts), 3), np.nan)
-        out[:self.candidates] = simulated_changes(self.world, starts[:self.candidates], ends[:self.candidates])
-        return out
+        """True changes of the given root pushes."""
+        return simulated_changes(self.world, starts, ends)
 
     @property
     def config(self):
@@ -97,9 +108,12 @@ class OracleModelPlanner:
         goal_crop = table_crop(sub.mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION) > 0
         starts, dirs = cap_actions(self.planner.cap, crop, goal_crop, vcom, pcom, cfg.candidates,
                                    self._generator)
-        starts, ends, _, _ = project_candidates(state, starts, dirs, cfg.push_forward,
-                                                clearance=self.planner.clearance)
-        starts, ends = starts[:self.candidates], ends[:self.candidates]
+        starts, ends, contacts, normals = project_candidates(state, starts, dirs, cfg.push_forward,
+                                                            clearance=self.planner.clearance)
+        if len(ends):
+            modelled = predict_changes(self.planner.fde, ends, contacts, normals, vcom, pcom, state.area)
+            top = np.argsort(change_cost(modelled, sub.change, cfg.deg_per_cm), kind='stable')
+            starts, ends = starts[top[:self.candidates]], ends[top[:self.candidates]]
         changes = simulated_changes(self.world, starts, ends)
         ok = np.all(np.isfinite(changes), axis=1)
         if not ok.any():

@@ -86,18 +86,39 @@ def cost_to_go(error: np.ndarray, cfg: SearchConfig) -> np.ndarray:
 def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
            root_pushes: tuple, cfg: SearchConfig, view: tuple, rng: np.random.Generator,
            clearance: float, forward: float = PUSH_FORWARD,
-           root_model=None) -> tuple[SearchResult, np.ndarray]:
+           root_model=None, rescore=None) -> tuple[SearchResult, np.ndarray]:
     """Scores the root pushes (starts, ends, contacts, normals) by look-ahead; returns the result
     and the predicted change of every root push. root_model(starts, ends, contacts, normals, vcom,
-    pcom, area) predicts the root pushes' changes (default: the FDE), deeper ones always use the FDE."""
+    pcom, area) predicts the root pushes' changes (default: the FDE), deeper ones always use the FDE.
+    rescore = (model, k): the `k` best-ranked roots get their changes from `model` (same
+    signature) and are searched again, the only roots left (the oracle-model baseline)."""
     starts, ends, contacts, normals = root_pushes
     vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
-    goal_xy = np.asarray(goal_xy, float)
-    radius = float(np.linalg.norm(state.contour - vcom, axis=1).max())
     if root_model is None:
         predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
     else:
         predicted = root_model(starts, ends, contacts, normals, vcom, pcom, state.area)
+    goal_xy = np.asarray(goal_xy, float)
+    result = _score(fde, state, pcom, goal_xy, yaw_error, order, predicted, cfg, view, rng,
+                    clearance, forward)
+    if rescore is None or not len(result.ranking):
+        return result, predicted
+    model, k = rescore
+    top = result.ranking[:k]
+    predicted = np.full_like(predicted, np.nan)
+    predicted[top] = model(starts[top], ends[top], contacts[top], normals[top], vcom, pcom, state.area)
+    again = _score(fde, state, pcom, goal_xy, yaw_error, order, predicted, cfg, view, rng,
+                   clearance, forward)
+    return SearchResult(again.index, again.value, result.evaluated + again.evaluated,
+                        again.ranking), predicted
+
+
+def _score(fde, state: MaskState, pcom: np.ndarray, goal_xy: np.ndarray, yaw_error: float,
+           order: int, predicted: np.ndarray, cfg: SearchConfig, view: tuple, rng,
+           clearance: float, forward: float) -> SearchResult:
+    """One look-ahead over the roots whose first-push changes are `predicted` (NaN rows: dropped)."""
+    vcom = np.asarray(state.vcom, float)
+    radius = float(np.linalg.norm(state.contour - vcom, axis=1).max())
     start = _Nodes(np.zeros(1), vcom[None], pcom[None], np.array([[*(goal_xy - vcom), yaw_error]]),
                    np.zeros(1, int))                    # the state the root pushes are made in
     nodes = _children(start, np.zeros(len(predicted), int), predicted, goal_xy, order)
@@ -105,7 +126,7 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
     keep = _in_view(nodes.vcom, radius, view) & np.all(np.isfinite(predicted), axis=1)
     evaluated = len(predicted)
     if not keep.any():
-        return SearchResult(-1, math.inf, evaluated), predicted
+        return SearchResult(-1, math.inf, evaluated)
     h = cost_to_go(nodes.error, cfg)
     root_h = np.where(keep, h, 0.0)
     best = np.full(len(predicted), math.inf)
@@ -128,7 +149,7 @@ def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
     ranking = np.argsort(best + TIE_BREAK * root_h, kind='stable')
     ranking = ranking[np.isfinite(best[ranking])]
     index = int(ranking[0]) if len(ranking) else -1
-    return SearchResult(index, float(best[index]) if index >= 0 else math.inf, evaluated, ranking), predicted
+    return SearchResult(index, float(best[index]) if index >= 0 else math.inf, evaluated, ranking)
 
 
 def _expand(state: MaskState, frontier: _Nodes, branch: int, rng, forward: float, clearance: float):

@@ -154,6 +154,8 @@ class TwoStagePlanner:
         self._fit: PcomFit | None = None
         self._radius = 0.0
         self._state: MaskState | None = None
+        self.rescore_roots = None       # (model, k): the look-ahead's k best first pushes re-scored
+                                        # by `model` and searched again (the oracle-model baseline)
 
     def start(self, goal: Goal, mask: np.ndarray, state: MaskState | None = None) -> None:
         """Begin an episode toward `goal` from `mask`; ValueError if the mask shows no object."""
@@ -307,7 +309,7 @@ class TwoStagePlanner:
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
         result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
                                    roots, self._search_config(), self.view, self._rng, self.clearance,
-                                   cfg.push_forward, self.root_changes)
+                                   cfg.push_forward, self.root_changes, self.rescore_roots)
         if result.index < 0:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}no candidate keeps the object in view', t0)
         self.steps[STAGE_ORIENT] += 1
