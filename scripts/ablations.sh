@@ -31,6 +31,10 @@ run stage1-handover-12cm full --set stage1_tolerance=0.12
 run stop-margin-1cm full --set stop_margin=0.01
 run stop-margin-3deg full --set stop_margin_deg=3
 run stop-margin-4deg full --set stop_margin_deg=4
+run target-2cm full --set lookahead_target_position=0.02
+run target-3.2cm full --set lookahead_target_position=0.032
+run target-4deg full --set lookahead_target_orientation_deg=4
+run target-7deg full --set lookahead_target_orientation_deg=7
 # The FDE as the paper trains it (table frame, 50 epochs, Adam 1e-4; models/paper_fde) with the
 # shipped CAP and PPE.
 paper_fde_models="$OUT/paper-fde-models"
