@@ -32,9 +32,7 @@ from push_planner.planning.subgoal import make_subgoal
 from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
 
 # Pushes simulated per stage-2 decision, per stage-2 search, chosen on the validation shapes
-# (seed 3, 20 trials each, paired): for the look-ahead 16 instead of 48 took +0.07 [+0.02, +0.12]
-# stage-2 pushes; for the paper's choice 16 was not distinguishable from 48 (+0.00 [-0.34, +0.29])
-# at less than half the time.
+# (docs/ARCHITECTURE.md, the oracle-model paragraph, has the paired figures).
 DEFAULT_CANDIDATES = {'lookahead': 48, 'subgoal': 16}
 
 
