@@ -6,7 +6,8 @@
 # and CAP a subset of the sequences (each model's .json records what it used). The FDE trains in
 # the push frame for 120 epochs at Adam 3e-4 (the paper's 50 at 1e-4 had not converged);
 # FDE_FRAME=table trains it in the table frame; models/paper_fde holds one trained as the paper
-# does (docs/ARCHITECTURE.md). The PPE's spread head (its own uncertainty) learns afterwards on
+# does, models/shape_fde one that also reads 16 samples of the outline (tried, not adopted:
+# docs/ARCHITECTURE.md). The PPE's spread head (its own uncertainty) learns afterwards on
 # SPREAD_SEQUENCES sequences of their own seed, which the PPE has not seen.
 set -euo pipefail
 SEQUENCES=${SEQUENCES:-57000}
@@ -37,6 +38,8 @@ OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out
   --frame "$FDE_FRAME" --epochs 120 --lr 3e-4
 OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS/paper_fde" \
   --frame table   # the paper's FDE (50 epochs, Adam 1e-4), for make ablations' `paper-fde`
+OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS/shape_fde" \
+  --frame push --shape-samples 16 --epochs 120 --lr 3e-4   # make ablations' `shape-fde`
 OMP_NUM_THREADS=1 ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" \
   --encoder "$MODELS/encoder.pt" --max-sequences 30000
 wait "$ppe"

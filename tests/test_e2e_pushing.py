@@ -97,14 +97,21 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
     assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1
                       and ros_node.count_publishers('/push/pcom') >= 1, 90)
     sent = 0                                  # the planner numbers the goals it receives from 1
-    for msg in (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map')):
-        goals.publish(msg)
-        sent += 1
-    assert spin_until(ros_node, lambda: len({s.goal_id for s in statuses}) >= 3, 20)
-    reasons = [s.reason for s in statuses]
+    bad = (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map'))
+    kinds = ('NaN', 'outside the object workspace', "frame 'map'")
+
+    def all_kinds_rejected():
+        return all(any(k in s.reason for s in statuses) for k in kinds)
+    # The goals reach the planner (its reader has matched), but its status writer may match this
+    # reader only later on a loaded machine, and a status published before that is lost: send again.
+    for _ in range(5):
+        for msg in bad:
+            goals.publish(msg)
+            sent += 1
+        if spin_until(ros_node, all_kinds_rejected, 10):
+            break
+    assert all_kinds_rejected(), [(s.goal_id, s.reason) for s in statuses]
     assert all(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in statuses)
-    assert any('NaN' in r for r in reasons) and any('outside the object workspace' in r for r in reasons)
-    assert any("frame 'map'" in r for r in reasons)
     # Two good goals in a row: the second preempts the first (once the planner has a mask).
     first = None
     for _ in range(20):

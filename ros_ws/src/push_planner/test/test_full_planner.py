@@ -324,3 +324,37 @@ def test_an_outline_that_no_longer_matches_the_first_mask_ends_the_episode(camer
         if ends:
             assert d.outcome == OUTCOME_FAILED and 'no longer matches the first mask' in d.reason
             assert 'has tipped over' in d.reason          # the failure taxonomy's phrase
+
+
+class ShapeRecorder(torch.nn.Module):
+    """An FDE with shape inputs that records what it is given and predicts a small push along it."""
+    shape_samples = 8
+
+    def __init__(self):
+        super().__init__()
+        self.batches = []
+
+    def forward(self, feats):
+        self.batches.append(feats.numpy().copy())
+        d = feats[:, 0:2] - feats[:, 2:4]
+        return torch.cat([0.01 * d / d.norm(dim=1, keepdim=True).clamp_min(1e-9), torch.zeros(len(feats), 1)], 1)
+
+
+def test_the_planner_gives_a_shape_fde_the_outline_of_the_current_mask(camera):
+    from push_perception.shape_profile import profile_of, push_frame_samples
+    fde = ShapeRecorder()
+    mask = polygon_mask(camera, place(L_SHAPE, 0.0, 0.0, 0.3))
+    state = mask_state(mask, camera)
+    planner = TwoStagePlanner(None, fde, camera, preset_config('full', candidate_source='uniform', candidates=60,
+                                                               lookahead_uniform_roots=0))
+    planner.start(Goal(state.vcom[0] + 0.01, state.vcom[1], 1.5), mask, state)
+    d = planner.decide(mask, state, state.vcom)
+    assert not d.done and d.stage == 2
+    assert fde.batches and all(b.shape[1] == 11 + 8 for b in fde.batches)
+    root = fde.batches[0]          # the look-ahead's first pushes, on the mask as it is
+    expected = push_frame_samples(profile_of(mask, camera, state.vcom), root[:, 0:2] - root[:, 2:4], 8)
+    np.testing.assert_allclose(root[:, 11:], expected, atol=1e-6)
+    moved = polygon_mask(camera, place(L_SHAPE, 0.01, 0.0, 0.3))
+    fde.batches.clear()
+    planner.decide(moved, mask_state(moved, camera), state.vcom)     # the PCOM fit adds the last push
+    assert fde.batches and all(b.shape[1] == 19 for b in fde.batches)

@@ -60,6 +60,48 @@ def test_only_the_push_frame_fde_turns_its_prediction_with_the_push(frame, turns
     assert np.allclose(after, expected, atol=1e-5) == turns_with_the_push
 
 
+def test_an_fde_with_shape_inputs_reads_them_and_still_turns_with_the_push():
+    torch.manual_seed(0)
+    model = FDE(frame='push', shape_samples=4)
+    rng = np.random.default_rng(0)
+    feats = np.concatenate([rng.normal(0.0, 0.03, (50, 11)), rng.uniform(0.02, 0.06, (50, 4))], 1).astype(np.float32)
+    feats[:, 10] = 0.006
+    model.set_normalisation(feats, rng.normal(0.0, 0.02, (50, 3)))
+    assert model.in_mean.shape == (13,)
+    turned = feats.copy()
+    turned[:, :11] = _turned(feats[:, :11], 1.1)     # the shape samples are already push-relative
+    with torch.no_grad():
+        before, after = model(torch.as_tensor(feats)).numpy(), model(torch.as_tensor(turned)).numpy()
+        other = feats.copy()
+        other[:, 11:] += 0.01
+        assert not np.allclose(model(torch.as_tensor(other)).numpy(), before, atol=1e-4)
+    c, s = math.cos(1.1), math.sin(1.1)
+    np.testing.assert_allclose(after[:, :2], before[:, :2] @ np.array([[c, -s], [s, c]]).T, atol=1e-5)
+    np.testing.assert_allclose(after[:, 2], before[:, 2], atol=1e-5)
+    with pytest.raises(ValueError, match='shape_samples'):
+        FDE(shape_samples=-1)
+
+
+def test_predict_changes_gives_a_shape_fde_the_profile_turned_with_the_node():
+    from push_perception.shape_profile import BINS, push_frame_samples
+    from push_planner.planning.stage2 import predict_changes
+
+    class Recorder(torch.nn.Module):
+        shape_samples = 4
+
+        def forward(self, x):
+            self.seen = x.numpy().copy()
+            return torch.zeros(len(x), 3)
+
+    fde, profile = Recorder(), np.linspace(0.02, 0.05, BINS).astype(np.float32)
+    ends, contacts = np.array([[0.05, 0.0], [0.0, 0.05]]), np.array([[0.02, 0.0], [0.0, 0.02]])
+    predict_changes(fde, ends, contacts, -np.eye(2), [0.0, 0.0], [0.0, 0.0], 0.006, profile, np.array([0.0, 0.3]))
+    assert fde.seen.shape == (2, 15)
+    np.testing.assert_allclose(fde.seen[:, 11:], push_frame_samples(profile, ends - contacts, 4, [0.0, 0.3]))
+    with pytest.raises(ValueError, match='profile'):
+        predict_changes(fde, ends, contacts, -np.eye(2), [0.0, 0.0], [0.0, 0.0], 0.006)
+
+
 def test_the_push_frame_fde_predicts_the_mean_change_of_its_frame_turned_back():
     model = FDE(frame='push')
     feats = np.zeros((2, 11), np.float32)

@@ -93,12 +93,26 @@ def test_optimisation_reduces_every_loss(ds):
 def test_a_push_frame_fde_trains_and_loads_as_one(data_dir, ds, tmp_path):
     train_fde.main(['--data-dir', str(data_dir), '--out-dir', str(tmp_path), '--epochs', '1',
                     '--batch-size', '16', '--frame', 'push'])
-    assert json.loads((tmp_path / 'fde.json').read_text())['model_args'] == {'hidden': 64, 'frame': 'push'}
+    assert json.loads((tmp_path / 'fde.json').read_text())['model_args'] == {'hidden': 64, 'frame': 'push', 'shape_samples': 0}
     fde = load_fde(tmp_path / 'fde.pt')
     assert fde.frame == 'push' and fde.in_mean.shape == (9,)
     steps = ds.steps()[:10]
     x = torch.as_tensor(dataset_features(ds, steps))
     assert torch.isfinite(fde(x)).all()
+
+
+def test_a_shape_fde_trains_on_the_profiles_of_the_dataset_crops(data_dir, ds, tmp_path):
+    from push_perception.shape_profile import crop_profiles, push_frame_samples
+    train_fde.main(['--data-dir', str(data_dir), '--out-dir', str(tmp_path), '--epochs', '1',
+                    '--batch-size', '16', '--frame', 'push', '--shape-samples', '6'])
+    fde = load_fde(tmp_path / 'fde.pt')
+    assert fde.shape_samples == 6 and fde.in_mean.shape == (9 + 6,)
+    steps = ds.steps()[:10]
+    x = dataset_features(ds, steps, 6, chunk=3)          # in chunks, as for the whole dataset
+    profiles = crop_profiles(ds.crops('crop', steps[:, 0], steps[:, 1]))
+    np.testing.assert_allclose(x[:, 11:], push_frame_samples(profiles, x[:, 0:2] - x[:, 2:4], 6))
+    assert np.array_equal(x[:, :11], dataset_features(ds, steps))
+    assert torch.isfinite(fde(torch.as_tensor(x))).all()
 
 
 def _cfg(cls, data_dir, out_dir, **kw):

@@ -26,7 +26,7 @@ from push_perception.geometry import CameraModel, mask_state
 from push_perception.transforms import wrap_angle
 from push_planner.models.fde import load_fde
 from push_planner.planning.limits import start_clearance
-from push_planner.planning.stage2 import in_workspace, predict_changes, reproject, uniform_actions
+from push_planner.planning.stage2 import fde_profile, in_workspace, predict_changes, reproject, uniform_actions
 from push_planner.planning.two_stage import PlannerConfig
 from push_sim.objects import library_path, load_objects
 from push_sim.world import PushWorld
@@ -48,7 +48,8 @@ def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, wo
         starts, ends, contacts, normals, kept = reproject(state, starts, d, clearance=start_clearance(camera))
         idx = np.flatnonzero(kept & in_workspace(starts, ends))[:pushes]
         predicted = predict_changes(fde, ends[idx], contacts[idx], normals[idx], state.vcom,
-                                    world.true_pcom(), state.area)
+                                    world.true_pcom(), state.area,
+                                    fde_profile(fde, world.render_mask(), camera, state.vcom))
         saved, yaw = world.save_state(), world.object_pose()[2]
         try:
             for i, p in zip(idx, predicted):

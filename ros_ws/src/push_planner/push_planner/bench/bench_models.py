@@ -55,6 +55,8 @@ def _train_all(data: pathlib.Path, models: pathlib.Path, n: int) -> None:
 
 def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     from push_perception.geometry import fde_features, first_contacts, mask_state
+    from push_perception.shape_profile import crop_profiles, push_frame_samples
+    from push_planner.planning.stage2 import predict_changes
     from push_planner.training.model_metrics import crop_camera
     ds = PushDataset.load(data, 1)
     vcom, pcom = ds['vcom'][0, 0], ds['pcom'][0, 0]
@@ -68,18 +70,19 @@ def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     _emit('cap_sample_500_after_encoder',
           _median_ms(lambda: cap.sample_from_features(feats[:1], feats[1:], pcom_rel, 500)), 'ms')
     rel = cap.sample_from_features(feats[:1], feats[1:], pcom_rel, 500) + np.tile(vcom, 2)
-    x = torch.as_tensor(fde_features(rel[:, 2:], rel[:, :2], np.tile([1.0, 0.0], (500, 1)), vcom,
-                                     pcom, ds['area'][0, 0]))
+    profile = crop_profiles(crop)[0]
+    x = fde_features(rel[:, 2:], rel[:, :2], np.tile([1.0, 0.0], (500, 1)), vcom, pcom, ds['area'][0, 0])
+    if fde.shape_samples:
+        x = np.concatenate([x, push_frame_samples(profile, x[:, 0:2] - x[:, 2:4], fde.shape_samples)], 1)
+    x = torch.as_tensor(x)
     with torch.no_grad():
         _emit('fde_500_candidates', _median_ms(lambda: fde(x)), 'ms')
     state = mask_state(crop.astype(np.uint8) * 255, crop_camera(vcom))
 
     def score():
         hit = first_contacts(state.contour, state.normals, rel[:, :2], rel[:, 2:])
-        f = fde_features(rel[:, 2:], np.nan_to_num(hit.point), np.nan_to_num(hit.normal), vcom,
-                         pcom, state.area)
-        with torch.no_grad():
-            return change_cost(fde(torch.as_tensor(f)).numpy(), np.zeros(3))
+        return change_cost(predict_changes(fde, rel[:, 2:], np.nan_to_num(hit.point), np.nan_to_num(hit.normal),
+                                           vcom, pcom, state.area, profile), np.zeros(3))
     _emit('fde_500_candidates_with_first_contacts', _median_ms(score, 20), 'ms')
     tracker = PpeTracker(ppe)
     a = ds.arrays

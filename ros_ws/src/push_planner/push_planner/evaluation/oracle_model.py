@@ -27,7 +27,7 @@ from push_perception.geometry import table_crop
 from push_perception.transforms import wrap_angle
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_planner.planning.costs import change_cost
-from push_planner.planning.stage2 import cap_actions, predict_changes, project_candidates
+from push_planner.planning.stage2 import cap_actions, fde_profile, predict_changes, project_candidates
 from push_planner.planning.subgoal import make_subgoal
 from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
 
@@ -109,7 +109,8 @@ class OracleModelPlanner:
         starts, ends, contacts, normals = project_candidates(state, starts, dirs, cfg.push_forward,
                                                             clearance=self.planner.clearance)
         if len(ends):
-            modelled = predict_changes(self.planner.fde, ends, contacts, normals, vcom, pcom, state.area)
+            modelled = predict_changes(self.planner.fde, ends, contacts, normals, vcom, pcom, state.area,
+                                       fde_profile(self.planner.fde, mask, camera, vcom))
             top = np.argsort(change_cost(modelled, sub.change, cfg.deg_per_cm), kind='stable')
             starts, ends = starts[top[:self.candidates]], ends[top[:self.candidates]]
         changes = simulated_changes(self.world, starts, ends)

@@ -10,6 +10,9 @@ units. `frame` says where the network works:
   contact toward the end; the table position of the VCOM dropped), its (dx, dy) turned back to the
   table. A push and its outcome, turned together, are then the same example, and the prediction
   turns with the push exactly.
+`shape_samples` > 0 appends that many columns to the features: the object's outline profile read
+from the push direction (`push_perception.shape_profile.push_frame_samples`), in both frames
+already relative to the push.
 """
 from __future__ import annotations
 
@@ -35,12 +38,14 @@ def _out_of(u: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
 
 
 class FDE(nn.Module):
-    def __init__(self, hidden: int = 64, frame: str = 'table'):
+    def __init__(self, hidden: int = 64, frame: str = 'table', shape_samples: int = 0):
         super().__init__()
         if frame not in FRAMES:
             raise ValueError(f'frame must be one of {FRAMES}, got {frame!r}')
-        self.frame = frame
-        n_in = N_FEATURES if frame == 'table' else N_PUSH_FEATURES
+        if shape_samples < 0:
+            raise ValueError(f'shape_samples must be non-negative, got {shape_samples}')
+        self.frame, self.shape_samples = frame, int(shape_samples)
+        n_in = (N_FEATURES if frame == 'table' else N_PUSH_FEATURES) + self.shape_samples
         self.net = nn.Sequential(nn.Linear(n_in, hidden), nn.ReLU(),
                                  nn.Linear(hidden, hidden), nn.ReLU(), nn.Linear(hidden, 3))
         self.register_buffer('in_mean', torch.zeros(n_in))
@@ -54,11 +59,12 @@ class FDE(nn.Module):
         return d / d.norm(dim=1, keepdim=True).clamp_min(1e-9)
 
     def inputs(self, features: torch.Tensor) -> torch.Tensor:
-        """(B, 11) features -> the network's inputs (unnormalised): themselves, or in the push frame."""
+        """(B, 11 + shape_samples) features -> the network's inputs (unnormalised): themselves, or
+        in the push frame."""
         if self.frame == 'table':
             return features
         u = self._direction(features)
-        return torch.cat([_into(u, features[:, a:a + 2]) for a in (0, 2, 4, 8)] + [features[:, 10:11]], 1)
+        return torch.cat([_into(u, features[:, a:a + 2]) for a in (0, 2, 4, 8)] + [features[:, 10:]], 1)
 
     def targets(self, features: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor:
         """(B, 3) table-frame deltas -> the network's targets (unnormalised)."""
@@ -101,12 +107,20 @@ class FDE(nn.Module):
         return nn.functional.mse_loss(self.forward_normalised(features), target)
 
 
-def dataset_features(ds, steps: np.ndarray) -> np.ndarray:
-    """(K, 11) FDE features of dataset steps (K, 2) (sequence, step), with the true PCOM."""
+def dataset_features(ds, steps: np.ndarray, shape_samples: int = 0, chunk: int = 20000) -> np.ndarray:
+    """(K, 11 + shape_samples) FDE features of dataset steps (K, 2) (sequence, step), with the true
+    PCOM; the shape samples from each step's crop."""
     from push_perception.geometry import fde_features
+    from push_perception.shape_profile import crop_profiles, push_frame_samples
     s, t = steps[:, 0], steps[:, 1]
-    return fde_features(ds['action'][s, t, 2:], ds['contact'][s, t], ds['normal'][s, t],
-                        ds['vcom'][s, t], ds['pcom'][s, t], ds['area'][s, t]).astype(np.float32)
+    feats = fde_features(ds['action'][s, t, 2:], ds['contact'][s, t], ds['normal'][s, t],
+                         ds['vcom'][s, t], ds['pcom'][s, t], ds['area'][s, t]).astype(np.float32)
+    if not shape_samples:
+        return feats
+    samples = [push_frame_samples(crop_profiles(ds.crops('crop', s[i:i + chunk], t[i:i + chunk])),
+                                  feats[i:i + chunk, 0:2] - feats[i:i + chunk, 2:4], shape_samples)
+               for i in range(0, len(steps), chunk)]
+    return np.concatenate([feats] + [np.concatenate(samples)], axis=1)
 
 
 def delta_errors(predicted: np.ndarray, true: np.ndarray) -> dict:

@@ -16,6 +16,7 @@ import torch
 
 from push_perception.contract import PUSH_WORKSPACE
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
+from push_perception.shape_profile import profile_of, push_frame_samples
 from push_perception.geometry import (PUSH_FORWARD, CameraModel, MaskState, clear_starts,
                                       fde_features, first_contacts, table_crop)
 from push_planner.planning.costs import change_cost
@@ -106,10 +107,22 @@ def in_workspace(starts: np.ndarray, ends: np.ndarray, workspace: float = PUSH_W
 
 
 @torch.inference_mode()
-def predict_changes(fde, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
-    """(N,3) FDE predictions (dx, dy, dyaw) of the pushes."""
+def predict_changes(fde, ends, contacts, normals, vcom, pcom, area, profile=None, turn=0.0) -> np.ndarray:
+    """(N,3) FDE predictions (dx, dy, dyaw) of the pushes. An FDE with shape inputs reads them from
+    `profile` (`shape_profile.profile_of` the mask) on the object turned by `turn` (rad; scalar or
+    (N,)) since the profile was taken."""
     feats = fde_features(ends, contacts, normals, vcom, pcom, area)
+    k = getattr(fde, 'shape_samples', 0)
+    if k:
+        if profile is None:
+            raise ValueError('this FDE reads the outline profile: pass profile=')
+        feats = np.concatenate([feats, push_frame_samples(profile, feats[:, 0:2] - feats[:, 2:4], k, turn)], 1)
     return fde(torch.from_numpy(feats)).double().numpy()
+
+
+def fde_profile(fde, mask, camera: CameraModel, vcom):
+    """The outline profile an FDE with shape inputs needs for `mask` (None for one without)."""
+    return profile_of(mask, camera, vcom) if getattr(fde, 'shape_samples', 0) else None
 
 
 def candidate_pushes(cap, camera: CameraModel, mask, state: MaskState, subgoal_mask, pcom, n: int,
@@ -140,7 +153,8 @@ def choose_push(cap, fde, camera: CameraModel, mask: np.ndarray, state: MaskStat
     if len(starts) == 0:
         return Stage2Choice(None, None, None, float('inf'), n, 0,
                             f'none of {n} {source} candidates touches the object inside the workspace')
-    predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
+    predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area,
+                                fde_profile(fde, mask, camera, vcom))
     cost = change_cost(predicted, required, deg_per_cm)
     order = np.argsort(cost, kind='stable')
     best, others = int(order[0]), order[1:6]

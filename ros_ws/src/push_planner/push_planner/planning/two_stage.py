@@ -27,7 +27,7 @@ from push_planner.planning.orientation import SHAPE_LOST_OVERLAP, YawTracker, sy
 from push_planner.planning.pcom_fit import PcomFit
 from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
-                                          predict_changes)
+                                          fde_profile, predict_changes)
 from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
@@ -150,10 +150,11 @@ class TwoStagePlanner:
         self._expected_turn = 0.0       # the FDE's predicted turn of the last push (yaw tracking)
         self._memory: PushMemory | None = None
         self._last_push: tuple | None = None   # (contact, direction, vcom, yaw, predicted, end, normal,
-                                               # area) for the memory and the PCOM fit
+                                               # area, profile) for the memory and the PCOM fit
         self._fit: PcomFit | None = None
         self._radius = 0.0
         self._state: MaskState | None = None
+        self._profile = None            # the current mask's outline profile (FDEs with shape inputs)
         self.rescore_roots = None       # (model, k): the look-ahead's k best first pushes re-scored
                                         # by `model` and searched again (the oracle-model baseline)
 
@@ -203,6 +204,7 @@ class TwoStagePlanner:
             return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
         cfg = self.config
         self._state, self._pcom, self._pcom_std = state, np.asarray(pcom, float), math.nan
+        self._profile = fde_profile(self.fde, mask, self.camera, state.vcom)
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
             self._expected_turn = 0.0
@@ -268,7 +270,7 @@ class TwoStagePlanner:
         if not eligible.any():
             return None, None, None, None
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
-                                                    state.area), c.point, ends - starts, state.vcom)
+                                                    state.area, self._profile), c.point, ends - starts, state.vcom)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
         if self.config.stage1_choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
@@ -309,7 +311,7 @@ class TwoStagePlanner:
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
         result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
                                    roots, self._search_config(), self.view, self._rng, self.clearance,
-                                   cfg.push_forward, self.root_changes, self.rescore_roots)
+                                   cfg.push_forward, self.root_changes, self.rescore_roots, self._profile)
         if result.index < 0:
             return self._end(err, OUTCOME_FAILED, f'stage 2: {note}no candidate keeps the object in view', t0)
         self.steps[STAGE_ORIENT] += 1
@@ -331,7 +333,7 @@ class TwoStagePlanner:
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
         """The forward model of the look-ahead's first push: the FDE, corrected by the push memory
         (oracle-model: the simulator)."""
-        return self._corrected(predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area),
+        return self._corrected(predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area, self._profile),
                                contacts, np.asarray(ends) - np.asarray(starts), vcom)
 
     def _corrected(self, predicted, contacts, directions, vcom) -> np.ndarray:
@@ -342,12 +344,12 @@ class TwoStagePlanner:
     def _remember(self, state: MaskState) -> None:
         """The last push's residual into the memory, now that the mask shows what it did."""
         if self._last_push is not None and state.valid:
-            contact, direction, vcom, yaw, predicted, end, normal, area = self._last_push
+            contact, direction, vcom, yaw, predicted, end, normal, area, profile = self._last_push
             observed = (*(np.asarray(state.vcom, float) - vcom), self._yaw.yaw - yaw)
             if self._memory is not None:
                 self._memory.add(contact, direction, vcom, yaw, predicted, observed)
             if self._fit is not None:
-                self._fit.add(end, contact, normal, vcom, yaw, area, observed)
+                self._fit.add(end, contact, normal, vcom, yaw, area, observed, profile)
         self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
@@ -363,12 +365,13 @@ class TwoStagePlanner:
                 contact, normal = (c.point[0], c.normal[0]) if c.touch[0] else (None, None)
                 if predicted is None:
                     predicted = (self._corrected(predict_changes(self.fde, end[None], c.point, c.normal, s.vcom,
-                                                                 self._pcom, s.area), c.point,
+                                                                 self._pcom, s.area, self._profile), c.point,
                                                  (end - start)[None], s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
             if (self._memory is not None or self._fit is not None) and contact is not None:
                 self._last_push = (np.asarray(contact, float), end - start, np.asarray(s.vcom, float),
-                                   self._yaw.yaw, np.asarray(predicted, float), end, normal, s.area)
+                                   self._yaw.yaw, np.asarray(predicted, float), end, normal, s.area,
+                                   self._profile)
         return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
                         err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives,
                         self._pcom, self._pcom_std)

@@ -40,6 +40,7 @@ import torch
 from push_perception.contract import PUSHER_RADIUS
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_planner.models.cap import CAP, dataset_targets, encode_steps, load_cap, uniform_nll
+from push_perception.shape_profile import crop_profiles
 from push_planner.models.fde import FDE, dataset_features, delta_errors, load_fde
 from push_planner.models.ppe import errors_by_step, load_ppe, spread_calibration
 from push_planner.planning.costs import change_cost
@@ -70,7 +71,7 @@ def fde_metrics(fde: FDE, ds: PushDataset) -> dict:
     steps = ds.steps()
     s, t = steps[:, 0], steps[:, 1]
     true = ds['delta'][s, t]
-    features = torch.as_tensor(dataset_features(ds, steps))
+    features = torch.as_tensor(dataset_features(ds, steps, fde.shape_samples))
     with torch.no_grad():
         pred = fde(features).numpy()
         mean = fde.mean_prediction(features).numpy()
@@ -78,17 +79,17 @@ def fde_metrics(fde: FDE, ds: PushDataset) -> dict:
             'rigid': delta_errors(rigid_deltas(ds['action'][s, t], ds['contact'][s, t]), true)}
 
 
-def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta) -> tuple:
+def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta, profile) -> tuple:
     """(index of the chosen candidate or -1, its FDE-predicted error in mm) among rel (N, 4)."""
-    from push_perception.geometry import fde_features, first_contacts
+    from push_perception.geometry import first_contacts
+    from push_planner.planning.stage2 import predict_changes
     absolute = rel + np.tile(vcom, 2)
     hit = first_contacts(contour, normals, absolute[:, :2], absolute[:, 2:])
     ok = np.flatnonzero(hit.touch & ~hit.start_overlaps)
     if len(ok) == 0:
         return -1, np.inf
-    feats = fde_features(absolute[ok, 2:], hit.point[ok], hit.normal[ok], vcom, pcom, area)
-    with torch.no_grad():
-        err = change_cost(fde(torch.as_tensor(feats)).numpy(), delta)
+    err = change_cost(predict_changes(fde, absolute[ok, 2:], hit.point[ok], hit.normal[ok], vcom, pcom, area,
+                                      profile), delta)
     best = int(np.argmin(err))
     return int(ok[best]), 1000.0 * float(np.sqrt(err[best]))
 
@@ -121,7 +122,7 @@ def best_of_n(cap: CAP, fde: FDE, ds: PushDataset, steps, features, pcom_rel, bo
         true_rel = ds['action'][s, t] - np.tile(vcom, 2)
         for name, rel in candidates.items():
             k, err = _choose(fde, rel, vcom, ds['pcom'][s, t], ds['area'][s, t], state.contour,
-                             state.normals, ds['delta'][s, t])
+                             state.normals, ds['delta'][s, t], crop_profiles(ds.crops('crop', s, t))[0])
             if k < 0:
                 results[name].append((np.inf, np.inf))
                 continue

@@ -16,6 +16,7 @@ class FdeConfig(TrainConfig):
     epochs: int = 50
     hidden: int = 64
     frame: str = 'table'    # 'table' | 'push': where the network works (models/fde.py)
+    shape_samples: int = 0  # outline profile samples from the push direction added to the inputs
 
     def __post_init__(self):
         super().__post_init__()
@@ -23,9 +24,9 @@ class FdeConfig(TrainConfig):
             raise ValueError(f'--frame must be one of {FRAMES}, got {self.frame!r}')
 
 
-def _tensors(ds):
+def _tensors(ds, shape_samples: int):
     steps = ds.steps()
-    x = dataset_features(ds, steps)
+    x = dataset_features(ds, steps, shape_samples)
     y = ds['delta'][steps[:, 0], steps[:, 1]]
     return torch.as_tensor(x), torch.as_tensor(y)
 
@@ -34,8 +35,8 @@ def train(cfg: FdeConfig) -> dict:
     """Fits the FDE (normalisation from the training split) and writes models/fde.{pt,json}."""
     seed_everything(cfg.seed)
     train_ds, val_ds = load_split(cfg)
-    (xt, yt), (xv, yv) = _tensors(train_ds), _tensors(val_ds)
-    model = FDE(cfg.hidden, cfg.frame)
+    (xt, yt), (xv, yv) = _tensors(train_ds, cfg.shape_samples), _tensors(val_ds, cfg.shape_samples)
+    model = FDE(cfg.hidden, cfg.frame, cfg.shape_samples)
     model.set_normalisation(xt.numpy(), yt.numpy())
     model.to(cfg.device)
     xt, yt, xv, yv = (a.to(cfg.device) for a in (xt, yt, xv, yv))
@@ -44,7 +45,7 @@ def train(cfg: FdeConfig) -> dict:
         with torch.no_grad():
             return {'val_errors': delta_errors(model(xv).cpu().numpy(), yv.cpu().numpy())}
 
-    return fit(model, 'fde', cfg, {'hidden': cfg.hidden, 'frame': cfg.frame},
+    return fit(model, 'fde', cfg, {'hidden': cfg.hidden, 'frame': cfg.frame, 'shape_samples': cfg.shape_samples},
                lambda idx: model.loss(xt[idx], yt[idx]), lambda idx: model.loss(xv[idx], yv[idx]),
                len(xt), len(xv), final_metrics=final)
 
