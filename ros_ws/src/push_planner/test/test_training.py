@@ -33,6 +33,10 @@ def test_dataset_loads_shards_in_schema(data_dir, ds):
     assert len(PushDataset.load(data_dir, max_sequences=25)) == 25  # stops inside shard 1
     with np.load(data_dir / 'shard_00001.npz') as shard:
         np.testing.assert_array_equal(ds.crops('crop', 20 + np.arange(3)), shard['crop'][:3])
+    both = PushDataset.load(f'{data_dir},{data_dir}')              # folders one after the other
+    assert len(both) == 96 and np.array_equal(both['delta'][48:], ds['delta'])
+    with pytest.raises(FileNotFoundError, match='no shard'):
+        PushDataset.load(f'{data_dir},{data_dir}/missing')
         np.testing.assert_array_equal(ds['delta'][20:40], shard['delta'])
     steps = ds.steps()
     assert len(steps) == ds.lengths.sum() and (steps[:, 1] < ds.lengths[steps[:, 0]]).all()

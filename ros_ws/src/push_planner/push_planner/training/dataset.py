@@ -38,10 +38,14 @@ class PushDataset:
 
     @classmethod
     def load(cls, data_dir, max_sequences: int | None = None) -> 'PushDataset':
-        """Reads shard_*.npz in name order, stopping once max_sequences are read."""
-        shards = sorted(pathlib.Path(data_dir).glob('shard_*.npz'))
-        if not shards:
-            raise FileNotFoundError(f'no shard_*.npz in {data_dir}')
+        """Reads shard_*.npz in name order, stopping once max_sequences are read; data_dir may name
+        several folders separated by commas, read one after the other."""
+        shards = []
+        for folder in str(data_dir).split(','):
+            found = sorted(pathlib.Path(folder).glob('shard_*.npz'))
+            if not found:
+                raise FileNotFoundError(f'no shard_*.npz in {folder}')
+            shards += found
         parts: dict[str, list] = {k: [] for k in FLOAT_KEYS + CROP_KEYS + ('len', 'object')}
         count = 0
         for path in shards:
