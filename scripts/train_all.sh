@@ -2,8 +2,9 @@
 # make models: data generation and training of every model, then the model card's metrics.
 # SEQUENCES (default 57000, the paper's dataset size) and WORKERS set the data size and the
 # parallelism; shards already on disk are kept (an interrupted run resumes). The training budgets
-# below fit a 2-core CPU in well under an hour: the encoder sees a sample of the masks, the PPE
-# and CAP a subset of the sequences (each model's .json records what it used). The FDE trains in
+# below fit a 2-core CPU in under an hour (the three FDEs, one after the other, take most of it):
+# the encoder sees a sample of the masks, the PPE and CAP a subset of the sequences (each model's
+# .json records what it used). The FDE trains in
 # the push frame for 120 epochs at Adam 3e-4 (the paper's 50 at 1e-4 had not converged);
 # FDE_FRAME=table trains it in the table frame; models/paper_fde holds one trained as the paper
 # does, models/shape_fde one that also reads 16 samples of the outline (tried, not adopted:
