@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
+from push_perception.geometry import table_crop
 
 BINS = 64                    # rays per profile
 _STEP = CROP_RESOLUTION / 2  # m between the samples along a ray
@@ -68,5 +69,4 @@ def push_frame_samples(profiles, directions, k: int, turn=0.0) -> np.ndarray:
 
 def profile_of(mask, camera, vcom) -> np.ndarray:
     """(BINS,) the profile of a camera mask around its VCOM (through the model crop)."""
-    from push_perception.geometry import table_crop
     return crop_profiles(table_crop(mask, camera, vcom, CROP_SIZE, CROP_RESOLUTION))[0]

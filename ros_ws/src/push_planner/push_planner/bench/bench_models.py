@@ -55,7 +55,8 @@ def _train_all(data: pathlib.Path, models: pathlib.Path, n: int) -> None:
 
 def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     from push_perception.geometry import fde_features, first_contacts, mask_state
-    from push_perception.shape_profile import crop_profiles, push_frame_samples
+    from push_perception.shape_profile import crop_profiles
+    from push_planner.models.fde import with_shape_samples
     from push_planner.planning.stage2 import predict_changes
     from push_planner.training.model_metrics import crop_camera
     ds = PushDataset.load(data, 1)
@@ -73,7 +74,7 @@ def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     profile = crop_profiles(crop)[0]
     x = fde_features(rel[:, 2:], rel[:, :2], np.tile([1.0, 0.0], (500, 1)), vcom, pcom, ds['area'][0, 0])
     if fde.shape_samples:
-        x = np.concatenate([x, push_frame_samples(profile, x[:, 0:2] - x[:, 2:4], fde.shape_samples)], 1)
+        x = with_shape_samples(x, profile, fde.shape_samples)
     x = torch.as_tensor(x)
     with torch.no_grad():
         _emit('fde_500_candidates', _median_ms(lambda: fde(x)), 'ms')

@@ -107,20 +107,27 @@ class FDE(nn.Module):
         return nn.functional.mse_loss(self.forward_normalised(features), target)
 
 
+def with_shape_samples(features: np.ndarray, profiles, k: int, turn=0.0) -> np.ndarray:
+    """(N, 11) features with k outline-profile samples appended, read from each push's direction
+    (end - contact) on profiles (N, BINS) or one (BINS,), the object turned by `turn` since."""
+    from push_perception.shape_profile import push_frame_samples
+    return np.concatenate([features, push_frame_samples(profiles, features[:, 0:2] - features[:, 2:4], k, turn)], 1)
+
+
 def dataset_features(ds, steps: np.ndarray, shape_samples: int = 0, chunk: int = 20000) -> np.ndarray:
     """(K, 11 + shape_samples) FDE features of dataset steps (K, 2) (sequence, step), with the true
     PCOM; the shape samples from each step's crop."""
     from push_perception.geometry import fde_features
-    from push_perception.shape_profile import crop_profiles, push_frame_samples
+    from push_perception.shape_profile import crop_profiles
     s, t = steps[:, 0], steps[:, 1]
     feats = fde_features(ds['action'][s, t, 2:], ds['contact'][s, t], ds['normal'][s, t],
                          ds['vcom'][s, t], ds['pcom'][s, t], ds['area'][s, t]).astype(np.float32)
     if not shape_samples:
         return feats
-    samples = [push_frame_samples(crop_profiles(ds.crops('crop', s[i:i + chunk], t[i:i + chunk])),
-                                  feats[i:i + chunk, 0:2] - feats[i:i + chunk, 2:4], shape_samples)
-               for i in range(0, len(steps), chunk)]
-    return np.concatenate([feats] + [np.concatenate(samples)], axis=1)
+    return np.concatenate([with_shape_samples(feats[i:i + chunk],
+                                              crop_profiles(ds.crops('crop', s[i:i + chunk], t[i:i + chunk])),
+                                              shape_samples)
+                           for i in range(0, len(steps), chunk)])
 
 
 def delta_errors(predicted: np.ndarray, true: np.ndarray) -> dict:

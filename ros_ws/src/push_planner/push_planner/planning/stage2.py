@@ -16,9 +16,10 @@ import torch
 
 from push_perception.contract import PUSH_WORKSPACE
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
-from push_perception.shape_profile import profile_of, push_frame_samples
+from push_perception.shape_profile import profile_of
 from push_perception.geometry import (PUSH_FORWARD, CameraModel, MaskState, clear_starts,
                                       fde_features, first_contacts, table_crop)
+from push_planner.models.fde import with_shape_samples
 from push_planner.planning.costs import change_cost
 
 SOURCES = ('cap', 'uniform')
@@ -116,7 +117,7 @@ def predict_changes(fde, ends, contacts, normals, vcom, pcom, area, profile=None
     if k:
         if profile is None:
             raise ValueError('this FDE reads the outline profile: pass profile=')
-        feats = np.concatenate([feats, push_frame_samples(profile, feats[:, 0:2] - feats[:, 2:4], k, turn)], 1)
+        feats = with_shape_samples(feats, profile, k, turn)
     return fde(torch.from_numpy(feats)).double().numpy()
 
 
