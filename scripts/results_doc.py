@@ -39,6 +39,10 @@ DIFFERENCES = """\
   again. The paper only says "randomly initialized".
 - Stage 1 hands over to stage 2 at 2 cm (inside the paper's 5 cm region) or after 30 pushes; the
   goal region is checked before every push in both stages, so a trial can end in stage 1.
+  `full`'s stage 1 also turns the object (lines beside the PCOM, toward the goal and 30 and 60 deg
+  to either side, chosen by the look-ahead's cost-to-go), so many of its trials end in stage 1;
+  the paper's stage 1 only translates. The efforts count stage-2 pushes only (the paper's
+  definition), so compare the pushes of both stages ("all pushes") too.
 - Success is judged on the simulator's ground truth (footprint centroid and yaw), not on the
   planner's mask-based estimate; the planner still decides when to stop from its own estimate.
 - The effort definitions are ours (the paper gives none); see above.
@@ -46,7 +50,7 @@ DIFFERENCES = """\
   meet the contact normal at more than ~60 deg (cos < 0.5) are dropped: data generation keeps only
   pushes that move the object, so the FDE never saw grazing pushes that do not. The threshold was
   chosen on the non-symmetric training objects (seed 100), not on these novel objects.
-- The planner declares success 1 cm and 2 deg (`full`: 3 deg) inside the goal region, a margin
+- The planner declares success 5 mm and 2 deg inside the goal region (`stop_margin`, `stop_margin_deg`), a margin
   for its mask-based estimate; success is still judged on the ground truth at +-5 cm and +-10 deg.
 - None of the four novel objects is rotationally symmetric. The symmetric objects (a long box, a
   square, a disc) are reported in their own table, their yaw judged modulo the symmetry that their
@@ -174,7 +178,7 @@ def claims_section(trials: dict) -> list[str]:
              'other side; otherwise it cannot tell them apart. The claim is **confirmed** '
              '(**refuted**) when some measure confirms (refutes) it and none does the opposite, '
              '**mixed** when both happen, else **not distinguishable**.', '',
-             '| claim | planner | a | b | verdict | ' + COMPARISON_HEADER[2:], '|---' * 13 + '|']
+             '| claim | planner | a | b | verdict | ' + COMPARISON_HEADER[2:], '|---' * 14 + '|']
     for claim, a_t, b_t in CLAIMS:
         for planner, names in PLANNER_NAMES.items():
             a, b = a_t.format(**names), b_t.format(**names)
@@ -199,7 +203,7 @@ def paired_by_object(title: str, intro: str, pairs: list, trials: dict) -> list[
         names = list(dict.fromkeys(r['object'] for r in trials[a]))
         lines += [f'`{a}` (a) against `{b}` (b):', '',
                   '| object | acc a [95 % Wilson] | acc b [95 % Wilson] | verdict | '
-                  + COMPARISON_HEADER[2:], '|---' * 12 + '|']
+                  + COMPARISON_HEADER[2:], '|---' * 13 + '|']
         for name in [*names, None]:
             ra, rb = of_object(trials[a], name), of_object(trials[b], name)
             c = statistics.compare_methods(ra, rb)
@@ -218,7 +222,9 @@ def full_vs_paper(trials: dict) -> list[str]:
         '## `full` against `paper` on the same trials',
         'This project\'s planner (`full`) against the paper\'s method (`paper`), per object, on '
         'the same seeded trials; "stage-2 pushes a / b" is the ratio of the mean stage-2 pushes '
-        'with its paired 95 % bootstrap interval; verdict as for the claims ("a is better").',
+        'with its paired 95 % bootstrap interval, "all pushes a / b" that of the pushes of both '
+        'stages (the paper\'s efforts count stage-2 pushes only, and `full`\'s stage 1 also turns '
+        'the object); verdict as for the claims ("a is better").',
         [('full', 'paper')], trials)
 
 
@@ -242,8 +248,9 @@ def with_method_column(header: str) -> list[str]:
 
 def interval_section(results: dict) -> list[str]:
     lines = ['## Success, stage-2 pushes and efforts with 95 % intervals', '',
-             'acc with its 95 % Wilson interval; mean stage-2 pushes and efforts (rotation: steps '
-             'per 10 deg, translation: steps per cm) with 95 % bootstrap intervals.', '',
+             'acc with its 95 % Wilson interval; mean stage-2 pushes, mean pushes of both stages and '
+             'efforts (rotation: steps per 10 deg, translation: steps per cm) with 95 % bootstrap '
+             'intervals.', '',
              *with_method_column(INTERVAL_HEADER)]
     for method, res in results.items():
         lines += [interval_row(n, o, f'`{method}`') for n, o in res['objects'].items()]

@@ -14,7 +14,7 @@ planner:
     # subgoal_max_rotation_deg: 15.0  # deg: largest rotation of one sub-goal
     # deg_per_cm: 10.0                # stage-2 cost: this many degrees of yaw error weigh as 1 cm
     # stage1_tolerance: 0.02          # m: stage 1 hands over to stage 2 below this position error
-                                    # (0.12: fewer pushes in all, more in stage 2; docs/ARCHITECTURE.md)
+                                    # (0.05, 0.12: more stage-2 pushes, as many in all; docs/ARCHITECTURE.md)
     # stage1_max_steps: 30            # stage 1 hands over to stage 2 after this many pushes
     # stage2_max_steps: 26            # the episode fails after this many stage-2 pushes (the paper's limit)
     # position_tolerance: 0.05        # m: goal region (the paper's +-5 cm)
@@ -32,6 +32,8 @@ planner:
     # stage1_lateral_lines: 4         # ... up to this many on each side
     # stage1_choice: cost             # cost (the lowest cost-to-go of the predicted pose) | turn
     # stage1_min_incidence: 0.5       # ... of the lines that meet the contact normal at cos >= this
+    # stage1_side_directions_deg: 30.0  # deg: the lines also run on directions turned 1x, 2x, ... this
+    # stage1_side_directions: 2       # ... to either side of the goal's (0 deg: off)
     # stage2_search: lookahead        # lookahead | subgoal (the paper's one-step search)
     # push_memory: true               # correct the FDE near this episode's pushes by what they did
     # push_memory_angle_deg: 35.0     # deg: ... weighing stored pushes by how far their direction is

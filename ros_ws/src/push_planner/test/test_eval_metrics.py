@@ -141,5 +141,6 @@ def test_object_summary_has_intervals():
     iv = metrics.object_summary(trials)['intervals']
     assert iv['acc']['rate'] == pytest.approx(0.9) and iv['acc']['low'] < 0.9 < iv['acc']['high']
     assert iv['stage2_steps']['mean'] == pytest.approx(2.7)
+    assert iv['all_steps']['mean'] == pytest.approx(3.6)                # 1 stage-1 push each, too
     assert iv['removed']['rotation_effort']['n'] == 9
     assert iv['removed']['rotation_effort']['low'] == pytest.approx(1 / 3)   # all equal

@@ -77,8 +77,8 @@ def test_paired_ratio_and_claim_verdicts():
     assert st.claim_verdict([st.NOT_DISTINGUISHABLE]) == st.NOT_DISTINGUISHABLE
 
 
-def _row(obj, trial, success, steps, rot, trans):
-    return {'object': obj, 'trial': trial, 'success': success, 'stage2_steps': steps,
+def _row(obj, trial, success, steps, rot, trans, stage1=10):
+    return {'object': obj, 'trial': trial, 'success': success, 'stage1_steps': stage1, 'stage2_steps': steps,
             'efforts': {'removed': [rot, trans], 'path': [rot, trans]}}
 
 
@@ -89,14 +89,17 @@ def test_compare_methods_pairs_by_object_and_trial_index():
         for i in range(60):
             steps = int(rng.integers(4, 20))
             rows_b.append(_row(obj, i, bool(rng.random() < 0.8), steps, 1.5, 0.7))
-            # method a: every trial succeeds, with half the stage-2 pushes; one effort missing
-            rows_a.append(_row(obj, i, True, steps // 2, None if i == 0 else 1.0, 0.7))
+            # method a: every trial succeeds, with half the stage-2 pushes (and twice the stage-1
+            # pushes); one effort missing
+            rows_a.append(_row(obj, i, True, steps // 2, None if i == 0 else 1.0, 0.7, stage1=20))
     rows_a = rows_a[::-1] + [_row('c', 0, True, 1, 1.0, 1.0)]      # order and extra trials
     c = st.compare_methods(rows_a, rows_b[:100])                    # b ran 100 of the 120
     assert c['n'] == 100
     acc_b = np.mean([r['success'] for r in rows_b[:100]])
     assert c['acc']['diff'] == pytest.approx(1 - acc_b)
     assert c['stage2_ratio']['high'] < 0.55
+    both = [(20 + r['stage2_steps'] // 2, 10 + r['stage2_steps']) for r in rows_b[:100]]
+    assert c['all_ratio']['ratio'] == pytest.approx(sum(a for a, _ in both) / sum(b for _, b in both))
     assert c['removed']['rotation_effort']['n'] == 98      # trial 0 of 'a' and of 'b'
     assert c['removed']['rotation_effort']['diff'] == pytest.approx(-0.5)
     assert c['removed']['translation_effort']['diff'] == 0.0

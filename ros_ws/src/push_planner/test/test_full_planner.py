@@ -243,6 +243,18 @@ def test_rescore_searches_again_over_the_best_first_pushes(camera):
     assert result.evaluated > plain.evaluated
 
 
+def first_stage1_push(camera, poly, fde, distance: float, yaw: float, **overrides):
+    """(decision, mask state) of the full planner's first push of `poly` (placed at the origin)
+    toward a goal `distance` along +x turned by `yaw`; overrides: preset fields (no push memory)."""
+    mask = polygon_mask(camera, place(poly, 0.0, 0.0, 0.0))
+    state = mask_state(mask, camera)
+    planner = TwoStagePlanner(None, fde, camera, preset_config('full', push_memory=False, **overrides))
+    planner.start(Goal(state.vcom[0] + distance, state.vcom[1], yaw), mask, state)
+    d = planner.decide(mask, state, state.vcom)
+    assert d.stage == STAGE_TRANSLATE, d.reason
+    return d, state
+
+
 class TurningFde(torch.nn.Module):
     """A fake FDE: every push moves the object 2 cm along itself and turns it by 10 rad per metre
     that its line passes beside the PCOM, so the farther line always looks better for a turn."""
@@ -258,14 +270,10 @@ class TurningFde(torch.nn.Module):
 def test_stage1_drops_lines_that_graze_the_contour(camera, min_incidence, expected):
     """Pushed from its round side, a half disc of radius 3.5 cm meets the lines 40 mm beside its
     centre at cos < 0.5 (grazing, with the 5 mm pusher): by default stage 1 takes the 30 mm line
-    for the turn it needs, never those."""
-    mask = polygon_mask(camera, place(HALF_DISC, 0.0, 0.0, 0.0))
-    state = mask_state(mask, camera)
-    planner = TwoStagePlanner(None, TurningFde(), camera, preset_config(
-        'full', stage1_min_incidence=min_incidence, push_memory=False))
-    planner.start(Goal(state.vcom[0] + 0.15, state.vcom[1], 1.5), mask, state)
-    d = planner.decide(mask, state, state.vcom)
-    assert d.stage == STAGE_TRANSLATE and d.end[0] > d.start[0]
+    for the turn it needs, never those (lines toward the goal only: no side directions)."""
+    d, state = first_stage1_push(camera, HALF_DISC, TurningFde(), 0.15, 1.5,
+                                 stage1_min_incidence=min_incidence, stage1_side_directions=0)
+    assert d.end[0] > d.start[0]
     assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.002), d.reason
 
 
@@ -295,16 +303,34 @@ def test_stage1_turns_where_the_cost_to_go_says_it_pays(camera, choice, lines_fa
     """A turn of 0.5 rad left: 'cost' translates on the central line far from the goal and takes
     the line 10 mm to the left (turning counter-clockwise) 5 cm from it; 'turn' takes that line
     both times, whatever it costs in translation."""
-    mask = polygon_mask(camera, place(SQUARE, 0.0, 0.0, 0.0))
-    state = mask_state(mask, camera)
     for distance, expected in ((0.15, lines_far), (0.05, lines_near)):
-        planner = TwoStagePlanner(None, PivotFde(), camera, preset_config(
-            'full', stage1_choice=choice, stage1_lateral_lines=2, stage1_lateral_offset=0.005,
-            push_memory=False))
-        planner.start(Goal(state.vcom[0] + distance, state.vcom[1], 0.5), mask, state)
-        d = planner.decide(mask, state, state.vcom)
-        assert d.stage == STAGE_TRANSLATE and d.end[0] > d.start[0]
+        d, state = first_stage1_push(camera, SQUARE, PivotFde(), distance, 0.5, stage1_choice=choice,
+                                     stage1_lateral_lines=2, stage1_lateral_offset=0.005,
+                                     stage1_side_directions=0)
+        assert d.end[0] > d.start[0]
         assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
+
+
+class DriftFde(torch.nn.Module):
+    """A fake FDE: every push moves the object 2 cm along its direction turned 30 deg clockwise
+    (an object that slides off to the right of the pusher) and does not turn it."""
+
+    def forward(self, feats):
+        d = feats[:, 0:2] - feats[:, 2:4]
+        d = d / d.norm(dim=1, keepdim=True).clamp_min(1e-9)
+        c, s = math.cos(math.radians(-30)), math.sin(math.radians(-30))
+        moved = torch.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], 1)
+        return torch.cat([0.02 * moved, torch.zeros(len(feats), 1)], 1)
+
+
+@pytest.mark.parametrize('side_deg, expected_deg', [(0.0, 0.0), (15.0, 30.0), (30.0, 30.0)])
+def test_stage1_aims_beside_the_goal_where_the_model_says_the_object_drifts(camera, side_deg, expected_deg):
+    """With side directions (here +-15, +-30 deg or +-30, +-60 deg), stage 1 pushes 30 deg to the
+    left of the goal, where the drifting object moves straight at it; without them, at the goal."""
+    d, _ = first_stage1_push(camera, SQUARE, DriftFde(), 0.15, 0.0, stage1_side_directions_deg=side_deg,
+                             stage1_side_directions=2)
+    angle = math.degrees(math.atan2(d.end[1] - d.start[1], d.end[0] - d.start[0]))
+    assert angle == pytest.approx(expected_deg, abs=0.01), d.reason
 
 
 def test_an_outline_that_no_longer_matches_the_first_mask_ends_the_episode(camera):

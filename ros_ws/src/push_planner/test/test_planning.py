@@ -10,7 +10,7 @@ from push_perception.geometry import PUSHER_RADIUS, CameraModel, first_contacts,
 from push_perception.transforms import yaw_from_quaternion
 from push_planner.planning.goal import (Goal, goal_errors, goal_mask, in_goal_region, truth_errors,
                                         validate_goal)
-from push_planner.planning.greedy import greedy_push
+from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import start_clearance
 from push_planner.planning.costs import change_cost
 from push_planner.planning.stage2 import choose_push, project_candidates, uniform_actions
@@ -97,6 +97,25 @@ def test_greedy_push_is_aimed_through_the_pcom(camera, seed):
     assert c.touch[0] and not c.start_overlaps[0]
     assert c.travel[0] == pytest.approx(0.02, abs=1e-6)             # starts 2 cm before contact
     assert np.linalg.norm(push.end - push.start) - c.travel[0] == pytest.approx(0.025, abs=1e-6)
+
+
+def test_greedy_variants_run_on_the_turned_directions_beside_the_pcom(camera):
+    """Each variant runs along unit(goal - VCOM) turned by its turn, on the line through the PCOM
+    shifted sideways by its offset, turn by turn; a line that misses the object is left out."""
+    state = mask_state(polygon_mask(camera, RECT), camera)
+    pcom, goal = state.vcom + np.array([0.003, -0.002]), np.array([0.2, 0.05])
+    turns = (0.0, 30.0, -45.0)
+    pushes = greedy_variants(state, goal, pcom, [0.0, -0.01, 0.01, 0.5], clearance=CLEARANCE, turns_deg=turns)
+    assert len(pushes) == 9                                       # the lines 0.5 m beside miss
+    expected = [(turn, offset) for turn in turns for offset in (0.0, -0.01, 0.01)]
+    for push, (turn, offset) in zip(pushes, expected):
+        g = math.atan2(*(goal - state.vcom)[::-1]) + math.radians(turn)
+        d = np.array([math.cos(g), math.sin(g)])
+        np.testing.assert_allclose((push.end - push.start) / np.linalg.norm(push.end - push.start), d, atol=1e-9)
+        assert float(np.dot(push.start - pcom, np.array([-d[1], d[0]]))) == pytest.approx(offset, abs=1e-9)
+        assert push.offset_deg == turn
+        c = first_contacts(state.contour, state.normals, push.start[None], push.end[None])
+        assert c.touch[0] and not c.start_overlaps[0]
 
 
 def test_greedy_push_falls_back_when_the_pcom_line_misses(camera):
@@ -311,3 +330,7 @@ def test_planner_config_is_checked(camera):
         PlannerConfig(stage1_tolerance=-0.01).check()
     with pytest.raises(ValueError, match='candidates'):
         PlannerConfig(candidates=0).check()
+    with pytest.raises(ValueError, match='must head toward the goal'):
+        PlannerConfig(stage1_side_directions_deg=30.0, stage1_side_directions=3).check()
+    with pytest.raises(ValueError, match='stage1_side_directions must be non-negative'):
+        PlannerConfig(stage1_side_directions=-1).check()

@@ -122,6 +122,11 @@ def stage2_steps(trial: TrialRecord) -> int:
     return sum(1 for s in trial.steps if s.stage == STAGE2)
 
 
+def all_steps(trial: TrialRecord) -> int:
+    """Executed pushes of both stages."""
+    return len(trial.steps)
+
+
 def stage2_path(trial: TrialRecord) -> tuple[float, float]:
     """(rotation (rad), translation (m)) travelled during the stage-2 pushes."""
     rot = sum(abs(wrap_angle(s.after[2] - s.before[2])) for s in trial.steps if s.stage == STAGE2)
@@ -204,9 +209,11 @@ def planning_time_stats(trials: list) -> dict:
 
 
 def intervals(trials: list) -> dict:
-    """95 % intervals: acc (Wilson), stage-2 pushes and both efforts under both readings (bootstrap)."""
+    """95 % intervals: acc (Wilson), stage-2 pushes, all pushes and both efforts under both
+    readings (bootstrap)."""
     out = {'acc': statistics.wilson(sum(1 for t in trials if succeeded(t)), len(trials)),
-           'stage2_steps': statistics.bootstrap_mean([stage2_steps(t) for t in trials])}
+           'stage2_steps': statistics.bootstrap_mean([stage2_steps(t) for t in trials]),
+           'all_steps': statistics.bootstrap_mean([all_steps(t) for t in trials])}
     for reading in READINGS:
         pairs = [efforts(t, reading) for t in trials]
         out[reading] = {name: statistics.bootstrap_mean([p[i] for p in pairs])

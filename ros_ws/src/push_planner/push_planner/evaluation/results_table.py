@@ -32,9 +32,9 @@ def interval(est: dict, key: str = 'mean', digits: int = 2) -> str:
     return f"{fmt(est[key], digits)} [{fmt(est['low'], digits)}, {fmt(est['high'], digits)}]"
 
 
-INTERVAL_HEADER = ('| object | symmetry | trials | acc [95 % Wilson] | stage-2 pushes | rot (removed) '
-                   '| trans (removed) | rot (path) | trans (path) |\n'
-                   '|---|---|---|---|---|---|---|---|---|')
+INTERVAL_HEADER = ('| object | symmetry | trials | acc [95 % Wilson] | stage-2 pushes | all pushes '
+                   '| rot (removed) | trans (removed) | rot (path) | trans (path) |\n'
+                   '|---|---|---|---|---|---|---|---|---|---|')
 
 
 def interval_row(name: str, obj: dict, prefix: str = '') -> str:
@@ -42,7 +42,7 @@ def interval_row(name: str, obj: dict, prefix: str = '') -> str:
     iv = obj['intervals']
     cells = [*([prefix] if prefix else []), name, str(obj.get('symmetry', '-')), str(obj['trials']),
              interval(iv['acc'], 'rate'), interval(iv['stage2_steps'], digits=1),
-             *(interval(iv[r][e]) for r in ('removed', 'path')
+             interval(iv['all_steps'], digits=1), *(interval(iv[r][e]) for r in ('removed', 'path')
                for e in ('rotation_effort', 'translation_effort'))]
     return '| ' + ' | '.join(cells) + ' |'
 
@@ -138,15 +138,15 @@ def signed_interval(c: dict, key: str = 'diff', digits: int = 2) -> str:
 
 
 COMPARISON_HEADER = ('| paired trials | acc a - b | stage-2 pushes a - b | stage-2 pushes a / b '
-                     '| rot (removed) a - b | trans (removed) a - b | rot (path) a - b '
+                     '| all pushes a / b | rot (removed) a - b | trans (removed) a - b | rot (path) a - b '
                      '| trans (path) a - b |')
 
 
 def comparison_cells(c: dict) -> list[str]:
     """The cells of COMPARISON_HEADER for statistics.compare_methods' result."""
-    ratio = c['stage2_ratio']
-    ratio_cell = '-' if ratio['n'] == 0 or math.isnan(ratio['ratio']) else \
-        f"{ratio['ratio']:.2f} [{ratio['low']:.2f}, {ratio['high']:.2f}]"
+    def ratio_cell(ratio: dict) -> str:
+        return '-' if ratio['n'] == 0 or math.isnan(ratio['ratio']) else \
+            f"{ratio['ratio']:.2f} [{ratio['low']:.2f}, {ratio['high']:.2f}]"
     return [str(c['n']), signed_interval(c['acc']), signed_interval(c['stage2_steps'], digits=1),
-            ratio_cell, *(signed_interval(c[r][e]) for r in ('removed', 'path')
+            ratio_cell(c['stage2_ratio']), ratio_cell(c['all_ratio']), *(signed_interval(c[r][e]) for r in ('removed', 'path')
                           for e in ('rotation_effort', 'translation_effort'))]

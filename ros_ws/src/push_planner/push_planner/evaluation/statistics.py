@@ -133,7 +133,8 @@ def match_trials(rows_a: list, rows_b: list) -> list[tuple[dict, dict]]:
 def compare_methods(rows_a: list, rows_b: list, resamples: int = RESAMPLES, seed: int = SEED) -> dict:
     """Method a against method b on the trials both ran (trials.jsonl records): paired
     differences a - b in acc, mean stage-2 pushes and both efforts under both readings (only the
-    trials where both have an effort), and the ratio of mean stage-2 pushes a / b."""
+    trials where both have an effort), and the ratios of mean stage-2 pushes and of mean pushes in
+    all (both stages) a / b."""
     pairs = match_trials(rows_a, rows_b)
 
     def both(get):
@@ -143,7 +144,8 @@ def compare_methods(rows_a: list, rows_b: list, resamples: int = RESAMPLES, seed
     out = {'n': len(pairs),
            'acc': paired(*both(lambda r: float(r['success'])), **kw),
            'stage2_steps': paired(*both(lambda r: float(r['stage2_steps'])), **kw),
-           'stage2_ratio': paired_ratio(*both(lambda r: float(r['stage2_steps'])), **kw)}
+           'stage2_ratio': paired_ratio(*both(lambda r: float(r['stage2_steps'])), **kw),
+           'all_ratio': paired_ratio(*both(lambda r: float(r['stage1_steps'] + r['stage2_steps'])), **kw)}
     for reading in COMPARED_READINGS:
         out[reading] = {e: paired(*both(lambda r, i=i: r['efforts'][reading][i]), **kw)
                         for i, e in enumerate(EFFORTS)}

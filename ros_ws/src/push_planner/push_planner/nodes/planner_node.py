@@ -88,6 +88,9 @@ CONFIG_DOCS = {
                      "look-ahead cost-to-go, 'turn' the one whose predicted turn helps the goal yaw most",
     'stage1_min_incidence': 'stage 1: only lines that meet the contact normal at cos >= this (grazing '
                             "ones dropped, as in stage 2's candidates); 0 = keep every line",
+    'stage1_side_directions_deg': 'stage 1: those lines also on directions turned 1, 2, .. '
+                                  "stage1_side_directions times this far to either side of the goal's (deg); 0 = off",
+    'stage1_side_directions': 'stage 1: side directions on each side of the goal direction',
     'track_yaw': 'orientation error from the yaw tracked mask to mask, modulo the detected symmetry',
     'push_memory': "with track_yaw: correct the FDE near this episode's pushes by what they did",
     'push_memory_angle_deg': 'push memory: a stored push whose direction differs by this much weighs '

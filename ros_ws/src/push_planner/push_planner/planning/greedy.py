@@ -40,13 +40,15 @@ def _rotate(v: np.ndarray, deg: float) -> np.ndarray:
 
 def _aimed(state: MaskState, throughs: np.ndarray, d: np.ndarray, forward: float,
            approach: float, workspace: float, clearance: float) -> list:
-    """Per point of throughs (N,2): (start, end) of the push along d on the line through it, or None."""
+    """Per point of throughs (N,2): (start, end) of the push along d ((2,) or one per point, (N,2))
+    on the line through it, or None."""
+    d = np.broadcast_to(d, throughs.shape)
     radius = np.linalg.norm(state.contour[None] - throughs[:, None], axis=2).max(axis=1)
     far = throughs - (radius + approach)[:, None] * d
     c = first_contacts(state.contour, state.normals, far, far + (2 * (radius + approach))[:, None] * d)
     start = far + np.maximum(np.where(c.touch, c.travel, 0.0) - approach, 0.0)[:, None] * d
     end = push_end(start, d, state.contour, state.normals, forward)
-    start = clear_starts(state.contour, start, np.broadcast_to(d, start.shape), clearance)
+    start = clear_starts(state.contour, start, d, clearance)
     both = np.concatenate([start, end], axis=1)
     ok = (c.touch & ~c.start_overlaps & np.all(np.isfinite(both), axis=1)
           & np.all(np.abs(both) <= workspace, axis=1))
@@ -73,13 +75,18 @@ def greedy_push(state: MaskState, goal_xy, pcom, forward: float = PUSH_FORWARD,
 
 def greedy_variants(state: MaskState, goal_xy, pcom, lateral_offsets, forward: float = PUSH_FORWARD,
                     approach: float = 0.02, workspace: float = PUSH_WORKSPACE,
-                    *, clearance: float) -> list[GreedyPush]:
-    """Stage-1 pushes toward goal_xy on lines parallel to the one through pcom, shifted sideways by
-    each offset (m); the full planner picks one by the FDE's prediction of what it does."""
+                    *, clearance: float, turns_deg=(0.0,)) -> list[GreedyPush]:
+    """Stage-1 pushes toward goal_xy, the direction turned by each of turns_deg, on lines parallel
+    to the one through pcom, shifted sideways by each offset (m), turn by turn (those that miss the
+    object or the workspace left out); the full planner picks one by the FDE's prediction of what
+    it does."""
     vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
-    d = _unit(np.asarray(goal_xy, float) - vcom)
-    side = np.array([-d[1], d[0]])
-    throughs = pcom + np.outer(lateral_offsets, side)
+    toward = _unit(np.asarray(goal_xy, float) - vcom)
+    combos = [(turn, offset) for turn in turns_deg for offset in lateral_offsets]
+    d = np.array([_rotate(toward, turn) for turn, _ in combos]).reshape(-1, 2)
+    side = np.column_stack([-d[:, 1], d[:, 0]])
+    throughs = pcom + np.array([offset for _, offset in combos])[:, None] * side
     pushes = _aimed(state, throughs, d, forward, approach, workspace, clearance)
-    return [GreedyPush(p[0], p[1], through, 0.0, f'line {offset * 1000:+.0f} mm beside the PCOM')
-            for offset, through, p in zip(lateral_offsets, throughs, pushes) if p is not None]
+    return [GreedyPush(p[0], p[1], through, turn, f'line {offset * 1000:+.0f} mm beside the PCOM'
+                       + (f', turned {turn:+.0f} deg' if turn else ''))
+            for (turn, offset), through, p in zip(combos, throughs, pushes) if p is not None]

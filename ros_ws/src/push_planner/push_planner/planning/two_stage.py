@@ -67,6 +67,9 @@ class PlannerConfig:
                                            # predicted pose is lowest)
     stage1_min_incidence: float = MIN_INCIDENCE  # ... only lines that meet the contact normal at
                                            # cos >= this (stage 2's filter of grazing pushes)
+    stage1_side_directions_deg: float = 0.0  # > 0: ... also on directions turned 1x ..
+                                           # `stage1_side_directions`x this far either side of the goal's
+    stage1_side_directions: int = 1
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
     push_memory_angle_deg: float = MemoryConfig.angle_scale_deg  # ... stored pushes whose direction
@@ -94,13 +97,17 @@ class PlannerConfig:
                      'lookahead_beam', 'lookahead_branch'):
             if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
-        for name in ('lookahead_uniform_roots', 'stage1_lateral_lines'):
+        for name in ('lookahead_uniform_roots', 'stage1_lateral_lines', 'stage1_side_directions'):
             if int(getattr(self, name)) < 0:
                 raise ValueError(f'{name} must be non-negative, got {getattr(self, name)}')
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, float) and not (math.isfinite(v) and v >= 0):
                 raise ValueError(f'{f.name} must be non-negative and finite, got {v}')
+        if self.stage1_side_directions * self.stage1_side_directions_deg >= 90:
+            raise ValueError('stage-1 pushes must head toward the goal: stage1_side_directions x '
+                             f'stage1_side_directions_deg must stay below 90 deg, got '
+                             f'{self.stage1_side_directions} x {self.stage1_side_directions_deg}')
         if self.stage1_min_incidence > 1:
             raise ValueError(f'stage1_min_incidence is a cosine, at most 1, got {self.stage1_min_incidence}')
         if self.stop_margin >= self.position_tolerance or self.stop_margin_deg >= self.orientation_tolerance_deg:
@@ -255,12 +262,15 @@ class TwoStagePlanner:
 
     def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
         """(push, its first contact and normal, its predicted change) of the stage-1 lines beside the
-        PCOM: the best by `stage1_choice` of those that meet the contour at cos >=
-        `stage1_min_incidence`; all None if none does."""
+        PCOM, toward the goal and on the side directions: the best by `stage1_choice` of those that
+        meet the contour at cos >= `stage1_min_incidence`; all None if none does."""
         o = self.config.stage1_lateral_offset
         offsets = [0.0] + [k * s * o for k in range(1, self.config.stage1_lateral_lines + 1) for s in (-1, 1)]
-        pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward,
-                                 self.config.stage1_approach, clearance=self.clearance)
+        side = self.config.stage1_side_directions_deg
+        turns = [0.0] + ([k * s * side for k in range(1, self.config.stage1_side_directions + 1) for s in (-1, 1)]
+                         if side > 0 else [])
+        pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward, self.config.stage1_approach,
+                                 clearance=self.clearance, turns_deg=turns)
         if not pushes:
             return None, None, None, None
         starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
