@@ -4,7 +4,9 @@ The push runs along d = unit(goal - VCOM) on the line through the PCOM estimate,
 force points (nearly) through the centre of mass and the object translates. The pusher starts
 `approach` before its first contact on that line and ends `forward` beyond it (the paper's
 convention). If the line misses the contour or leaves the driver workspace, directions rotated by
-small angles are tried, then the line through the VCOM.
+small angles are tried, then the line through the VCOM (`greedy_push`, the paper's stage 1).
+`greedy_variants` gives the full planner's candidates instead: lines beside the PCOM, on the goal
+direction and on directions turned from it, among which it chooses by the FDE's prediction.
 """
 from __future__ import annotations
 
