@@ -9,15 +9,15 @@ QOS_DURABILITY = ('system_default', 'volatile', 'transient_local')
 
 
 @contextlib.contextmanager
-def cli_node(keyboard_interrupt: bool = False):
-    """The node; with `keyboard_interrupt`, Ctrl-C raises KeyboardInterrupt and leaves rclpy up
+def cli_node(on_sigint=None):
+    """The node; with `on_sigint`, Ctrl-C calls it (as a signal handler) and leaves rclpy up
     (rclpy's own handler would shut the context down, so that nothing could be sent after it)."""
     import signal
 
     import rclpy
     from rclpy.signals import SignalHandlerOptions
-    if keyboard_interrupt:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if on_sigint is not None:
+        signal.signal(signal.SIGINT, on_sigint)
         rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     else:
         rclpy.init()

@@ -1,5 +1,6 @@
 """`ros2 action list | info | send_goal [--feedback]`."""
 import sys
+import threading
 
 import yaml
 
@@ -90,51 +91,63 @@ def _executor(node):
     return executor
 
 
-def _spin_until(executor, future) -> None:
+def _spin_until(executor, future, interrupted=None) -> None:
+    """Spins until the future is done, rclpy is down or `interrupted` (an Event) is set."""
     import rclpy
-    while rclpy.ok() and not future.done():
+    while rclpy.ok() and not future.done() and not (interrupted is not None and interrupted.is_set()):
         executor.spin_once(timeout_sec=0.1)
 
 
 def _send_goal(args) -> int:
-    from rclpy.action import ActionClient
     cls = _action_class(args.action_type)
     try:
         values = yaml.safe_load(args.goal)
     except yaml.YAMLError as error:
         raise ValueError(f'the goal needs to be a dictionary in YAML format: {error}') from None
-    with graph.cli_node(keyboard_interrupt=True) as node:
-        goal = msg_yaml.set_fields(cls.Goal(), values, clock=node.get_clock)
-        client = ActionClient(node, cls, args.action_name)
+    interrupted = threading.Event()          # Ctrl-C sets it: nothing is raised inside rclpy
+    with graph.cli_node(on_sigint=lambda *_: interrupted.set()) as node:
         executor = _executor(node)
-
-        def on_feedback(message):
-            print(f'Feedback:\n    {msg_yaml.to_yaml(message.feedback, None)}', flush=True)
-
-        print('Waiting for an action server to become available...', flush=True)
-        while not client.wait_for_server(timeout_sec=0.5):
-            pass
-        print(f'Sending goal:\n     {msg_yaml.to_yaml(goal, None)}', flush=True)
-        sent = client.send_goal_async(goal, on_feedback if args.feedback else None)
-        _spin_until(executor, sent)
-        handle = sent.result()
-        if not handle.accepted:
-            print('Goal was rejected.')
-            return 0
         try:
-            print(f'Goal accepted with ID: {bytes(handle.goal_id.uuid).hex()}\n', flush=True)
-            result = handle.get_result_async()
-            _spin_until(executor, result)
-        except KeyboardInterrupt:
-            print('Canceling goal...', flush=True)
-            cancel = handle.cancel_goal_async()
-            executor.remove_node(node)          # Ctrl-C may have left it half-way: spin a fresh one
-            _spin_until(_executor(node), cancel)
-            if not cancel.result().goals_canceling:
-                print('Failed to cancel goal', file=sys.stderr)
-                return 1
-            print('Goal canceled.')
+            return _run_goal(node, cls, values, args, executor, interrupted)
+        finally:                    # before rclpy shuts down: an executor collected after it
+            executor.shutdown(timeout_sec=0)    # fails on its destroyed guard conditions
+
+
+def _run_goal(node, cls, values, args, executor, interrupted) -> int:
+    """Sends the goal and prints its feedback and result; Ctrl-C before the goal is accepted ends
+    the command, after it cancels the goal."""
+    from rclpy.action import ActionClient
+    goal = msg_yaml.set_fields(cls.Goal(), values, clock=node.get_clock)
+    client = ActionClient(node, cls, args.action_name)
+
+    def on_feedback(message):
+        print(f'Feedback:\n    {msg_yaml.to_yaml(message.feedback, None)}', flush=True)
+
+    print('Waiting for an action server to become available...', flush=True)
+    while not client.wait_for_server(timeout_sec=0.5):
+        if interrupted.is_set():
             return 0
-        print(f'Result:\n    {msg_yaml.to_yaml(result.result().result, None)}')
-        print(f'Goal finished with status: {STATUS_NAMES.get(result.result().status, "UNKNOWN")}')
+    print(f'Sending goal:\n     {msg_yaml.to_yaml(goal, None)}', flush=True)
+    sent = client.send_goal_async(goal, on_feedback if args.feedback else None)
+    _spin_until(executor, sent, interrupted)
+    if not sent.done():
+        return 0
+    handle = sent.result()
+    if not handle.accepted:
+        print('Goal was rejected.')
+        return 0
+    print(f'Goal accepted with ID: {bytes(handle.goal_id.uuid).hex()}\n', flush=True)
+    result = handle.get_result_async()
+    _spin_until(executor, result, interrupted)
+    if not result.done():
+        print('Canceling goal...', flush=True)
+        cancel = handle.cancel_goal_async()
+        _spin_until(executor, cancel)
+        if not cancel.done() or not cancel.result().goals_canceling:
+            print('Failed to cancel goal', file=sys.stderr)
+            return 1
+        print('Goal canceled.')
+        return 0
+    print(f'Result:\n    {msg_yaml.to_yaml(result.result().result, None)}')
+    print(f'Goal finished with status: {STATUS_NAMES.get(result.result().status, "UNKNOWN")}')
     return 0
