@@ -47,7 +47,7 @@ def handover_yaw_deg(r: dict) -> float:
     """The true yaw error (deg, modulo the symmetry) when stage 2 began; at the end of an episode
     that never reached stage 2."""
     pose = next((s['before'] for s in r['steps'] if s['stage'] == 2), r['final'])
-    return math.degrees(metrics.yaw_error(pose[2] - r['target'][2], r['symmetry']))
+    return math.degrees(metrics.pose_errors(pose, r['target'], r['symmetry'])[1])
 
 
 def changed(results: dict, reference: dict) -> str:

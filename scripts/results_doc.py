@@ -167,6 +167,11 @@ PLANNER_NAMES = {'paper': {'p': 'paper', 'r': 'paper-random', 'n': 'paper-no-ppe
                           'm': 'oracle-model'}}
 
 
+def header_lines(title: str) -> list[str]:
+    """A table's title line and its separator, one '---' per column."""
+    return [title, '|---' * (title.count('|') - 1) + '|']
+
+
 def claims_section(trials: dict) -> list[str]:
     """The paper's claims, each judged on paired intervals of the same trials."""
     lines = ["## The paper's claims, paired on the same trials", '',
@@ -178,13 +183,13 @@ def claims_section(trials: dict) -> list[str]:
              'other side; otherwise it cannot tell them apart. The claim is **confirmed** '
              '(**refuted**) when some measure confirms (refutes) it and none does the opposite, '
              '**mixed** when both happen, else **not distinguishable**.', '',
-             '| claim | planner | a | b | verdict | ' + COMPARISON_HEADER[2:], '|---' * 14 + '|']
+             *header_lines('| claim | planner | a | b | verdict | ' + COMPARISON_HEADER[2:])]
     for claim, a_t, b_t in CLAIMS:
         for planner, names in PLANNER_NAMES.items():
             a, b = a_t.format(**names), b_t.format(**names)
             if not trials.get(a) or not trials.get(b):
                 lines.append(f'| {claim} | {planner} | `{a}` | `{b}` | not measured |'
-                             + ' - |' * 8)
+                             + ' - |' * (COMPARISON_HEADER.count('|') - 1))
                 continue
             c = statistics.compare_methods(trials[a], trials[b])
             v = statistics.claim_verdict(statistics.comparison_verdicts(c).values())
@@ -202,8 +207,8 @@ def paired_by_object(title: str, intro: str, pairs: list, trials: dict) -> list[
             continue
         names = list(dict.fromkeys(r['object'] for r in trials[a]))
         lines += [f'`{a}` (a) against `{b}` (b):', '',
-                  '| object | acc a [95 % Wilson] | acc b [95 % Wilson] | verdict | '
-                  + COMPARISON_HEADER[2:], '|---' * 13 + '|']
+                  *header_lines('| object | acc a [95 % Wilson] | acc b [95 % Wilson] | verdict | '
+                                + COMPARISON_HEADER[2:])]
         for name in [*names, None]:
             ra, rb = of_object(trials[a], name), of_object(trials[b], name)
             c = statistics.compare_methods(ra, rb)

@@ -115,7 +115,7 @@ def _send_goal(args) -> int:
 
 def _run_goal(node, cls, values, args, executor, interrupted) -> int:
     """Sends the goal and prints its feedback and result; Ctrl-C before the goal is accepted ends
-    the command, after it cancels the goal."""
+    the command, after it cancels the goal (a second Ctrl-C ends the wait for the cancel)."""
     from rclpy.action import ActionClient
     goal = msg_yaml.set_fields(cls.Goal(), values, clock=node.get_clock)
     client = ActionClient(node, cls, args.action_name)
@@ -142,8 +142,11 @@ def _run_goal(node, cls, values, args, executor, interrupted) -> int:
     if not result.done():
         print('Canceling goal...', flush=True)
         cancel = handle.cancel_goal_async()
-        _spin_until(executor, cancel)
-        if not cancel.done() or not cancel.result().goals_canceling:
+        interrupted.clear()
+        _spin_until(executor, cancel, interrupted)
+        if not cancel.done():                   # a second Ctrl-C: stop waiting for the answer
+            return 0
+        if not cancel.result().goals_canceling:
             print('Failed to cancel goal', file=sys.stderr)
             return 1
         print('Goal canceled.')

@@ -53,8 +53,10 @@ def test_the_document_judges_claims_on_paired_trials_and_skips_missing_methods(t
     lines = doc.splitlines()
     claim = next(x for x in lines if x.startswith('| CAP samples') and '| full |' in x)
     assert '**not distinguishable**' in claim and '| 40 |' in claim
-    assert any(x.startswith('| CAP samples') and '| paper |' in x and 'not measured' in x
-               for x in lines)
+    unmeasured = next(x for x in lines if x.startswith('| CAP samples') and '| paper |' in x)
+    header = next(x for x in lines if x.startswith('| claim |'))
+    assert 'not measured' in unmeasured and unmeasured.count('|') == header.count('|')   # every column
+    assert lines[lines.index(header) + 1].count('|') == header.count('|')
     row = next(x for x in lines if x.startswith('| **all** | 1.00 ['))      # full against paper
     assert '| confirmed |' in row and '0.50 [0.50, 0.50]' in row           # half the pushes
     causes = next(x for x in lines if x.startswith('| `paper` | u_block |') and '| 14 |' in x)

@@ -114,6 +114,11 @@ class PlannerConfig:
             raise ValueError('the stop margins must be smaller than the goal region')
 
 
+def _fanned(step: float, count: int) -> list[float]:
+    """0, then -step, +step, -2 step, +2 step, .. up to count steps each way (only 0 if step is 0)."""
+    return [0.0] + ([k * side * step for k in range(1, count + 1) for side in (-1, 1)] if step > 0 else [])
+
+
 @dataclass(frozen=True)
 class Decision:
     """What to do next. start/end are None when done."""
@@ -264,13 +269,11 @@ class TwoStagePlanner:
         """(push, its first contact and normal, its predicted change) of the stage-1 lines beside the
         PCOM, toward the goal and on the side directions: the best by `stage1_choice` of those that
         meet the contour at cos >= `stage1_min_incidence`; all None if none does."""
-        o = self.config.stage1_lateral_offset
-        offsets = [0.0] + [k * s * o for k in range(1, self.config.stage1_lateral_lines + 1) for s in (-1, 1)]
-        side = self.config.stage1_side_directions_deg
-        turns = [0.0] + ([k * s * side for k in range(1, self.config.stage1_side_directions + 1) for s in (-1, 1)]
-                         if side > 0 else [])
-        pushes = greedy_variants(state, self.goal.position, pcom, offsets, forward, self.config.stage1_approach,
-                                 clearance=self.clearance, turns_deg=turns)
+        cfg = self.config
+        pushes = greedy_variants(state, self.goal.position, pcom,
+                                 _fanned(cfg.stage1_lateral_offset, cfg.stage1_lateral_lines), forward,
+                                 cfg.stage1_approach, clearance=self.clearance,
+                                 turns_deg=_fanned(cfg.stage1_side_directions_deg, cfg.stage1_side_directions))
         if not pushes:
             return None, None, None, None
         starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
