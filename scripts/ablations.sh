@@ -38,6 +38,8 @@ run target-2cm full --set lookahead_target_position=0.02
 run target-3.2cm full --set lookahead_target_position=0.032
 run target-4deg full --set lookahead_target_orientation_deg=4
 run target-7deg full --set lookahead_target_orientation_deg=7
+run cost-rotation-6deg full --set lookahead_push_rotation_deg=6
+run cost-rotation-11deg full --set lookahead_push_rotation_deg=11
 # The FDE as the paper trains it (table frame, 50 epochs, Adam 1e-4; models/paper_fde) with the
 # shipped CAP and PPE.
 paper_fde_models="$OUT/paper-fde-models"

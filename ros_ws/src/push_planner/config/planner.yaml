@@ -44,6 +44,7 @@ planner:
     # lookahead_uniform_roots: 100    # uniform root pushes beside the sampled candidates
     # lookahead_target_position: 0.025       # m: the look-ahead aims this far inside the goal region ...
     # lookahead_target_orientation_deg: 5.0  # ... and this (deg)
+    # lookahead_push_rotation_deg: 8.0       # deg of yaw error the cost-to-go counts as one push (as 1.5 cm)
     # result_timeout: 30.0            # s: the episode fails if a PushResult takes longer
     # frame_timeout: 5.0              # s: the episode fails if the mask after a push takes longer
     # ppe_start_timeout: 5.0          # s: wait this long for the PPE's first estimate of an episode; 0 = don't

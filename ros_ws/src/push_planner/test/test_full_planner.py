@@ -311,6 +311,15 @@ def test_stage1_turns_where_the_cost_to_go_says_it_pays(camera, choice, lines_fa
         assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
 
 
+def test_the_cost_to_go_counts_the_yaw_by_lookahead_push_rotation_deg(camera):
+    """5 cm from the goal with 0.5 rad left, stage 1 takes the turning line (above); when the
+    cost-to-go counts 90 deg of yaw error as one push, the turn is worth little and it translates."""
+    d, state = first_stage1_push(camera, SQUARE, PivotFde(), 0.05, 0.5, stage1_choice='cost',
+                                 stage1_lateral_lines=2, stage1_lateral_offset=0.005,
+                                 stage1_side_directions=0, lookahead_push_rotation_deg=90.0)
+    assert d.start[1] - state.vcom[1] == pytest.approx(0.0, abs=0.001), d.reason
+
+
 class DriftFde(torch.nn.Module):
     """A fake FDE: every push moves the object 2 cm along its direction turned 30 deg clockwise
     (an object that slides off to the right of the pusher) and does not turn it."""

@@ -334,3 +334,5 @@ def test_planner_config_is_checked(camera):
         PlannerConfig(stage1_side_directions_deg=30.0, stage1_side_directions=3).check()
     with pytest.raises(ValueError, match='stage1_side_directions must be non-negative'):
         PlannerConfig(stage1_side_directions=-1).check()
+    with pytest.raises(ValueError, match='lookahead_push_rotation_deg must be positive'):
+        PlannerConfig(lookahead_push_rotation_deg=0.0).check()

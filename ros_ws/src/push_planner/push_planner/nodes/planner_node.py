@@ -104,6 +104,8 @@ CONFIG_DOCS = {
     'lookahead_uniform_roots': 'look-ahead: uniform first pushes added to the sampled candidates',
     'lookahead_target_position': 'look-ahead: position error it aims for (m, inside the goal region)',
     'lookahead_target_orientation_deg': 'look-ahead: orientation error it aims for (deg)',
+    'lookahead_push_rotation_deg': 'cost-to-go (look-ahead and stage 1): yaw error counted as one push, '
+                                   'as 1.5 cm of position is (deg)',
     'seed': 'seed of the candidate sampling (reset for every goal)',
 }
 

@@ -83,6 +83,8 @@ class PlannerConfig:
     lookahead_uniform_roots: int = 0       # uniform root pushes added to the sampled candidates
     lookahead_target_position: float = 0.025     # m: the look-ahead aims this far inside ...
     lookahead_target_orientation_deg: float = 5.0  # ... and this (deg)
+    lookahead_push_rotation_deg: float = SearchConfig.per_push_rotation_deg  # the cost-to-go counts this
+                                           # much yaw error (deg) as one push, as it does 1.5 cm of position
     seed: int = 0
 
     def check(self) -> None:
@@ -108,6 +110,8 @@ class PlannerConfig:
             raise ValueError('stage-1 pushes must head toward the goal: stage1_side_directions x '
                              f'stage1_side_directions_deg must stay below 90 deg, got '
                              f'{self.stage1_side_directions} x {self.stage1_side_directions_deg}')
+        if self.lookahead_push_rotation_deg <= 0:
+            raise ValueError(f'lookahead_push_rotation_deg must be positive, got {self.lookahead_push_rotation_deg}')
         if self.stage1_min_incidence > 1:
             raise ValueError(f'stage1_min_incidence is a cosine, at most 1, got {self.stage1_min_incidence}')
         if self.stop_margin >= self.position_tolerance or self.stop_margin_deg >= self.orientation_tolerance_deg:
@@ -340,6 +344,7 @@ class TwoStagePlanner:
     def _search_config(self) -> SearchConfig:
         cfg = self.config
         return SearchConfig(cfg.lookahead_depth, cfg.lookahead_beam, cfg.lookahead_branch,
+                            per_push_rotation_deg=cfg.lookahead_push_rotation_deg,
                             target_position=cfg.lookahead_target_position,
                             target_orientation_deg=cfg.lookahead_target_orientation_deg)
 
