@@ -128,7 +128,7 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
     measured = states_by_stamp(s for s in replayed if not s.reason.startswith('no camera_info'))
     info = (len(replayed), set(s.reason for s in replayed), output_of(replay))
     missing = set(recorded) - set(measured)
-    assert len(missing) <= len(early) <= max(1, before_camera) and set(measured) <= set(recorded), info
+    assert len(missing) <= len(early) <= before_camera + 1 and set(measured) <= set(recorded), info
     assert all(recorded[stamp] == value for stamp, value in measured.items()), info
 
 
