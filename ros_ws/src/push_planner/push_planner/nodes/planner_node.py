@@ -56,6 +56,7 @@ from push_planner.nodes.push_action import PushToPoseServer
 from push_planner.nodes.ros_common import param, run_node, stamp_ns
 from push_planner.planning.episode_loop import EpisodeListener, run_episode
 from push_planner.planning.goal import Goal, validate_goal
+from push_planner.planning.lookahead import SearchConfig
 from push_planner.planning.goal_requests import (CANCELED, FAILED, PREEMPTED, REJECTED, SUCCEEDED,
                                                  GoalRequest, episode_config, is_repeat,
                                                  relative_goal, waiting_for)
@@ -105,7 +106,7 @@ CONFIG_DOCS = {
     'lookahead_target_position': 'look-ahead: position error it aims for (m, inside the goal region)',
     'lookahead_target_orientation_deg': 'look-ahead: orientation error it aims for (deg)',
     'lookahead_push_rotation_deg': 'cost-to-go (look-ahead and stage 1): yaw error counted as one push, '
-                                   'as 1.5 cm of position is (deg)',
+                                   f'as {SearchConfig.per_push_translation * 100:g} cm of position is (deg)',
     'seed': 'seed of the candidate sampling (reset for every goal)',
 }
 

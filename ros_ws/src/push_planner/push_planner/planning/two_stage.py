@@ -84,7 +84,8 @@ class PlannerConfig:
     lookahead_target_position: float = 0.025     # m: the look-ahead aims this far inside ...
     lookahead_target_orientation_deg: float = 5.0  # ... and this (deg)
     lookahead_push_rotation_deg: float = SearchConfig.per_push_rotation_deg  # the cost-to-go counts this
-                                           # much yaw error (deg) as one push, as it does 1.5 cm of position
+                                           # much yaw error (deg) as one push, as it does
+                                           # SearchConfig.per_push_translation of position
     seed: int = 0
 
     def check(self) -> None:
