@@ -64,6 +64,11 @@ def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, wo
     return np.asarray(rows, float).reshape(-1, 6)
 
 
+def turn_errors_deg(rows: np.ndarray) -> np.ndarray:
+    """(M,) predicted minus observed turn (deg) of `push_errors` rows."""
+    return np.degrees(wrap_angle(rows[:, 2] - rows[:, 5]))
+
+
 _emit = functools.partial(emit, digits=3)
 
 
@@ -83,10 +88,10 @@ def main(argv=None) -> int:
             for spec in load_objects(library_path(lib)):
                 r = push_errors(fde, spec, args.poses, args.pushes, rng, world)
                 every.append(r)
-                turn = np.degrees(wrap_angle(r[:, 2] - r[:, 5]))
+                turn = turn_errors_deg(r)
                 _emit(f'fde_turn_rms_error_{lib}/{spec.name}', math.sqrt(np.mean(turn ** 2)), 'deg')
             r = np.concatenate(every)
-            turn = np.degrees(wrap_angle(r[:, 2] - r[:, 5]))
+            turn = turn_errors_deg(r)
             _emit(f'fde_turn_rms_error_{lib}', math.sqrt(np.mean(turn ** 2)), 'deg')
             _emit(f'fde_move_rms_error_{lib}', 1000 * math.sqrt(np.mean(((r[:, :2] - r[:, 3:5]) ** 2).sum(1))), 'mm')
             _emit(f'observed_turn_rms_{lib}', np.degrees(math.sqrt(np.mean(r[:, 5] ** 2))), 'deg')

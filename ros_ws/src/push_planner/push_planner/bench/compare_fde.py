@@ -18,8 +18,7 @@ import numpy as np
 import torch
 
 from push_perception.cli import parse_strict
-from push_perception.transforms import wrap_angle
-from push_planner.bench.bench_fde_shapes import PUSHES, push_errors
+from push_planner.bench.bench_fde_shapes import PUSHES, push_errors, turn_errors_deg
 from push_planner.evaluation.statistics import paired
 from push_planner.models.fde import load_fde
 from push_sim.objects import library_path, load_objects
@@ -33,7 +32,7 @@ def squared_turn_errors(fde, specs, poses: int, pushes: int, seed: int, world) -
     rng, out = np.random.default_rng(seed), {}
     for spec in specs:
         r = push_errors(fde, spec, poses, pushes, rng, world)
-        out[spec.name] = np.degrees(wrap_angle(r[:, 2] - r[:, 5])) ** 2
+        out[spec.name] = turn_errors_deg(r) ** 2
     return out
 
 
