@@ -4,7 +4,8 @@
 PushWorld (fast mode) and untrained-size CAP, FDE and PPE (inference cost does not depend on the
 weights). Times, medians over repeats: one stage-2 decision of the paper's method (crops, CAP
 sampling, re-projection, contact features, FDE, choice) and of the full planner (the same
-candidates, then the look-ahead search, plus the yaw tracking of each decision), the goal errors
+candidates, then the look-ahead search, plus the yaw tracking of each decision; again on a square,
+whose yaw tracking also weighs the evidence for its order-4 symmetry at three turns), the goal errors
 (relative_pose) the paper's planner computes per decision besides, one greedy stage-1 push, and one
 PPE update (crops, contact, LSTM step). bench_decision_parts times whole decisions inside trials.
 """
@@ -32,6 +33,7 @@ from push_planner.planning.two_stage import STAGE_ORIENT, TwoStagePlanner
 from push_planner.bench.emit import emit as _emit
 
 L_BLOCK = [[0.0, 0.0], [0.08, 0.0], [0.08, 0.03], [0.03, 0.03], [0.03, 0.07], [0.0, 0.07]]
+SQUARE = [[-0.035, -0.035], [0.035, -0.035], [0.035, 0.035], [-0.035, 0.035]]
 
 
 def _median_ms(fn, repeats: int) -> float:
@@ -44,13 +46,14 @@ def _median_ms(fn, repeats: int) -> float:
     return 1000 * float(np.median(times))
 
 
-def _scene():
-    """(camera, mask before, mask after one push, start, end) of an L block in a fast PushWorld."""
+def _scene(outline=L_BLOCK):
+    """(camera, mask before, mask after one push, start, end) of a block (an L unless given) in a
+    fast PushWorld."""
     from push_sim.objects import ObjectSpec
     from push_sim.world import PushWorld
     world = PushWorld('fast')
     try:
-        spec = ObjectSpec('l_block', 'polygon', 0.04, 0.3, 0.5, tuple(map(tuple, L_BLOCK)), pcom=(0.01, 0.0))
+        spec = ObjectSpec('block', 'polygon', 0.04, 0.3, 0.5, tuple(map(tuple, outline)), pcom=(0.01, 0.0))
         world.reset(spec, (-0.03, -0.03, 0.4))
         camera = CameraModel.from_dict(world.camera_info())
         mask = world.render_mask()
@@ -60,6 +63,18 @@ def _scene():
         return camera, mask, world.render_mask(), push.start, push.end
     finally:
         world.close()
+
+
+def _lookahead_decision(cap, fde, camera, mask, state, goal: Goal, n: int):
+    """A function making one stage-2 decision of the full planner on the mask (yaw tracking, the
+    symmetry evidence after the first call, the look-ahead search)."""
+    full = TwoStagePlanner(cap, fde, camera, preset_config('full', candidates=n))
+    full.start(goal, mask, state)
+
+    def decide():
+        full.stage, full.steps[STAGE_ORIENT] = STAGE_ORIENT, 0
+        return full.decide(mask, state, state.vcom)
+    return decide
 
 
 def main(argv=None) -> None:
@@ -86,14 +101,12 @@ def main(argv=None) -> None:
                                             state.vcom, n, source, rng=rng, generator=gen,
                                             clearance=clearance), args.repeats)
         _emit(f'stage2_decision_{source}_{n}_candidates', ms, 'ms')
-    full = TwoStagePlanner(cap, fde, camera, preset_config('full', candidates=n))
-    full.start(goal, mask, state)
-    full.stage = STAGE_ORIENT          # a stage-2 decision: yaw tracking + the look-ahead search
-
-    def lookahead_decision():
-        full.stage, full.steps[STAGE_ORIENT] = STAGE_ORIENT, 0
-        return full.decide(mask, state, state.vcom)
-    _emit(f'stage2_lookahead_decision_{n}_candidates', _median_ms(lookahead_decision, args.repeats), 'ms')
+    _emit(f'stage2_lookahead_decision_{n}_candidates',
+          _median_ms(_lookahead_decision(cap, fde, camera, mask, state, goal, n), args.repeats), 'ms')
+    square_camera, square_mask = _scene(SQUARE)[:2]
+    decision = _lookahead_decision(cap, fde, square_camera, square_mask, mask_state(square_mask, square_camera),
+                                   goal, n)
+    _emit(f'stage2_lookahead_decision_square_{n}_candidates', _median_ms(decision, args.repeats), 'ms')
     _emit('subgoal_mask', _median_ms(lambda: make_subgoal(mask, camera, err.dx, err.dy, err.dyaw),
                                      args.repeats), 'ms')
     _emit('goal_errors_relative_pose', _median_ms(lambda: goal_errors(mask, state, gmask, goal, camera),

@@ -15,6 +15,17 @@ bounded amount), so a near-symmetric match far from it is never taken, and the e
 drift as a chain of push-to-push registrations would. A push that turns the object past the
 window (a hook spun by 120 deg) leaves no good match in it; the tracker then searches every
 angle. Errors to a goal yaw are taken modulo the symmetry; a continuous shape has none.
+
+One mask cannot tell a symmetric shape from one that nearly is (an outline a few pixels off being
+symmetric overlaps its turned self as well as a true square does seen off-centre), but every mask
+of the episode can: registered at the tracked yaw, a mask of a truly symmetric object overlaps the
+first mask as well there as at the symmetric turns (yaw + 360 j / k), a near-symmetric one better
+at the tracked yaw, push after push. `YawTracker` keeps the mean of that overlap gap per symmetric
+turn over the masks after the first, and when the gap at a turn is above zero by
+SYMMETRY_EVIDENCE_Z standard errors (the per-mask spread taken as SYMMETRY_GAP_STD), that turn is refuted, and the order is the largest divisor of the first
+mask's whose turns are all unrefuted (1: none): the goal's yaw is no longer taken modulo a
+symmetry the shape does not have. The means are recomputed at every mask, so a turn refuted early
+by a few unlucky masks is restored when later ones bring its mean back down.
 """
 from __future__ import annotations
 
@@ -41,6 +52,10 @@ LOST_OVERLAP = 0.8             # a best match in the window below this: the push
                                # the window (validation shapes: right matches 0.85-1.0)
 SHAPE_LOST_OVERLAP = 0.75      # a best match at any turn below this: the outline is no longer that of
                                # the first mask (tipped over, lifted, another object)
+SYMMETRY_GAP_STD = 0.02        # per-mask spread of the overlap gap of a truly symmetric shape (validation
+                               # z_block 0.021, thin_bar 0.011)
+SYMMETRY_EVIDENCE_Z = 3.0      # standard errors above zero at which a mean gap refutes a symmetric turn
+SYMMETRY_WINDOW_DEG = 4.0      # the symmetric turn's match is searched this far around yaw + 360 j / k
 
 
 def polygon_centroid(poly: np.ndarray) -> np.ndarray:
@@ -129,9 +144,13 @@ class YawTracker:
     def __init__(self, camera: CameraModel, first_mask: np.ndarray, order: int,
                  window_deg: float = TRACK_WINDOW_DEG):
         self.camera, self.reference, self.order = camera, first_mask, order
+        self.detected_order = order      # the first mask's reading; `order` may fall below it
         self.window_deg = window_deg
         self.yaw = 0.0
         self.overlap = 1.0
+        self._updates = 0
+        self._gap_sum = np.zeros(max(order - 1, 0))   # per symmetric turn j = 1 .. order-1
+        self._gaps = 0
 
     def update(self, mask: np.ndarray, expected_turn: float = 0.0) -> float:
         """Registers `mask` near the previous yaw plus the turn the last push was expected to make
@@ -145,7 +164,24 @@ class YawTracker:
             if overlap > self.overlap:
                 found, self.overlap = anywhere, overlap
         self.yaw += float(wrap_angle(found - self.yaw))
+        self._updates += 1
+        if self.order > 1 and self._updates > 1 and self.overlap >= LOST_OVERLAP:
+            self._weigh_symmetry(mask, found)
         return self.yaw
+
+    def _weigh_symmetry(self, mask: np.ndarray, found: float) -> None:
+        """Adds this mask's overlap gap at each of the detected order's symmetric turns and sets
+        `order` to the largest divisor of it whose turns the mean gaps do not refute."""
+        n = self.detected_order
+        for j in range(1, n):
+            turn = found + 2.0 * math.pi * j / n
+            self._gap_sum[j - 1] += self.overlap - register_near(self.reference, mask, self.camera, turn,
+                                                                  SYMMETRY_WINDOW_DEG)[1]
+        self._gaps += 1
+        refuted = (self._gap_sum / self._gaps * math.sqrt(self._gaps) / SYMMETRY_GAP_STD
+                   > SYMMETRY_EVIDENCE_Z)
+        self.order = next(m for m in range(n, 0, -1)
+                          if n % m == 0 and not refuted[[j - 1 for j in range(n // m, n, n // m)]].any())
 
     def error_to(self, goal_yaw: float) -> float:
         """Signed turn (rad) still needed to reach goal_yaw (relative to the first mask), modulo symmetry."""

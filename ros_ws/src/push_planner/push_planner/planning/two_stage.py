@@ -224,6 +224,7 @@ class TwoStagePlanner:
         self._profile = fde_profile(self.fde, mask, self.camera, state.vcom)
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
+            self.symmetry = self._yaw.order
             self._expected_turn = 0.0
             if self._yaw.overlap < SHAPE_LOST_OVERLAP:      # a tilted object's mask is not its footprint
                 return self._end(None, OUTCOME_FAILED, f'the outline no longer matches the first mask '
