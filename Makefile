@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations results clean
+.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations outlines results clean
 
 setup:
 	@bash scripts/setup.sh
@@ -32,6 +32,9 @@ eval: setup
 
 ablations: setup
 	@$(ENV) bash scripts/ablations.sh
+
+outlines: setup
+	@$(ENV) python scripts/outline_check.py
 
 results: setup
 	@$(ENV) python scripts/results_doc.py
