@@ -53,3 +53,16 @@ def test_the_first_mask_is_no_evidence(camera):
     shape allows at 180 deg, whatever its symmetry: it must not count."""
     tracker = tracked(camera, TRAPEZOID, 2, poses=[])
     assert tracker.order == 2
+
+
+def test_evidence_keeps_counting_after_the_order_fell_to_1(camera):
+    """A box taken as order 2, refuted by one odd mask, gets its order back from the masks after."""
+    first = polygon_mask(camera, place(BOX, 0.0, 0.0, 0.0))
+    tracker = YawTracker(camera, first, 2)
+    tracker.update(first)
+    tracker._gap_sum[0], tracker._gaps = 0.1, 1         # as if one mask fit 0.1 worse at 180 deg
+    tracker.update(polygon_mask(camera, place(BOX, 0.01, 0.0, 0.0)))
+    assert tracker.order == 1
+    for pose in POSES:
+        tracker.update(polygon_mask(camera, place(BOX, *pose)), math.radians(17))
+    assert tracker.order == 2

@@ -22,9 +22,9 @@ of the episode can: registered at the tracked yaw, a mask of a truly symmetric o
 first mask as well there as at the symmetric turns (yaw + 360 j / k), a near-symmetric one better
 at the tracked yaw, push after push. `YawTracker` keeps the mean of that overlap gap per symmetric
 turn over the masks after the first, and when the gap at a turn is above zero by
-SYMMETRY_EVIDENCE_Z standard errors (the per-mask spread taken as SYMMETRY_GAP_STD), that turn is refuted, and the order is the largest divisor of the first
-mask's whose turns are all unrefuted (1: none): the goal's yaw is no longer taken modulo a
-symmetry the shape does not have. The means are recomputed at every mask, so a turn refuted early
+SYMMETRY_EVIDENCE_Z standard errors (the per-mask spread taken as SYMMETRY_GAP_STD), that turn is
+refuted, and the order is the largest divisor of the first mask's whose turns are all unrefuted
+(1: none): the goal's yaw is no longer taken modulo a symmetry the shape does not have. The means are recomputed at every mask, so a turn refuted early
 by a few unlucky masks is restored when later ones bring its mean back down.
 """
 from __future__ import annotations
@@ -165,7 +165,7 @@ class YawTracker:
                 found, self.overlap = anywhere, overlap
         self.yaw += float(wrap_angle(found - self.yaw))
         self._updates += 1
-        if self.order > 1 and self._updates > 1 and self.overlap >= LOST_OVERLAP:
+        if self.detected_order > 1 and self._updates > 1 and self.overlap >= LOST_OVERLAP:
             self._weigh_symmetry(mask, found)
         return self.yaw
 
