@@ -12,14 +12,13 @@ reported on the novel library (docs/RESULTS.md).
 from __future__ import annotations
 
 import argparse
-import collections
 import json
 import pathlib
 import subprocess
 import sys
 
 from push_planner.evaluation import statistics
-from push_planner.evaluation.failures import CAUSES
+from push_planner.evaluation.failures import CAUSES, cause_counts
 
 METHODS = ('full', 'paper')
 TRIAL_SEED = 3
@@ -32,9 +31,9 @@ def load_trials(folder: pathlib.Path) -> list[dict]:
 def method_row(seed: int, method: str, trials: list[dict]) -> str:
     """One table row: acc [Wilson], then the failed trials per cause."""
     acc = statistics.wilson(sum(t['success'] for t in trials), len(trials))
-    causes = collections.Counter(t['cause'] for t in trials if not t['success'])
+    causes = cause_counts(t['cause'] for t in trials if not t['success'])
     return (f"| {seed} | `{method}` | {len(trials)} | {acc['rate']:.2f} [{acc['low']:.2f}, {acc['high']:.2f}] | "
-            + ' | '.join(str(causes.get(c, 0)) for c in CAUSES) + ' |')
+            + ' | '.join(str(causes[c]) for c in CAUSES) + ' |')
 
 
 def paired_row(seed: int, full: list[dict], paper: list[dict]) -> str:

@@ -20,6 +20,7 @@ BENCHMARKS = [
     'push_planner.bench.bench_decision_parts',
     'push_planner.bench.bench_eval',
     'push_planner.bench.bench_symmetry',
+    'push_planner.bench.bench_symmetry_gap',
     'push_planner.bench.bench_vcom',
     'push_planner.bench.bench_fde_shapes',
 ]

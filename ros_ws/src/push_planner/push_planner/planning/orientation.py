@@ -52,8 +52,8 @@ LOST_OVERLAP = 0.8             # a best match in the window below this: the push
                                # the window (validation shapes: right matches 0.85-1.0)
 SHAPE_LOST_OVERLAP = 0.75      # a best match at any turn below this: the outline is no longer that of
                                # the first mask (tipped over, lifted, another object)
-SYMMETRY_GAP_STD = 0.02        # per-mask spread of the overlap gap of a truly symmetric shape (validation
-                               # z_block 0.021, thin_bar 0.011)
+SYMMETRY_GAP_STD = 0.02        # per-mask spread of the overlap gap of a truly symmetric shape: up to
+                               # 0.021 on the training and validation ones (bench_symmetry_gap)
 SYMMETRY_EVIDENCE_Z = 3.0      # standard errors above zero at which a mean gap refutes a symmetric turn
 SYMMETRY_WINDOW_DEG = 4.0      # the symmetric turn's match is searched this far around yaw + 360 j / k
 
