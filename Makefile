@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations outlines results clean
+.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations outlines seeds results clean
 
 setup:
 	@bash scripts/setup.sh
@@ -35,6 +35,9 @@ ablations: setup
 
 outlines: setup
 	@$(ENV) python scripts/outline_check.py
+
+seeds: setup
+	@$(ENV) python scripts/seed_check.py
 
 results: setup
 	@$(ENV) python scripts/results_doc.py

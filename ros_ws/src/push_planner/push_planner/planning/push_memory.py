@@ -6,14 +6,16 @@ it repeats the push (a turn that does not come, a position that drifts back). Bu
 answers the same push, made at the same contact point in the same direction in its own frame, with
 the same change in its own frame. So after every push the planner stores, in the object's frame
 (origin the VCOM, axes turned by the tracked yaw), the contact point, the push direction and the
-model's residual (observed change minus predicted change). A new push's prediction is corrected by
-the kernel-weighted mean residual of the stored pushes near it:
+residual (observed change minus the prediction the planner acted on, which the memory had already
+corrected). A new push's prediction is corrected by the kernel-weighted mean residual of the
+stored pushes near it:
 
     corrected = predicted + sum_i(w_i r_i) / (prior + sum_i w_i),
     w_i = exp(-|c - c_i|^2 / (2 contact_scale^2) - angle(u, u_i)^2 / (2 angle_scale^2)),
 
 so a push far from every stored one keeps the FDE's prediction, and one repeated exactly moves
-toward what it did (`prior` is the weight of the model itself). Residuals are rotated back into the
+toward what it did (`prior` is the weight of the model itself): halfway, as the residuals are taken
+against corrected predictions (docs/ARCHITECTURE.md, "Push memory", has the measured alternative). Residuals are rotated back into the
 table frame at the current yaw. A memory lives for one episode.
 """
 from __future__ import annotations
