@@ -21,6 +21,7 @@ BENCHMARKS = [
     'push_planner.bench.bench_eval',
     'push_planner.bench.bench_symmetry',
     'push_planner.bench.bench_symmetry_gap',
+    'push_planner.bench.bench_pcom_fit',
     'push_planner.bench.bench_vcom',
     'push_planner.bench.bench_fde_shapes',
 ]

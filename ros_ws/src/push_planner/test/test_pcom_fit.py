@@ -73,6 +73,21 @@ def test_pushes_pull_the_estimate_to_the_true_pcom_as_the_object_moves_and_turns
     assert len(fit) == 8
 
 
+def test_the_reported_spread_is_the_posterior_spread_times_the_scale():
+    """spread_scale widens what is reported, not what is estimated."""
+    model, out = LeverFde(), {}
+    for scale in (1.0, 2.0):
+        fit = PcomFit(model, SQUARE, np.zeros(2), FitConfig(prior_scale=0.01, spread_scale=scale))
+        contact, end = np.array([-0.04, 0.01]), np.array([-0.015, 0.01])
+        feats = np.concatenate([end, contact, [-1.0, 0.0], [0.0, 0.0], [0.01, 0.005], [0.0064]])
+        observed = model(torch.tensor(feats[None], dtype=torch.float32))[0].double().numpy()
+        fit.add(end, contact, [-1.0, 0.0], np.zeros(2), 0.0, 0.0064, observed)
+        out[scale] = fit.estimate([0.0, 0.0], np.zeros(2), 0.0)
+    np.testing.assert_array_equal(out[1.0][0], out[2.0][0])
+    assert out[1.0][1] > 0 and out[2.0][1] == pytest.approx(2 * out[1.0][1])
+    assert FitConfig().spread_scale == 2.0                  # the calibration of bench_pcom_fit
+
+
 def test_the_prior_holds_where_the_pushes_say_nothing():
     """Pushes through the VCOM along x tell nothing about the PCOM's x: there the prior stays."""
     model = LeverFde()

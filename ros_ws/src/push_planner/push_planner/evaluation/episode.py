@@ -48,6 +48,7 @@ class StepLog:
     mask: np.ndarray | None = None     # the mask, when run_episode(keep_masks=True)
     planned_pcom: np.ndarray | None = None   # the PCOM the decision planned with (Decision.pcom:
                                              # the full planner's PCOM fit, else `pcom`)
+    pcom_std: float = float('nan')           # the fit's reported spread of it (Decision.pcom_std)
 
 
 @dataclass
@@ -120,7 +121,7 @@ class _Recorder(episode_loop.EpisodeListener):
             np.asarray(self.world.true_pcom(), float), np.asarray(self.world.object_pose(), float),
             d.position_error, d.orientation_error, d.dyaw, d.ambiguous, d.planning_time, d.reason,
             d.start, d.end, d.subgoal, d.predicted, mask=frame.mask if self.keep_masks else None,
-            planned_pcom=np.asarray(pcom if d.pcom is None else d.pcom, float)))
+            planned_pcom=np.asarray(pcom if d.pcom is None else d.pcom, float), pcom_std=d.pcom_std))
 
     def on_push(self, d, report, pcom_seconds: float) -> None:
         step = self.log.steps[-1]

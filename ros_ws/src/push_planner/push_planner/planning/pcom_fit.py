@@ -9,8 +9,9 @@ rigid object's mask; axes turned by the tracked yaw), and scores them by
     log p(c) = -sum_i |FDE(push_i; c) - observed_i|_W^2 / 2 - |c - prior|^2 / (2 prior_scale^2),
 
 with W scaling the translation by `translation_noise` and the turn by `rotation_noise_deg`. The
-estimate is the posterior mean, its spread the posterior standard deviation. With no push yet it
-is the prior. Each push's term is computed once, when it is added (one FDE batch over the grid).
+estimate is the posterior mean, its spread the posterior standard deviation times `spread_scale`
+(calibrated: the planner plans with the mean only; the spread is what /push/markers shows). With
+no push yet it is the prior. Each push's term is computed once, when it is added (one FDE batch over the grid).
 """
 from __future__ import annotations
 
@@ -31,6 +32,10 @@ class FitConfig:
     rotation_noise_deg: float = 5.0     # ... and its turn
     prior_scale: float = 0.01           # m: the spread of the PPE's estimate around the truth
     size: int = 32                      # pushes kept (the oldest are dropped)
+    spread_scale: float = 2.0           # the spread reported is the posterior's times this: the fit
+                                        # counts every push as independent evidence, but the FDE errs
+                                        # alike on the pushes of one object, so the posterior's own
+                                        # spread is about half the error (bench_pcom_fit)
 
 
 class PcomFit:
@@ -65,8 +70,9 @@ class PcomFit:
         self._loglik = (self._loglik + [loglik])[-cfg.size:]
 
     def estimate(self, prior, vcom, yaw: float) -> tuple[np.ndarray, float]:
-        """(PCOM in the table frame at the object's current (vcom, yaw), posterior std in m) from
-        the prior (table frame); the prior itself when there is no push or no grid."""
+        """(PCOM in the table frame at the object's current (vcom, yaw), its spread in m: the
+        posterior std times spread_scale) from the prior (table frame); the prior itself (and NaN)
+        when there is no push or no grid."""
         prior = np.asarray(prior, float)
         if not self._loglik:
             return prior, math.nan
@@ -76,5 +82,5 @@ class PcomFit:
         w = np.exp(logp - logp.max())
         w /= w.sum()
         mean = w @ self.grid
-        std = float(math.sqrt(max(w @ ((self.grid - mean) ** 2).sum(1), 0.0)))
+        std = self.config.spread_scale * float(math.sqrt(max(w @ ((self.grid - mean) ** 2).sum(1), 0.0)))
         return rotate_vectors(mean[None], yaw)[0] + vcom, std
