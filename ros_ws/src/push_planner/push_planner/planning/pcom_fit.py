@@ -11,7 +11,8 @@ rigid object's mask; axes turned by the tracked yaw), and scores them by
 with W scaling the translation by `translation_noise` and the turn by `rotation_noise_deg`. The
 estimate is the posterior mean, its spread the posterior standard deviation times `spread_scale`
 (calibrated: the planner plans with the mean only; the spread is what /push/markers shows). With
-no push yet it is the prior. Each push's term is computed once, when it is added (one FDE batch over the grid).
+no push yet it is the prior. Each push's term is computed once, when it is added (one FDE batch
+over the grid).
 """
 from __future__ import annotations
 
