@@ -19,6 +19,7 @@ import subprocess
 import sys
 
 from push_planner.evaluation import statistics
+from push_planner.evaluation.journal import trial_key
 
 METHODS = ('full', 'paper')
 READING = 'removed'                 # the paper's reading of the efforts (docs/RESULTS.md)
@@ -35,16 +36,11 @@ def _interval(s: dict, digits: int = 2) -> str:
     return f"{s['mean']:.{digits}f} [{s['low']:.{digits}f}, {s['high']:.{digits}f}]"
 
 
-def _key(t: dict) -> tuple:
-    """A trial's identity across draws: its object, index and own seed (derived from the draw's)."""
-    return t['object'], t['trial'], t['seed']
-
-
 def object_row(seed, name: str, full: list[dict], paper: list[dict]) -> tuple[str, list[str]]:
     """(table row, targets missed) of `full` on one object's trials (name 'all': every object)."""
     acc = statistics.wilson(sum(t['success'] for t in full), len(full))
-    by_trial = {_key(t): t for t in paper}
-    pairs = [(t, by_trial[_key(t)]) for t in full if _key(t) in by_trial]
+    by_trial = {trial_key(t): t for t in paper}     # a trial's own seed tells the draws apart
+    pairs = [(t, by_trial[trial_key(t)]) for t in full if trial_key(t) in by_trial]
     ratio = statistics.paired_ratio([a['stage2_steps'] for a, _ in pairs], [b['stage2_steps'] for _, b in pairs])
     rot = statistics.bootstrap_mean([t['efforts'][READING][0] for t in full])
     trans = statistics.bootstrap_mean([t['efforts'][READING][1] for t in full])

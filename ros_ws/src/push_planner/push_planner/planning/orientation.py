@@ -24,8 +24,9 @@ at the tracked yaw, push after push. `YawTracker` keeps the mean of that overlap
 turn over the masks after the first, and when the gap at a turn is above zero by
 SYMMETRY_EVIDENCE_Z standard errors (the per-mask spread taken as SYMMETRY_GAP_STD), that turn is
 refuted, and the order is the largest divisor of the first mask's whose turns are all unrefuted
-(1: none): the goal's yaw is no longer taken modulo a symmetry the shape does not have. The means are recomputed at every mask, so a turn refuted early
-by a few unlucky masks is restored when later ones bring its mean back down.
+(1: none): the goal's yaw is no longer taken modulo a symmetry the shape does not have. The means
+are recomputed at every mask, so a turn refuted early by a few unlucky masks is restored when
+later ones bring its mean back down.
 """
 from __future__ import annotations
 

@@ -15,8 +15,8 @@ stored pushes near it:
 
 so a push far from every stored one keeps the FDE's prediction, and one repeated exactly moves
 toward what it did (`prior` is the weight of the model itself): halfway, as the residuals are taken
-against corrected predictions (docs/ARCHITECTURE.md, "Push memory", has the measured alternative). Residuals are rotated back into the
-table frame at the current yaw. A memory lives for one episode.
+against corrected predictions (docs/ARCHITECTURE.md, "Push memory", has the measured alternative).
+Residuals are rotated back into the table frame at the current yaw. A memory lives for one episode.
 """
 from __future__ import annotations
 

@@ -162,7 +162,6 @@ class TwoStagePlanner:
         self.steps = {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0}
         self.clearance = start_clearance(camera)
         self.view = view_box(camera)
-        self.symmetry = 1
         self._yaw: YawTracker | None = None
         self._expected_turn = 0.0       # the FDE's predicted turn of the last push (yaw tracking)
         self._memory: PushMemory | None = None
@@ -187,8 +186,7 @@ class TwoStagePlanner:
         self.goal = goal
         self.goal_mask = goal_mask(mask, state, self.camera, goal)
         if self.config.track_yaw:
-            self.symmetry = symmetry_order(state, self.camera)
-            self._yaw = YawTracker(self.camera, mask, self.symmetry)
+            self._yaw = YawTracker(self.camera, mask, symmetry_order(state, self.camera))
             self._memory = (PushMemory(MemoryConfig(angle_scale_deg=self.config.push_memory_angle_deg))
                             if self.config.push_memory else None)
             self._fit = PcomFit(self.fde, state.contour, state.vcom) if self.config.pcom_fit else None
@@ -199,6 +197,11 @@ class TwoStagePlanner:
     def stop(self) -> None:
         """End the episode from outside (a rejected push, a lost mask, a newer goal)."""
         self.stage = STAGE_DONE
+
+    @property
+    def symmetry(self) -> int:
+        """The shape's symmetry order the goal yaw is taken modulo: the yaw tracker's (1 without)."""
+        return self._yaw.order if self._yaw is not None else 1
 
     @property
     def total_steps(self) -> int:
@@ -224,7 +227,6 @@ class TwoStagePlanner:
         self._profile = fde_profile(self.fde, mask, self.camera, state.vcom)
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
-            self.symmetry = self._yaw.order
             self._expected_turn = 0.0
             if self._yaw.overlap < SHAPE_LOST_OVERLAP:      # a tilted object's mask is not its footprint
                 return self._end(None, OUTCOME_FAILED, f'the outline no longer matches the first mask '
