@@ -311,6 +311,18 @@ def test_stage1_turns_where_the_cost_to_go_says_it_pays(camera, choice, lines_fa
         assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
 
 
+def test_stage1_lookahead_ranks_the_lines_by_the_sequences_they_start(camera):
+    """The same turn left, 'lookahead': 15 cm out the best three-push sequence starts on the 5 mm
+    line, a small turn the right way that the one-push 'cost' choice does not take (the pushes
+    after it turn the rest), and 5 cm out the 10 mm line, as 'cost' does."""
+    for distance, expected in ((0.15, 0.005), (0.05, 0.01)):
+        d, state = first_stage1_push(camera, SQUARE, PivotFde(), distance, 0.5, stage1_choice='lookahead',
+                                     stage1_lateral_lines=2, stage1_lateral_offset=0.005,
+                                     stage1_side_directions=0)
+        assert d.end[0] > d.start[0] and d.stage == STAGE_TRANSLATE
+        assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
+
+
 def test_the_cost_to_go_counts_the_yaw_by_lookahead_push_rotation_deg(camera):
     """5 cm from the goal with 0.5 rad left, stage 1 takes the turning line (above); when the
     cost-to-go counts 90 deg of yaw error as one push, the turn is worth little and it translates."""

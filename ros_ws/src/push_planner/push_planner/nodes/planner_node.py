@@ -86,7 +86,8 @@ CONFIG_DOCS = {
                              'the PCOM and takes one by its FDE prediction (stage1_choice) (m); 0 = off',
     'stage1_lateral_lines': 'stage 1: lines tried on each side of the one through the PCOM',
     'stage1_choice': "stage 1: of those lines, 'cost' takes the one whose predicted pose has the lowest "
-                     "look-ahead cost-to-go, 'turn' the one whose predicted turn helps the goal yaw most",
+                     "look-ahead cost-to-go, 'turn' the one whose predicted turn helps the goal yaw most, "
+                     "'lookahead' the one the look-ahead search over sequences from it ranks best",
     'stage1_min_incidence': 'stage 1: only lines that meet the contact normal at cos >= this (grazing '
                             "ones dropped, as in stage 2's candidates); 0 = keep every line",
     'stage1_side_directions_deg': 'stage 1: those lines also on directions turned 1, 2, .. '

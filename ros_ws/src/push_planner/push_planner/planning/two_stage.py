@@ -32,7 +32,7 @@ from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
 SEARCHES = ('subgoal', 'lookahead')
-STAGE1_CHOICES = ('turn', 'cost')
+STAGE1_CHOICES = ('turn', 'cost', 'lookahead')
 ALTERNATIVES = 5            # next-best stage-2 pushes a Decision carries (for /push/markers)
 OUTCOME_NONE, OUTCOME_SUCCEEDED, OUTCOME_FAILED, OUTCOME_REJECTED = 0, 1, 2, 3
 
@@ -63,8 +63,9 @@ class PlannerConfig:
                                            # prediction (`stage1_choice`) (m)
     stage1_lateral_lines: int = 2          # lines on each side of the PCOM's
     stage1_choice: str = 'turn'            # of those lines: 'turn' (the predicted turn helps the goal
-                                           # yaw most) or 'cost' (the look-ahead's cost-to-go of the
-                                           # predicted pose is lowest)
+                                           # yaw most), 'cost' (the look-ahead's cost-to-go of the
+                                           # predicted pose is lowest) or 'lookahead' (the look-ahead
+                                           # search with those lines as its first pushes ranks it best)
     stage1_min_incidence: float = MIN_INCIDENCE  # ... only lines that meet the contact normal at
                                            # cos >= this (stage 2's filter of grazing pushes)
     stage1_side_directions_deg: float = 0.0  # > 0: ... also on directions turned 1x ..
@@ -290,10 +291,20 @@ class TwoStagePlanner:
         eligible = c.touch & (-(direction * c.normal).sum(1) >= self.config.stage1_min_incidence)
         if not eligible.any():
             return None, None, None, None
+        if cfg.stage1_choice == 'lookahead':
+            idx = np.flatnonzero(eligible)
+            result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
+                                       (starts[idx], ends[idx], c.point[idx], c.normal[idx]),
+                                       self._search_config(), self.view, self._rng, self.clearance,
+                                       cfg.push_forward, self.root_changes, None, self._profile)
+            if result.index < 0:
+                return None, None, None, None
+            k = int(idx[result.index])
+            return pushes[k], c.point[k], c.normal[k], predicted[result.index]
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
                                                     state.area, self._profile), c.point, ends - starts, state.vcom)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
-        if self.config.stage1_choice == 'cost':
+        if cfg.stage1_choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
             score = cost_to_go(left, self._search_config())
         else:
