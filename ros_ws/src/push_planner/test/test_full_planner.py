@@ -13,7 +13,7 @@ from push_planner.planning.lookahead import SearchConfig, _expand, _Nodes, cost_
 from push_planner.planning.orientation import CONTINUOUS, YawTracker, symmetric_error, symmetry_order
 from push_planner.planning.presets import PRESETS, preset_config
 from push_planner.planning.stage2 import in_workspace, project_candidates, reproject, uniform_actions
-from push_planner.planning.two_stage import OUTCOME_FAILED, STAGE_TRANSLATE, TwoStagePlanner
+from push_planner.planning.two_stage import OUTCOME_FAILED, OUTCOME_SUCCEEDED, STAGE_TRANSLATE, TwoStagePlanner
 
 from synthetic_masks import K, place, polygon_mask, prism_mask, top_camera  # noqa: E402
 
@@ -352,6 +352,22 @@ def test_stage1_aims_beside_the_goal_where_the_model_says_the_object_drifts(came
                              stage1_side_directions=2)
     angle = math.degrees(math.atan2(d.end[1] - d.start[1], d.end[0] - d.start[0]))
     assert angle == pytest.approx(expected_deg, abs=0.01), d.reason
+
+
+@pytest.mark.parametrize('poly, goal_deg, note', [(BOX, 180.0, '(180 deg from the goal yaw itself)'),
+                                                 (BOX, 3.0, None), (L_SHAPE, 3.0, None)])
+def test_a_goal_reached_only_modulo_the_symmetry_says_so(camera, poly, goal_deg, note):
+    """At the goal position with the goal yaw 180 deg away, the box (order 2) is in the goal
+    region and the reason says how far the goal yaw itself is; 3 deg away, the box and the L
+    block (order 1) are there with no such note."""
+    mask = polygon_mask(camera, place(poly, 0.0, 0.0, 0.0))
+    state = mask_state(mask, camera)
+    planner = TwoStagePlanner(None, PivotFde(), camera, preset_config('full', push_memory=False))
+    planner.start(Goal(state.vcom[0], state.vcom[1], math.radians(goal_deg)), mask, state)
+    d = planner.decide(mask, state, state.vcom)
+    assert d.done and d.outcome == OUTCOME_SUCCEEDED, d.reason
+    assert d.reason.startswith('in the goal region after 0 pushes')
+    assert (note in d.reason) if note else ('modulo' not in d.reason), d.reason
 
 
 def test_an_outline_that_no_longer_matches_the_first_mask_ends_the_episode(camera):

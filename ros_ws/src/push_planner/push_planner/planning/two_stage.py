@@ -18,12 +18,14 @@ import numpy as np
 import torch
 
 from push_perception.geometry import CameraModel, MaskState, first_contacts, mask_state
+from push_perception.transforms import wrap_angle
 from push_planner.planning.costs import DEG_PER_CM
 from push_planner.planning.goal import Goal, GoalErrors, goal_errors, goal_mask, in_goal_region
 from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
 from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
-from push_planner.planning.orientation import SHAPE_LOST_OVERLAP, YawTracker, symmetric_error, symmetry_order
+from push_planner.planning.orientation import (CONTINUOUS, SHAPE_LOST_OVERLAP, YawTracker, symmetric_error,
+                                               symmetry_order)
 from push_planner.planning.pcom_fit import PcomFit
 from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
@@ -241,7 +243,7 @@ class TwoStagePlanner:
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
                           math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
             return self._end(err, OUTCOME_SUCCEEDED,
-                             f'in the goal region after {self.total_steps} pushes', t0)
+                             f'in the goal region after {self.total_steps} pushes{self._twin_note()}', t0)
         note = ''
         if self.stage == STAGE_TRANSLATE:
             if err.position <= cfg.stage1_tolerance:
@@ -258,6 +260,18 @@ class TwoStagePlanner:
                              f'{err.position * 100:.1f} cm, orientation error '
                              f'{math.degrees(err.orientation):.1f} deg', t0)
         return self._orient(mask, state, err, pcom, note, t0)
+
+    def _twin_note(self) -> str:
+        """'' unless the goal yaw was reached only modulo the shape's symmetry: then how far the
+        tracked yaw is from the goal yaw itself (a near-symmetric shape that the masks cannot tell
+        from a symmetric one would be that far off)."""
+        if self._yaw is None or self.symmetry in (1, CONTINUOUS):
+            return ''
+        exact = abs(wrap_angle(self.goal.yaw - self._yaw.yaw))
+        if exact <= math.radians(self.config.orientation_tolerance_deg):
+            return ''
+        return (f', modulo the {self.symmetry}-fold symmetry the shape shows '
+                f'({math.degrees(exact):.0f} deg from the goal yaw itself)')
 
     def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
         cfg = self.config
