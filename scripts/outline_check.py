@@ -12,20 +12,16 @@ reported on the novel library (docs/RESULTS.md).
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import subprocess
 import sys
 
 from push_planner.evaluation import statistics
 from push_planner.evaluation.failures import CAUSES, cause_counts
+from push_planner.evaluation.journal import read_trials
 
 METHODS = ('full', 'paper')
 TRIAL_SEED = 3
-
-
-def load_trials(folder: pathlib.Path) -> list[dict]:
-    return [json.loads(line) for line in (folder / 'trials.jsonl').read_text().splitlines() if line]
 
 
 def method_row(seed: int, method: str, trials: list[dict]) -> str:
@@ -82,7 +78,7 @@ def main(argv=None) -> int:
         subprocess.run(['ros2', 'run', 'push_planner', 'evaluate', '--objects', str(objects),
                         '--trials', str(args.trials), '--seed', str(TRIAL_SEED), '--workers', str(args.workers),
                         '--method', ','.join(METHODS), '--out', str(folder), '--quiet'], check=True)
-        results[seed] = {m: load_trials(folder / m) for m in METHODS}
+        results[seed] = {m: read_trials(folder / m) for m in METHODS}
     (out / 'summary.md').write_text(summary(results))
     print(f'wrote {out / "summary.md"}')
     return 0

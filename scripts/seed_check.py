@@ -13,27 +13,19 @@ misses. It reports on the novel library, so nothing may be tuned on it.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import subprocess
 import sys
 
 from push_planner.evaluation import statistics
-from push_planner.evaluation.journal import trial_key
+from push_planner.evaluation.journal import read_trials, trial_key
+from push_planner.evaluation.results_table import interval
 
 METHODS = ('full', 'paper')
 READING = 'removed'                 # the paper's reading of the efforts (docs/RESULTS.md)
 MIN_ACC, MIN_OBJECT_ACC = 0.99, 0.97
 MAX_STAGE2_RATIO = 0.8              # full's mean stage-2 pushes against paper's, same trials
 MAX_ROTATION_EFFORT, MAX_TRANSLATION_EFFORT = 1.1, 0.55
-
-
-def load_trials(folder: pathlib.Path) -> list[dict]:
-    return [json.loads(line) for line in (folder / 'trials.jsonl').read_text().splitlines() if line]
-
-
-def _interval(s: dict, digits: int = 2) -> str:
-    return f"{s['mean']:.{digits}f} [{s['low']:.{digits}f}, {s['high']:.{digits}f}]"
 
 
 def object_row(seed, name: str, full: list[dict], paper: list[dict]) -> tuple[str, list[str]]:
@@ -54,9 +46,8 @@ def object_row(seed, name: str, full: list[dict], paper: list[dict]) -> tuple[st
             missed.append(f'rotation effort > {MAX_ROTATION_EFFORT}')
         if trans['n'] and trans['mean'] > MAX_TRANSLATION_EFFORT:
             missed.append(f'translation effort > {MAX_TRANSLATION_EFFORT}')
-    row = (f"| {seed} | {name} | {len(full)} | {acc['rate']:.2f} [{acc['low']:.2f}, {acc['high']:.2f}] | "
-           f"{ratio['ratio']:.2f} [{ratio['low']:.2f}, {ratio['high']:.2f}] | "
-           f"{_interval(rot)} ({rot['n']}) | {_interval(trans)} ({trans['n']}) | "
+    row = (f"| {seed} | {name} | {len(full)} | {interval(acc, 'rate')} | {interval(ratio, 'ratio')} | "
+           f"{interval(rot)} ({rot['n']}) | {interval(trans)} ({trans['n']}) | "
            f"{', '.join(missed) or 'none'} |")
     return row, missed
 
@@ -99,7 +90,7 @@ def main(argv=None) -> int:
         subprocess.run(['ros2', 'run', 'push_planner', 'evaluate', '--objects', 'novel',
                         '--trials', str(args.trials), '--seed', str(seed), '--workers', str(args.workers),
                         '--method', ','.join(METHODS), '--out', str(folder), '--quiet'], check=True)
-        results[seed] = {m: load_trials(folder / m) for m in METHODS}
+        results[seed] = {m: read_trials(folder / m) for m in METHODS}
     out.mkdir(parents=True, exist_ok=True)
     (out / 'summary.md').write_text(summary(results))
     print(f'wrote {out / "summary.md"}')

@@ -8,6 +8,7 @@ import torch
 from push_planner.models.cap import CAP
 from push_planner.evaluation.evaluate import main
 from push_planner.evaluation.failures import CAUSES
+from push_planner.evaluation.journal import read_trials
 from push_planner.evaluation.methods import METHODS
 from push_planner.models.fde import FDE
 from push_planner.models.ppe import PPE
@@ -57,7 +58,7 @@ def test_evaluate_writes_results_in_the_design_shape(setup):
         assert set(obj[key]) >= DESIGN_STATS
     assert set(obj['effort_readings']) == {'removed', 'path', 'removed-all'}
     assert len(obj['success_vs_stage2_steps']) == 27
-    lines = [json.loads(line) for line in (out / 'trials.jsonl').read_text().splitlines()]
+    lines = read_trials(out)
     assert [t['trial'] for t in lines] == [0, 1]
     for t in lines:
         assert t['stage2_steps'] <= 26 and len(t['steps']) == t['stage1_steps'] + t['stage2_steps']

@@ -49,4 +49,4 @@ def test_an_object_without_stage2_pushes_misses_no_effort_target():
     full = [trial('a', i, True, 0) for i in range(5)]
     paper = [trial('a', i, True, 3) for i in range(5)]
     a = cells(check.summary({0: {'full': full, 'paper': paper}}), 0, 'a')
-    assert a[4].startswith('0.00 [') and a[5].startswith('nan') and a[-1] == 'none'
+    assert a[4].startswith('0.00 [') and a[5] == '- (0)' and a[-1] == 'none'

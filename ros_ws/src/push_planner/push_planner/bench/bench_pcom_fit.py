@@ -18,15 +18,11 @@ import numpy as np
 import torch
 
 from push_perception.cli import parse_strict
-from push_perception.geometry import CameraModel
 from push_planner.bench.emit import emit
-from push_planner.evaluation.episode import run_episode
-from push_planner.evaluation.methods import METHODS, Models, method_config
-from push_planner.evaluation.trials import centroid_pose, make_trials, planner_goal
-from push_planner.models.ppe import PpeTracker
+from push_planner.evaluation.methods import METHODS, Models, fast_episode
+from push_planner.evaluation.trials import make_trials
 from push_planner.models.weights import models_dir
 from push_planner.planning.pcom_fit import FitConfig
-from push_planner.planning.two_stage import TwoStagePlanner
 from push_sim.objects import library_path, load_objects
 from push_sim.world import PushWorld
 
@@ -38,13 +34,9 @@ def errors_and_spreads(world, models: Models, trials, specs) -> tuple[np.ndarray
     """(|planned - true PCOM|, reported spread) in m at every decision that has a spread."""
     errors, spreads = [], []
     for trial in trials:
-        spec = specs[trial.object_name]
-        world.reset(spec, trial.initial, np.asarray(trial.pcom_offset))
-        camera = CameraModel.from_dict(world.camera_info())
-        planner = TwoStagePlanner(models.cap, models.fde, camera,
-                                  method_config(METHODS['full'], planner_seed=SEED))
-        goal = planner_goal(trial, centroid_pose(spec, world.object_pose())[2])
-        for step in run_episode(world, planner, PpeTracker(models.ppe), goal, 'ppe').steps:
+        log = fast_episode(world, models, METHODS['full'], trial, specs[trial.object_name],
+                           planner_seed=SEED)[0]
+        for step in log.steps:
             if np.isfinite(step.pcom_std):
                 errors.append(float(np.linalg.norm(step.planned_pcom - step.true_pcom)))
                 spreads.append(step.pcom_std)

@@ -24,6 +24,12 @@ def trial_key(line_or_trial) -> tuple:
     return line_or_trial.object_name, line_or_trial.index, line_or_trial.seed
 
 
+def read_trials(folder) -> list[dict]:
+    """The records of `folder`/trials.jsonl, one per trial, in file order."""
+    text = (pathlib.Path(folder) / 'trials.jsonl').read_text()
+    return [json.loads(line) for line in text.splitlines() if line]
+
+
 def _pose(values) -> tuple:
     return tuple(math.nan if v is None else float(v) for v in values)
 

@@ -82,13 +82,11 @@ def method_config(method: Method, candidates: int = 500, planner_seed: int = 0,
                                             **({'pcom_fit': False} if method.pcom_source == 'oracle' else {})})
 
 
-def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
-                   candidates: int = 500, planner_seed: int = 0,
-                   oracle_candidates: int | None = None, record: bool = False,
-                   overrides: dict | None = None) -> TrialResult:
-    """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth.
-    record: also return the episode as messages (trial_bag.episode_messages). overrides:
-    PlannerConfig fields over the method's preset."""
+def fast_episode(world, models: Models, method: Method, trial: TrialSpec, spec,
+                 candidates: int = 500, planner_seed: int = 0, oracle_candidates: int | None = None,
+                 keep_masks: bool = False, overrides: dict | None = None):
+    """(EpisodeLog, goal, initial centroid pose, camera) of one trial run in `world` (a PushWorld)
+    with run_episode. overrides: PlannerConfig fields over the method's preset."""
     world.reset(spec, trial.initial, np.asarray(trial.pcom_offset))
     camera = CameraModel.from_dict(world.camera_info())
     initial = centroid_pose(spec, world.object_pose())
@@ -98,12 +96,24 @@ def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec
     if method.oracle_model:
         planner = OracleModelPlanner(planner, world, oracle_candidates)
     tracker = PpeTracker(models.ppe) if method.pcom_source == 'ppe' else None
-    log = run_episode(world, planner, tracker, goal, method.pcom_source, keep_masks=record)
+    log = run_episode(world, planner, tracker, goal, method.pcom_source, keep_masks=keep_masks)
+    return log, goal, initial, camera
+
+
+def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec,
+                   candidates: int = 500, planner_seed: int = 0,
+                   oracle_candidates: int | None = None, record: bool = False,
+                   overrides: dict | None = None) -> TrialResult:
+    """One trial in `world` (a PushWorld) with run_episode; poses from the world's ground truth.
+    record: also return the episode as messages (trial_bag.episode_messages). overrides:
+    PlannerConfig fields over the method's preset."""
+    log, goal, initial, camera = fast_episode(world, models, method, trial, spec, candidates, planner_seed,
+                                              oracle_candidates, record, overrides)
     steps = [StepRecord(s.stage, centroid_pose(spec, s.pose), centroid_pose(spec, s.pose_after),
                         s.planning_time) for s in log.steps if s.push_ok]
     trial_record = TrialRecord(initial, trial.target, centroid_pose(spec, log.final_pose), steps)
     pcom_error = (float(np.mean([np.linalg.norm(s.planned_pcom - s.true_pcom) for s in log.steps]))
-                  if tracker is not None else None)
+                  if method.pcom_source == 'ppe' else None)
     messages = None
     if record:
         from push_planner.evaluation.trial_bag import episode_messages   # rclpy only when asked
