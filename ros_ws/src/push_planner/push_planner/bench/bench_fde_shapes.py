@@ -37,31 +37,40 @@ POSES, PUSHES = 6, 8
 POSE_LIMIT = 0.12                # centroid within |x|, |y| <= this (m): the data's pose range
 
 
-def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, world) -> np.ndarray:
-    """(M, 6) predicted (dx, dy, dyaw) and observed (dx, dy, dyaw) of the pushes made on `spec`."""
-    rows = []
+def made_pushes(spec, poses: int, pushes: int, rng: np.random.Generator, world):
+    """Per seeded pose of `spec`: (mask, camera, state, true PCOM, (ends, contacts, normals) of the
+    pushes made from it, each from the same state, and their observed (dx, dy, dyaw) (K, 3))."""
     for _ in range(poses):
         world.reset(spec, (*rng.uniform(-POSE_LIMIT, POSE_LIMIT, 2), rng.uniform(-np.pi, np.pi)), rng=rng)
         camera = CameraModel.from_dict(world.camera_info())
-        state = mask_state(world.render_mask(), camera)
+        mask = world.render_mask()
+        state = mask_state(mask, camera)
         starts, d = uniform_actions(state, 4 * pushes, rng)
         starts, ends, contacts, normals, kept = reproject(state, starts, d, clearance=start_clearance(camera))
-        idx = np.flatnonzero(kept & in_workspace(starts, ends))[:pushes]
-        predicted = predict_changes(fde, ends[idx], contacts[idx], normals[idx], state.vcom,
-                                    world.true_pcom(), state.area,
-                                    fde_profile(fde, world.render_mask(), camera, state.vcom))
+        made, observed, pcom = [], [], world.true_pcom()
         saved, yaw = world.save_state(), world.object_pose()[2]
         try:
-            for i, p in zip(idx, predicted):
+            for i in np.flatnonzero(kept & in_workspace(starts, ends))[:pushes]:
                 world.restore_state(saved)
                 if not world.push(starts[i], ends[i]).ok:
                     continue
                 after = mask_state(world.render_mask(), camera)
                 if after.valid:
-                    rows.append([*p, *(after.vcom - state.vcom), wrap_angle(world.object_pose()[2] - yaw)])
+                    made.append(i)
+                    observed.append([*(after.vcom - state.vcom), wrap_angle(world.object_pose()[2] - yaw)])
         finally:
             world.discard_state(saved)
-    return np.asarray(rows, float).reshape(-1, 6)
+        yield (mask, camera, state, pcom, (ends[made], contacts[made], normals[made]),
+               np.asarray(observed, float).reshape(-1, 3))
+
+
+def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, world) -> np.ndarray:
+    """(M, 6) predicted (dx, dy, dyaw) and observed (dx, dy, dyaw) of the pushes made on `spec`."""
+    rows = [np.hstack([predict_changes(fde, *made, state.vcom, pcom, state.area,
+                                       fde_profile(fde, mask, camera, state.vcom)), observed])
+            for mask, camera, state, pcom, made, observed in made_pushes(spec, poses, pushes, rng, world)
+            if len(observed)]
+    return np.concatenate(rows).reshape(-1, 6) if rows else np.zeros((0, 6))
 
 
 def turn_errors_deg(rows: np.ndarray) -> np.ndarray:
