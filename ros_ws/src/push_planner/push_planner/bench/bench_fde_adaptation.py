@@ -24,6 +24,7 @@ import torch
 
 from push_perception.cli import parse_strict
 from push_perception.geometry import fde_features
+from push_perception.transforms import wrap_angle
 from push_planner.bench.bench_fde_shapes import made_pushes
 from push_planner.bench.emit import emit
 from push_planner.models.fde import load_fde
@@ -46,7 +47,7 @@ def turn_errors_deg(fde, features: np.ndarray, observed: np.ndarray) -> np.ndarr
     """(K,) predicted minus observed turn (deg)."""
     with torch.no_grad():
         turn = fde(torch.from_numpy(features)).double().numpy()[:, 2]
-    return np.degrees(turn - observed[:, 2])
+    return np.degrees(wrap_angle(turn - observed[:, 2]))
 
 
 def adapted(fde, features: np.ndarray, observed: np.ndarray, checkpoints, lr: float):
@@ -79,6 +80,7 @@ def object_errors(fde, samples: list, checkpoints, lr: float) -> dict:
 
 
 def rms(x: np.ndarray) -> float:
+    """Root mean square."""
     return math.sqrt(float(np.mean(np.square(x))))
 
 
@@ -94,7 +96,10 @@ def main(argv=None) -> int:
     args = parse_strict(parser, argv)
     if args.poses < 2:
         parser.error('--poses must be at least 2: half to adapt on, half to test on')
-    checkpoints = sorted({int(k) for k in str(args.steps).split(',')})
+    try:
+        checkpoints = sorted({int(k) for k in str(args.steps).split(',')})
+    except ValueError:
+        parser.error(f'--steps must be comma-separated integers, got {args.steps!r}')
     if checkpoints[0] < 1:
         parser.error('--steps must be positive')
     torch.set_num_threads(1)
