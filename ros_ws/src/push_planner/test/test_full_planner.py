@@ -323,6 +323,22 @@ def test_stage1_lookahead_ranks_the_lines_by_the_sequences_they_start(camera):
         assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
 
 
+@pytest.mark.parametrize('after, expected', [(0, (0.0, 0.0)), (1, (0.0, 0.005))])
+def test_stage1_ranks_by_the_lookahead_from_stage1_lookahead_after_pushes_on(camera, after, expected):
+    """15 cm out with 0.5 rad left, 'cost' takes the central line and the look-ahead the 5 mm one
+    (above): with stage1_lookahead_after=1 the first push is cost's and the second the
+    look-ahead's; with 0 both are cost's."""
+    mask = polygon_mask(camera, place(SQUARE, 0.0, 0.0, 0.0))
+    state = mask_state(mask, camera)
+    planner = TwoStagePlanner(None, PivotFde(), camera, preset_config(
+        'full', push_memory=False, pcom_fit=False, stage1_choice='cost', stage1_lateral_lines=2,
+        stage1_lateral_offset=0.005, stage1_side_directions=0, stage1_lookahead_after=after))
+    planner.start(Goal(state.vcom[0] + 0.15, state.vcom[1], 0.5), mask, state)
+    decisions = [planner.decide(mask, state, state.vcom) for _ in range(2)]
+    assert [d.stage for d in decisions] == [STAGE_TRANSLATE] * 2
+    assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx(expected, abs=0.001)
+
+
 def test_the_cost_to_go_counts_the_yaw_by_lookahead_push_rotation_deg(camera):
     """5 cm from the goal with 0.5 rad left, stage 1 takes the turning line (above); when the
     cost-to-go counts 90 deg of yaw error as one push, the turn is worth little and it translates."""

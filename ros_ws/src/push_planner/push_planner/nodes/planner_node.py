@@ -88,6 +88,8 @@ CONFIG_DOCS = {
     'stage1_choice': "stage 1: of those lines, 'cost' takes the one whose predicted pose has the lowest "
                      "look-ahead cost-to-go, 'turn' the one whose predicted turn helps the goal yaw most, "
                      "'lookahead' the one the look-ahead search over sequences from it ranks best",
+    'stage1_lookahead_after': "stage 1: from this many pushes on, its lines are ranked by the look-ahead "
+                              "whatever stage1_choice says (0: never)",
     'stage1_min_incidence': 'stage 1: only lines that meet the contact normal at cos >= this (grazing '
                             "ones dropped, as in stage 2's candidates); 0 = keep every line",
     'stage1_side_directions_deg': 'stage 1: those lines also on directions turned 1, 2, .. '

@@ -68,6 +68,8 @@ class PlannerConfig:
                                            # yaw most), 'cost' (the look-ahead's cost-to-go of the
                                            # predicted pose is lowest) or 'lookahead' (the look-ahead
                                            # search with those lines as its first pushes ranks it best)
+    stage1_lookahead_after: int = 0        # > 0: from this many stage-1 pushes on, choose as
+                                           # 'lookahead' does, whatever `stage1_choice` says
     stage1_min_incidence: float = MIN_INCIDENCE  # ... only lines that meet the contact normal at
                                            # cos >= this (stage 2's filter of grazing pushes)
     stage1_side_directions_deg: float = 0.0  # > 0: ... also on directions turned 1x ..
@@ -103,7 +105,8 @@ class PlannerConfig:
                      'lookahead_beam', 'lookahead_branch'):
             if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
-        for name in ('lookahead_uniform_roots', 'stage1_lateral_lines', 'stage1_side_directions'):
+        for name in ('lookahead_uniform_roots', 'stage1_lateral_lines', 'stage1_side_directions',
+                     'stage1_lookahead_after'):
             if int(getattr(self, name)) < 0:
                 raise ValueError(f'{name} must be non-negative, got {getattr(self, name)}')
         for f in dataclasses.fields(self):
@@ -305,7 +308,10 @@ class TwoStagePlanner:
         eligible = c.touch & (-(direction * c.normal).sum(1) >= self.config.stage1_min_incidence)
         if not eligible.any():
             return None, None, None, None
-        if cfg.stage1_choice == 'lookahead':
+        choice = cfg.stage1_choice
+        if 0 < cfg.stage1_lookahead_after <= self.steps[STAGE_TRANSLATE]:
+            choice = 'lookahead'
+        if choice == 'lookahead':
             idx = np.flatnonzero(eligible)
             result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
                                        (starts[idx], ends[idx], c.point[idx], c.normal[idx]),
@@ -318,7 +324,7 @@ class TwoStagePlanner:
         predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
                                                     state.area, self._profile), c.point, ends - starts, state.vcom)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
-        if cfg.stage1_choice == 'cost':
+        if choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
             score = cost_to_go(left, self._search_config())
         else:
