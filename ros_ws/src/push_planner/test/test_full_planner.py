@@ -243,13 +243,19 @@ def test_rescore_searches_again_over_the_best_first_pushes(camera):
     assert result.evaluated > plain.evaluated
 
 
-def first_stage1_push(camera, poly, fde, distance: float, yaw: float, **overrides):
-    """(decision, mask state) of the full planner's first push of `poly` (placed at the origin)
+def started_planner(camera, poly, fde, distance: float, yaw: float, **overrides):
+    """(planner, mask, mask state): the full planner started on `poly` (placed at the origin)
     toward a goal `distance` along +x turned by `yaw`; overrides: preset fields (no push memory)."""
     mask = polygon_mask(camera, place(poly, 0.0, 0.0, 0.0))
     state = mask_state(mask, camera)
-    planner = TwoStagePlanner(None, fde, camera, preset_config('full', push_memory=False, **overrides))
+    planner = TwoStagePlanner(None, fde, camera, preset_config('full', **{'push_memory': False, **overrides}))
     planner.start(Goal(state.vcom[0] + distance, state.vcom[1], yaw), mask, state)
+    return planner, mask, state
+
+
+def first_stage1_push(camera, poly, fde, distance: float, yaw: float, **overrides):
+    """(decision, mask state) of the full planner's first push of `poly` (`started_planner`)."""
+    planner, mask, state = started_planner(camera, poly, fde, distance, yaw, **overrides)
     d = planner.decide(mask, state, state.vcom)
     assert d.stage == STAGE_TRANSLATE, d.reason
     return d, state
@@ -328,12 +334,10 @@ def test_stage1_ranks_by_the_lookahead_from_stage1_lookahead_after_pushes_on(cam
     """15 cm out with 0.5 rad left, 'cost' takes the central line and the look-ahead the 5 mm one
     (above): with stage1_lookahead_after=1 the first push is cost's and the second the
     look-ahead's; with 0 both are cost's."""
-    mask = polygon_mask(camera, place(SQUARE, 0.0, 0.0, 0.0))
-    state = mask_state(mask, camera)
-    planner = TwoStagePlanner(None, PivotFde(), camera, preset_config(
-        'full', push_memory=False, pcom_fit=False, stage1_choice='cost', stage1_lateral_lines=2,
-        stage1_lateral_offset=0.005, stage1_side_directions=0, stage1_lookahead_after=after))
-    planner.start(Goal(state.vcom[0] + 0.15, state.vcom[1], 0.5), mask, state)
+    planner, mask, state = started_planner(camera, SQUARE, PivotFde(), 0.15, 0.5, pcom_fit=False,
+                                           stage1_choice='cost', stage1_lateral_lines=2,
+                                           stage1_lateral_offset=0.005, stage1_side_directions=0,
+                                           stage1_lookahead_after=after)
     decisions = [planner.decide(mask, state, state.vcom) for _ in range(2)]
     assert [d.stage for d in decisions] == [STAGE_TRANSLATE] * 2
     assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx(expected, abs=0.001)
@@ -376,10 +380,7 @@ def test_a_goal_reached_only_modulo_the_symmetry_says_so(camera, poly, goal_deg,
     """At the goal position with the goal yaw 180 deg away, the box (order 2) is in the goal
     region and the reason says how far the goal yaw itself is; 3 deg away, the box and the L
     block (order 1) are there with no such note."""
-    mask = polygon_mask(camera, place(poly, 0.0, 0.0, 0.0))
-    state = mask_state(mask, camera)
-    planner = TwoStagePlanner(None, PivotFde(), camera, preset_config('full', push_memory=False))
-    planner.start(Goal(state.vcom[0], state.vcom[1], math.radians(goal_deg)), mask, state)
+    planner, mask, state = started_planner(camera, poly, PivotFde(), 0.0, math.radians(goal_deg))
     d = planner.decide(mask, state, state.vcom)
     assert d.done and d.outcome == OUTCOME_SUCCEEDED, d.reason
     assert d.reason.startswith('in the goal region after 0 pushes')

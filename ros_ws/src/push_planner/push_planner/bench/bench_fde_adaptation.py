@@ -24,8 +24,7 @@ import torch
 
 from push_perception.cli import parse_strict
 from push_perception.geometry import fde_features
-from push_perception.transforms import wrap_angle
-from push_planner.bench.bench_fde_shapes import made_pushes
+from push_planner.bench.bench_fde_shapes import made_pushes, turn_errors_deg
 from push_planner.bench.emit import emit
 from push_planner.models.fde import load_fde
 from push_sim.objects import library_path, load_objects
@@ -43,11 +42,11 @@ def pose_samples(spec, poses: int, pushes: int, rng: np.random.Generator, world)
             if len(observed)]
 
 
-def turn_errors_deg(fde, features: np.ndarray, observed: np.ndarray) -> np.ndarray:
-    """(K,) predicted minus observed turn (deg)."""
+def model_turn_errors(fde, features: np.ndarray, observed: np.ndarray) -> np.ndarray:
+    """(K,) predicted minus observed turn (deg) of `fde` on the pushes."""
     with torch.no_grad():
-        turn = fde(torch.from_numpy(features)).double().numpy()[:, 2]
-    return np.degrees(wrap_angle(turn - observed[:, 2]))
+        predicted = fde(torch.from_numpy(features)).double().numpy()
+    return turn_errors_deg(np.hstack([predicted, observed]))
 
 
 def adapted(fde, features: np.ndarray, observed: np.ndarray, checkpoints, lr: float):
@@ -75,8 +74,8 @@ def object_errors(fde, samples: list, checkpoints, lr: float) -> dict:
     fit, test = ([np.concatenate([s[i] for s in part]) for i in (0, 1)]
                  for part in (samples[:half], samples[half:]))
     models = adapted(fde, *fit, checkpoints, lr)
-    return {'test': {0: turn_errors_deg(fde, *test), **{k: turn_errors_deg(m, *test) for k, m in models.items()}},
-            'fit': {0: turn_errors_deg(fde, *fit), **{k: turn_errors_deg(m, *fit) for k, m in models.items()}}}
+    return {'test': {0: model_turn_errors(fde, *test), **{k: model_turn_errors(m, *test) for k, m in models.items()}},
+            'fit': {0: model_turn_errors(fde, *fit), **{k: model_turn_errors(m, *fit) for k, m in models.items()}}}
 
 
 def rms(x: np.ndarray) -> float:
