@@ -6,7 +6,8 @@ draw to draw. For each seed this runs `evaluate --objects novel --method full,pa
 per object, and out/seeds/summary.md gives per seed and object, and pooled over the seeds, `full`'s acc with its Wilson
 interval, its stage-2 pushes as a share of `paper`'s on the same trials (paired bootstrap), both
 efforts in the paper's reading with bootstrap intervals, and which of issue 11's targets that draw
-misses. It reports on the novel library, so nothing may be tuned on it.
+misses; then the rotation effort read three ways (mean, median, mean without the largest trial)
+with the share of it that the trials whose stage 1 reached its step limit carry. It reports on the novel library, so nothing may be tuned on it.
 
 `--variant NAME --set FIELD=VALUE ...` also runs `full` with those planner fields on every draw
 (DIR/seed_S/NAME), and the summary pairs it with `full` on the same trials, per draw and pooled:
@@ -21,9 +22,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
 import subprocess
 import sys
+
+import numpy as np
 
 from push_planner.evaluation import statistics
 from push_planner.evaluation.journal import read_trials, trial_key
@@ -59,6 +63,40 @@ def object_row(seed, name: str, full: list[dict], paper: list[dict]) -> tuple[st
            f"{interval(rot)} ({rot['n']}) | {interval(trans)} ({trans['n']}) | "
            f"{', '.join(missed) or 'none'} |")
     return row, missed
+
+
+def rotation_reading_row(seed, method: str, name: str, trials: list[dict], step_limit: int) -> str:
+    """How far the rotation effort's mean rests on a few trials: median, mean without the largest
+    trial, and the trials whose stage 1 reached its step limit (count, mean, share of the sum)."""
+    values = np.array([v for t in trials if (v := t['efforts'][READING][0]) is not None and math.isfinite(v)])
+    if not len(values):
+        return f'| {seed} | `{method}` | {name} | 0 | - | - | - | - |'
+    stalled = np.array([v for t in trials if (v := t['efforts'][READING][0]) is not None
+                        and math.isfinite(v) and t['stage1_steps'] >= step_limit])
+    rest = np.delete(values, values.argmax())
+    limit = (f'{len(stalled)}: {stalled.mean():.2f}, {stalled.sum() / values.sum() * 100:.0f} %'
+             if len(stalled) else '0')
+    return (f"| {seed} | `{method}` | {name} | {len(values)} | {values.mean():.2f} | {np.median(values):.2f} | "
+            f"{f'{rest.mean():.2f}' if len(rest) else '-'} ({values.max():.2f}) | {limit} |")
+
+
+def rotation_reading_table(runs: dict, limits: dict) -> list[str]:
+    """Lines of the rotation-effort reading table; runs: {method: [(seed, trials)]}, limits:
+    {method: its stage-1 step limit}."""
+    lines = ['', "## The rotation effort, read three ways", '',
+             "The paper's reading is a mean over the trials that needed stage-2 pushes, and a trial with "
+             "a small yaw error left at stage 2 counts many steps per 10 deg. Beside the mean: the median, "
+             "the mean without the largest trial (in brackets), and the trials whose stage 1 reached its "
+             "step limit: how many, their mean, their share of the sum.", '',
+             '| seed | method | object | trials | mean | median | mean without the largest (largest) | '
+             'stage-1 step limit: trials, mean, share of the sum |',
+             '|---|---|---|---|---|---|---|---|']
+    for method, draws in runs.items():
+        for seed, trials in draws:
+            for obj in dict.fromkeys(t['object'] for t in trials):
+                lines.append(rotation_reading_row(seed, method, obj, [t for t in trials if t['object'] == obj],
+                                                  limits[method]))
+    return lines
 
 
 def _signed(est: dict) -> str:
@@ -123,11 +161,17 @@ def summary(results: dict, variant: tuple[str, dict] | None = None) -> str:
             lines.append(object_row(seed, name, [t for t in full if t['object'] == name],
                                     [t for t in paper if t['object'] == name])[0])
         lines.append(object_row(seed, 'all', full, paper)[0])
+    readings = {'full': [(seed, full) for seed, full, _ in draws]}
+    limits = {'full': preset_config('full').stage1_max_steps}
     if variant is not None:
         name, overrides = variant
         pooled = [(seed, runs['full'], runs[name]) for seed, runs in results.items()]
         if len(pooled) > 1:
             pooled.append(('pooled', [t for _, f, _ in pooled for t in f], [t for _, _, v in pooled for t in v]))
+        readings[name] = [(seed, v) for seed, _, v in pooled]
+        limits[name] = preset_config('full', **overrides).stage1_max_steps
+    lines += rotation_reading_table(readings, limits)
+    if variant is not None:
         lines += variant_table(name, overrides, pooled)
     return '\n'.join(lines) + '\n'
 

@@ -45,3 +45,11 @@ def test_a_finished_run_is_kept_only_with_the_same_seed_trials_and_fields(tmp_pa
     assert not check.finished(tmp_path, 3, 50, {'stage1_lookahead_after': 0})
     assert not check.finished(tmp_path, 3, 100, {})
     assert not check.finished(tmp_path / 'missing', 3, 100, {})
+
+
+def test_the_rotation_effort_is_read_with_its_median_its_largest_trial_and_the_stalls():
+    trials = [trial(0, 1, rot=1.0), trial(1, 1, rot=2.0), trial(2, 1, stage1=30, rot=9.0),
+              trial(3, 1, rot=None)]
+    row = [c.strip() for c in check.rotation_reading_row(0, 'full', 'half_disk', trials, 30).split('|')[1:-1]]
+    assert row == ['0', '`full`', 'half_disk', '3', '4.00', '2.00', '1.50 (9.00)', '1: 9.00, 75 %']
+    assert check.rotation_reading_row(0, 'full', 'half_disk', trials[:2], 30).endswith('| 1.00 (2.00) | 0 |')
