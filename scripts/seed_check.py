@@ -7,7 +7,8 @@ per object, and out/seeds/summary.md gives per seed and object, and pooled over 
 interval, its stage-2 pushes as a share of `paper`'s on the same trials (paired bootstrap), both
 efforts in the paper's reading with bootstrap intervals, and which of issue 11's targets that draw
 misses; then the rotation effort read three ways (mean, median, mean without the largest trial)
-with the share of it that the trials whose stage 1 reached its step limit carry. It reports on the novel library, so nothing may be tuned on it.
+with the share of it that the trials whose stage 1 reached its step limit carry. It reports on the
+novel library, so nothing may be tuned on it.
 
 `--variant NAME --set FIELD=VALUE ...` also runs `full` with those planner fields on every draw
 (DIR/seed_S/NAME), and the summary pairs it with `full` on the same trials, per draw and pooled:
@@ -31,7 +32,7 @@ import numpy as np
 
 from push_planner.evaluation import statistics
 from push_planner.evaluation.journal import read_trials, trial_key
-from push_planner.evaluation.results_table import interval
+from push_planner.evaluation.results_table import interval, signed_interval
 from push_planner.planning.presets import parse_overrides, preset_config
 
 METHODS = ('full', 'paper')
@@ -68,11 +69,12 @@ def object_row(seed, name: str, full: list[dict], paper: list[dict]) -> tuple[st
 def rotation_reading_row(seed, method: str, name: str, trials: list[dict], step_limit: int) -> str:
     """How far the rotation effort's mean rests on a few trials: median, mean without the largest
     trial, and the trials whose stage 1 reached its step limit (count, mean, share of the sum)."""
-    values = np.array([v for t in trials if (v := t['efforts'][READING][0]) is not None and math.isfinite(v)])
-    if not len(values):
+    cells = [(v, t['stage1_steps'] >= step_limit) for t in trials
+             if (v := t['efforts'][READING][0]) is not None and math.isfinite(v)]
+    if not cells:
         return f'| {seed} | `{method}` | {name} | 0 | - | - | - | - |'
-    stalled = np.array([v for t in trials if (v := t['efforts'][READING][0]) is not None
-                        and math.isfinite(v) and t['stage1_steps'] >= step_limit])
+    values = np.array([v for v, _ in cells])
+    stalled = np.array([v for v, at_limit in cells if at_limit])
     rest = np.delete(values, values.argmax())
     limit = (f'{len(stalled)}: {stalled.mean():.2f}, {stalled.sum() / values.sum() * 100:.0f} %'
              if len(stalled) else '0')
@@ -99,10 +101,6 @@ def rotation_reading_table(runs: dict, limits: dict) -> list[str]:
     return lines
 
 
-def _signed(est: dict) -> str:
-    return f"{est['diff']:+.2f} [{est['low']:+.2f}, {est['high']:+.2f}]"
-
-
 def variant_row(seed, name: str, full: list[dict], variant: list[dict], step_limit: int) -> str:
     """Table row of the variant against `full` on their common trials of one object ('all': every object)."""
     by_trial = {trial_key(t): t for t in full}
@@ -112,11 +110,11 @@ def variant_row(seed, name: str, full: list[dict], variant: list[dict], step_lim
                               [f['stage1_steps'] + f['stage2_steps'] for _, f in pairs])
     only_full = sum(f['success'] and not v['success'] for v, f in pairs)
     only_variant = sum(v['success'] and not f['success'] for v, f in pairs)
-    limit = [sum(t['stage1_steps'] >= step_limit for t in side) for side in zip(*pairs)]
+    limit_full = sum(f['stage1_steps'] >= step_limit for _, f in pairs)
+    limit_variant = sum(v['stage1_steps'] >= step_limit for v, _ in pairs)
     rot = statistics.bootstrap_mean([v['efforts'][READING][0] for v, _ in pairs])
-    return (f"| {seed} | {name} | {len(pairs)} | {_signed(s2)} | {_signed(total)} | "
-            f"{only_full} / {only_variant} | {limit[1] if pairs else 0} / {limit[0] if pairs else 0} | "
-            f"{interval(rot)} ({rot['n']}) |")
+    return (f"| {seed} | {name} | {len(pairs)} | {signed_interval(s2)} | {signed_interval(total)} | "
+            f"{only_full} / {only_variant} | {limit_full} / {limit_variant} | {interval(rot)} ({rot['n']}) |")
 
 
 def variant_table(name: str, overrides: dict, draws: list) -> list[str]:
@@ -139,6 +137,14 @@ def variant_table(name: str, overrides: dict, draws: list) -> list[str]:
     return lines
 
 
+def with_pooled(draws: list) -> list:
+    """draws [(seed, trials, trials, ...)] and, for more than one, ('pooled', each column joined)."""
+    if len(draws) < 2:
+        return draws
+    columns = list(zip(*draws))[1:]
+    return draws + [('pooled', *([t for trials in column for t in trials] for column in columns))]
+
+
 def summary(results: dict, variant: tuple[str, dict] | None = None) -> str:
     """summary.md from {seed: {method: trials}}; variant: (name, planner fields) of a run held
     under its name in each draw's results."""
@@ -153,26 +159,22 @@ def summary(results: dict, variant: tuple[str, dict] | None = None) -> str:
              '| seed | object | trials | acc [95 % Wilson] | stage-2 pushes full / paper | '
              'rotation effort (steps / 10 deg) | translation effort (steps / cm) | targets missed |',
              '|---|---|---|---|---|---|---|---|']
-    draws = [(seed, runs['full'], runs['paper']) for seed, runs in results.items()]
-    if len(draws) > 1:
-        draws.append(('pooled', [t for _, f, _ in draws for t in f], [t for _, _, p in draws for t in p]))
-    for seed, full, paper in draws:
+    methods = ['full', 'paper', *([variant[0]] if variant else [])]
+    draws = with_pooled([(seed, *(runs[m] for m in methods)) for seed, runs in results.items()])
+    for seed, full, paper, *_ in draws:
         for name in dict.fromkeys(t['object'] for t in full):
             lines.append(object_row(seed, name, [t for t in full if t['object'] == name],
                                     [t for t in paper if t['object'] == name])[0])
         lines.append(object_row(seed, 'all', full, paper)[0])
-    readings = {'full': [(seed, full) for seed, full, _ in draws]}
+    readings = {'full': [(seed, full) for seed, full, *_ in draws]}
     limits = {'full': preset_config('full').stage1_max_steps}
     if variant is not None:
         name, overrides = variant
-        pooled = [(seed, runs['full'], runs[name]) for seed, runs in results.items()]
-        if len(pooled) > 1:
-            pooled.append(('pooled', [t for _, f, _ in pooled for t in f], [t for _, _, v in pooled for t in v]))
-        readings[name] = [(seed, v) for seed, _, v in pooled]
+        readings[name] = [(seed, v) for seed, _, _, v in draws]
         limits[name] = preset_config('full', **overrides).stage1_max_steps
     lines += rotation_reading_table(readings, limits)
     if variant is not None:
-        lines += variant_table(name, overrides, pooled)
+        lines += variant_table(name, overrides, [(seed, f, v) for seed, f, _, v in draws])
     return '\n'.join(lines) + '\n'
 
 
