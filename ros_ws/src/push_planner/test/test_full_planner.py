@@ -343,6 +343,30 @@ def test_stage1_ranks_by_the_lookahead_from_stage1_lookahead_after_pushes_on(cam
     assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx(expected, abs=0.001)
 
 
+@pytest.mark.parametrize('after', [0, 1])
+def test_stage1_model_replaces_the_fde_for_stage1s_lines(camera, after):
+    """With stage1_model set (the oracle-stage1 baseline) stage 1 ranks its lines by that model's
+    changes, by 'cost' (first push) and by the look-ahead (second push with after=1) alike, and
+    drops the lines it gives NaN: only the line 5 mm to the right of the PCOM survives and is taken, though
+    PivotFde prefers the central one 15 cm out."""
+    asked = []
+
+    def model(starts, ends):
+        asked.append(len(starts))
+        right = np.abs(starts[:, 1] - state.vcom[1] + 0.005) < 0.001
+        return np.where(right[:, None], [[0.02, 0.0, 0.0]], np.nan)
+    planner, mask, state = started_planner(camera, SQUARE, PivotFde(), 0.15, 0.5, pcom_fit=False,
+                                           stage1_choice='cost', stage1_lateral_lines=2,
+                                           stage1_lateral_offset=0.005, stage1_side_directions=0,
+                                           stage1_lookahead_after=after)
+    planner.stage1_model = model
+    decisions = [planner.decide(mask, state, state.vcom) for _ in range(2)]
+    assert [d.stage for d in decisions] == [STAGE_TRANSLATE] * 2
+    assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx([-0.005] * 2, abs=0.001)
+    assert decisions[0].predicted == pytest.approx([0.02, 0.0, 0.0])
+    assert asked == [5, 5]          # lines 0, 5 and 10 mm to either side
+
+
 def test_the_cost_to_go_counts_the_yaw_by_lookahead_push_rotation_deg(camera):
     """5 cm from the goal with 0.5 rad left, stage 1 takes the turning line (above); when the
     cost-to-go counts 90 deg of yaw error as one push, the turn is worth little and it translates."""

@@ -9,10 +9,15 @@ Every method runs through the same harness, on the same trials, with one of the 
 - `paper-oracle-pcom` / `oracle-pcom`: the simulator's true PCOM in place of the PPE's estimate,
   planned with as it is (`full`'s PCOM fit off);
 - `paper-oracle-model` / `oracle-model`: the simulator as the stage-2 forward model
-  (oracle_model.py), PCOM from the PPE: the ceiling of better learned models.
+  (oracle_model.py), PCOM from the PPE: the ceiling of better learned models;
+- `oracle-stage1` (`full` only; the paper's stage 1 has no choice to make): the simulator's true
+  change of each of stage 1's lines in place of the FDE's, stage 2 unchanged: what stage 1's
+  choice loses to the FDE's error. As with `oracle-model`, the chosen push's prediction (read by
+  the yaw tracker and the push memory) is then the true change.
 """
 from __future__ import annotations
 
+import functools
 import pathlib
 from dataclasses import dataclass
 
@@ -23,7 +28,7 @@ from push_planner.models.cap import load_cap
 from push_planner.evaluation.episode import run_episode
 from push_planner.models.fde import load_fde
 from push_planner.evaluation.metrics import StepRecord, TrialRecord
-from push_planner.evaluation.oracle_model import OracleModelPlanner
+from push_planner.evaluation.oracle_model import OracleModelPlanner, simulated_changes
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.evaluation.trials import TrialResult, TrialSpec, centroid_pose, planner_goal
 from push_planner.planning.presets import preset_config
@@ -38,6 +43,7 @@ class Method:
     pcom_source: str             # run_episode pcom_source: 'ppe', 'vcom' or 'oracle'
     oracle_model: bool
     description: str
+    oracle_stage1: bool = False
 
 
 _VARIANTS = (('', 'cap', 'ppe', False, 'CAP/FDE, PCOM from PPE'),
@@ -57,6 +63,9 @@ def _method_name(planner: str, variant: str) -> str:
 METHODS = {m.name: m for m in (
     Method(_method_name(p, v), p, src, pcom, oracle, f'{_PLANNERS[p]}: {desc}')
     for p in _PLANNERS for v, src, pcom, oracle, desc in _VARIANTS)}
+METHODS['oracle-stage1'] = Method('oracle-stage1', 'full', 'cap', 'ppe', False,
+                                  f"{_PLANNERS['full']}: simulator as stage 1's forward model, CAP/FDE, PPE",
+                                  oracle_stage1=True)
 
 
 @dataclass
@@ -93,6 +102,8 @@ def fast_episode(world, models: Models, method: Method, trial: TrialSpec, spec,
     goal = planner_goal(trial, initial[2])
     config = method_config(method, candidates, planner_seed, overrides)
     planner = TwoStagePlanner(models.cap, models.fde, camera, config)
+    if method.oracle_stage1:
+        planner.stage1_model = functools.partial(simulated_changes, world)
     if method.oracle_model:
         planner = OracleModelPlanner(planner, world, oracle_candidates)
     tracker = PpeTracker(models.ppe) if method.pcom_source == 'ppe' else None

@@ -179,6 +179,8 @@ class TwoStagePlanner:
         self._profile = None            # the current mask's outline profile (FDEs with shape inputs)
         self.rescore_roots = None       # (model, k): the look-ahead's k best first pushes re-scored
                                         # by `model` and searched again (the oracle-model baseline)
+        self.stage1_model = None        # model(starts, ends): (N, 3) changes of stage 1's lines in
+                                        # place of the FDE's, NaN rows dropped (oracle-stage1 baseline)
 
     def start(self, goal: Goal, mask: np.ndarray, state: MaskState | None = None) -> None:
         """Begin an episode toward `goal` from `mask`; ValueError if the mask shows no object."""
@@ -313,16 +315,25 @@ class TwoStagePlanner:
             choice = 'lookahead'
         if choice == 'lookahead':
             idx = np.flatnonzero(eligible)
+            roots = (self.root_changes if self.stage1_model is None
+                     else lambda s, e, *_: self.stage1_model(s, e))
             result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
                                        (starts[idx], ends[idx], c.point[idx], c.normal[idx]),
                                        self._search_config(), self.view, self._rng, self.clearance,
-                                       cfg.push_forward, self.root_changes, None, self._profile)
+                                       cfg.push_forward, roots, None, self._profile)
             if result.index < 0:
                 return None, None, None, None
             k = int(idx[result.index])
             return pushes[k], c.point[k], c.normal[k], predicted[result.index]
-        predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
-                                                    state.area, self._profile), c.point, ends - starts, state.vcom)
+        if self.stage1_model is None:
+            predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
+                                                        state.area, self._profile), c.point, ends - starts, state.vcom)
+        else:
+            predicted = self.stage1_model(starts, ends)
+            eligible &= np.all(np.isfinite(predicted), axis=1)
+            if not eligible.any():
+                return None, None, None, None
+            predicted = np.nan_to_num(predicted)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
         if choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
