@@ -81,16 +81,21 @@ def turn_errors_deg(rows: np.ndarray) -> np.ndarray:
 _emit = functools.partial(emit, digits=3)
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--poses', type=int, default=POSES, help='poses per object')
-    parser.add_argument('--pushes', type=int, default=PUSHES, help='pushes per pose')
+def fde_and_world(parser: argparse.ArgumentParser, argv) -> tuple:
+    """Adds --models and --seed to `parser` and parses argv: (args, the FDE of --models, an rng
+    seeded with --seed, a fast PushWorld), torch on one thread."""
     parser.add_argument('--models', default='models', help='folder of fde.pt')
     parser.add_argument('--seed', type=int, default=0)
     args = parse_strict(parser, argv)
     torch.set_num_threads(1)
-    fde = load_fde(f'{args.models}/fde.pt')
-    rng, world = np.random.default_rng(args.seed), PushWorld('fast')
+    return args, load_fde(f'{args.models}/fde.pt'), np.random.default_rng(args.seed), PushWorld('fast')
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--poses', type=int, default=POSES, help='poses per object')
+    parser.add_argument('--pushes', type=int, default=PUSHES, help='pushes per pose')
+    args, fde, rng, world = fde_and_world(parser, argv)
     try:
         for lib in LIBRARIES:
             every = []

@@ -153,6 +153,22 @@ class Decision:
     pcom_std: float = float('nan')        # pcom_fit's posterior spread of it (m; NaN without the fit)
 
 
+def stage1_lines(state: MaskState, goal_xy, pcom, cfg: PlannerConfig, forward: float, clearance: float):
+    """The full planner's stage-1 candidates: lines beside the PCOM, toward goal_xy and on the
+    side directions. (pushes, starts, ends, their first contacts, eligible: those that meet the
+    contour at cos >= `stage1_min_incidence`), or None if no line is eligible."""
+    pushes = greedy_variants(state, goal_xy, pcom, _fanned(cfg.stage1_lateral_offset, cfg.stage1_lateral_lines),
+                             forward, cfg.stage1_approach, clearance=clearance,
+                             turns_deg=_fanned(cfg.stage1_side_directions_deg, cfg.stage1_side_directions))
+    if not pushes:
+        return None
+    starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
+    c = first_contacts(state.contour, state.normals, starts, ends)
+    direction = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)
+    eligible = c.touch & (-(direction * c.normal).sum(1) >= cfg.stage1_min_incidence)
+    return (pushes, starts, ends, c, eligible) if eligible.any() else None
+
+
 class TwoStagePlanner:
     """Plans one episode at a time with the given models (CAP, FDE in eval mode)."""
 
@@ -298,18 +314,10 @@ class TwoStagePlanner:
         PCOM, toward the goal and on the side directions: the best by `stage1_choice` of those that
         meet the contour at cos >= `stage1_min_incidence`; all None if none does."""
         cfg = self.config
-        pushes = greedy_variants(state, self.goal.position, pcom,
-                                 _fanned(cfg.stage1_lateral_offset, cfg.stage1_lateral_lines), forward,
-                                 cfg.stage1_approach, clearance=self.clearance,
-                                 turns_deg=_fanned(cfg.stage1_side_directions_deg, cfg.stage1_side_directions))
-        if not pushes:
+        lines = stage1_lines(state, self.goal.position, pcom, cfg, forward, self.clearance)
+        if lines is None:
             return None, None, None, None
-        starts, ends = np.stack([p.start for p in pushes]), np.stack([p.end for p in pushes])
-        c = first_contacts(state.contour, state.normals, starts, ends)
-        direction = (ends - starts) / np.linalg.norm(ends - starts, axis=1, keepdims=True)
-        eligible = c.touch & (-(direction * c.normal).sum(1) >= self.config.stage1_min_incidence)
-        if not eligible.any():
-            return None, None, None, None
+        pushes, starts, ends, c, eligible = lines
         choice = cfg.stage1_choice
         if 0 < cfg.stage1_lookahead_after <= self.steps[STAGE_TRANSLATE]:
             choice = 'lookahead'
