@@ -42,11 +42,17 @@ MAX_STAGE2_RATIO = 0.8              # full's mean stage-2 pushes against paper's
 MAX_ROTATION_EFFORT, MAX_TRANSLATION_EFFORT = 1.1, 0.55
 
 
+def same_trials(a: list[dict], b: list[dict]) -> list[tuple[dict, dict]]:
+    """(a, b) pairs of records of the same trial, in a's order; a trial's own seed tells the draws
+    apart (statistics.match_trials pairs one draw's records by object and trial index only)."""
+    by_trial = {trial_key(t): t for t in b}
+    return [(t, by_trial[trial_key(t)]) for t in a if trial_key(t) in by_trial]
+
+
 def object_row(seed, name: str, full: list[dict], paper: list[dict]) -> tuple[str, list[str]]:
     """(table row, targets missed) of `full` on one object's trials (name 'all': every object)."""
     acc = statistics.wilson(sum(t['success'] for t in full), len(full))
-    by_trial = {trial_key(t): t for t in paper}     # a trial's own seed tells the draws apart
-    pairs = [(t, by_trial[trial_key(t)]) for t in full if trial_key(t) in by_trial]
+    pairs = same_trials(full, paper)
     ratio = statistics.paired_ratio([a['stage2_steps'] for a, _ in pairs], [b['stage2_steps'] for _, b in pairs])
     rot = statistics.bootstrap_mean([t['efforts'][READING][0] for t in full])
     trans = statistics.bootstrap_mean([t['efforts'][READING][1] for t in full])
@@ -103,8 +109,7 @@ def rotation_reading_table(runs: dict, limits: dict) -> list[str]:
 
 def variant_row(seed, name: str, full: list[dict], variant: list[dict], step_limit: int) -> str:
     """Table row of the variant against `full` on their common trials of one object ('all': every object)."""
-    by_trial = {trial_key(t): t for t in full}
-    pairs = [(v, by_trial[trial_key(v)]) for v in variant if trial_key(v) in by_trial]
+    pairs = same_trials(variant, full)
     s2 = statistics.paired([v['stage2_steps'] for v, _ in pairs], [f['stage2_steps'] for _, f in pairs])
     total = statistics.paired([v['stage1_steps'] + v['stage2_steps'] for v, _ in pairs],
                               [f['stage1_steps'] + f['stage2_steps'] for _, f in pairs])
@@ -117,10 +122,10 @@ def variant_row(seed, name: str, full: list[dict], variant: list[dict], step_lim
             f"{only_full} / {only_variant} | {limit_full} / {limit_variant} | {interval(rot)} ({rot['n']}) |")
 
 
-def variant_table(name: str, overrides: dict, draws: list) -> list[str]:
-    """Lines of the variant's paired table; draws: [(seed, full trials, variant trials)]."""
+def variant_table(name: str, overrides: dict, step_limit: int, draws: list) -> list[str]:
+    """Lines of the variant's paired table; draws: [(seed, full trials, variant trials)]; step_limit:
+    the variant's stage-1 step limit."""
     fields = ', '.join(f'`{k}={json.dumps(v)}`' for k, v in overrides.items())
-    step_limit = preset_config('full', **overrides).stage1_max_steps
     lines = ['', f'## `{name}` ({fields}) against `full`', '',
              f'Paired on the same trials: mean difference `{name}` - `full` with a paired 95 % bootstrap '
              f'interval; the trials that only one of them succeeded in; the trials whose stage 1 reached its '
@@ -174,7 +179,7 @@ def summary(results: dict, variant: tuple[str, dict] | None = None) -> str:
         limits[name] = preset_config('full', **overrides).stage1_max_steps
     lines += rotation_reading_table(readings, limits)
     if variant is not None:
-        lines += variant_table(name, overrides, [(seed, f, v) for seed, f, _, v in draws])
+        lines += variant_table(name, overrides, limits[name], [(seed, f, v) for seed, f, _, v in draws])
     return '\n'.join(lines) + '\n'
 
 

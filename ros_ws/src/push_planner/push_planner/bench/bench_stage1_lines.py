@@ -8,7 +8,8 @@ This bench splits that error: per object of each library, POSES seeded poses, a 
 away in a seeded direction, `full`'s stage-1 lines aimed through the true PCOM, each pushed from
 the same state in the simulator, and the FDE's prediction given (a) the true PCOM and (b) a PCOM
 `--pcom-error` away from it in a seeded direction (default 12 mm, about the error of the PCOM the
-planner plans with, `pcom_error_mm` in trials.jsonl). Prints bench lines per library: the turn's
+planner plans with, `pcom_error_mm` in trials.jsonl); each library's draws are seeded from --seed
+and its name, so its figures do not depend on the other libraries listed. Prints bench lines per library: the turn's
 RMS error (deg) and the RMS error of the progress toward the goal (mm) for (a) and (b), and the
 RMS turn itself (the error of predicting no turn).
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import functools
 import math
+import zlib
 
 import numpy as np
 
@@ -35,6 +37,10 @@ from push_sim.objects import library_path, load_objects
 POSES, GOAL_DISTANCE, POSE_LIMIT, PCOM_ERROR = 10, 0.15, 0.10, 0.012
 
 _emit = functools.partial(emit, digits=3)
+
+
+def rms(x: np.ndarray) -> float:
+    return math.sqrt(np.mean(x ** 2))
 
 
 def line_errors(fde, spec, poses: int, pcom_error: float, rng: np.random.Generator, world) -> np.ndarray:
@@ -72,13 +78,13 @@ def main(argv=None) -> int:
     parser.add_argument('--libraries', default='train,validation', help='comma-separated object libraries')
     parser.add_argument('--poses', type=int, default=POSES, help='poses per object')
     parser.add_argument('--pcom-error', type=float, default=PCOM_ERROR, help='PCOM error of (b) (m)')
-    args, fde, rng, world = fde_and_world(parser, argv)
+    args, fde, _, world = fde_and_world(parser, argv)
     mm = round(args.pcom_error * 1000)
     try:
         for lib in args.libraries.split(','):
+            rng = np.random.default_rng([args.seed, zlib.crc32(lib.encode())])   # whatever else is listed
             r = np.concatenate([line_errors(fde, spec, args.poses, args.pcom_error, rng, world)
                                 for spec in load_objects(library_path(lib))])
-            rms = lambda x: math.sqrt(np.mean(x ** 2))   # noqa: E731
             _emit(f'stage1_observed_turn_rms_{lib}', math.degrees(rms(r[:, 0])), 'deg')
             _emit(f'stage1_fde_turn_rms_error_{lib}/true_pcom', math.degrees(rms(r[:, 1])), 'deg')
             _emit(f'stage1_fde_turn_rms_error_{lib}/pcom_{mm}mm_off', math.degrees(rms(r[:, 2])), 'deg')
