@@ -23,7 +23,8 @@ from push_planner.evaluation.results_table import fmt  # noqa: E402
 REFERENCE = 'full'
 ORDER = ('paper', 'neither', 'no-uniform-roots', 'no-push-memory', 'no-pcom-fit', 'memory-angle-20', 'uniform-roots-200',
          'wider-search', 'depth-4', 'stage1-turn-choice', 'stage1-grazing-lines', 'stage1-2-lines',
-         'stage1-6-lines', 'stage1-no-side-directions', 'stage1-side-30', 'stage1-side-15x4', 'stage1-lookahead', 'stage1-no-lookahead-after', 'stage1-handover-5cm', 'stage1-handover-12cm', 'stop-margin-1cm', 'stop-margin-3deg', 'stop-margin-4deg',
+         'stage1-6-lines', 'stage1-no-side-directions', 'stage1-side-30', 'stage1-side-15x4', 'stage1-lookahead', 'stage1-no-lookahead-after',
+         'stage1-no-yaw-distance', 'stage1-yaw-distance-7cm', 'stage1-yaw-distance-15cm', 'stage1-handover-5cm', 'stage1-handover-12cm', 'stop-margin-1cm', 'stop-margin-3deg', 'stop-margin-4deg',
          'target-2cm', 'target-3.2cm', 'target-4deg', 'target-7deg', 'cost-rotation-6deg', 'cost-rotation-11deg',
          'paper-fde', 'shape-fde', 'oracle-stage1')
 HEADER = ('| variant | planner fields changed | acc [95 % Wilson] | paired trials | success a - full '

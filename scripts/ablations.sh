@@ -31,6 +31,9 @@ run stage1-side-30 full --set stage1_side_directions=1
 run stage1-side-15x4 full --set stage1_side_directions_deg=15 --set stage1_side_directions=4
 run stage1-lookahead full --set stage1_choice=lookahead
 run stage1-no-lookahead-after full --set stage1_lookahead_after=0
+run stage1-no-yaw-distance full --set stage1_yaw_distance=0
+run stage1-yaw-distance-7cm full --set stage1_yaw_distance=0.07
+run stage1-yaw-distance-15cm full --set stage1_yaw_distance=0.15
 run stage1-handover-5cm full --set stage1_tolerance=0.05
 run stage1-handover-12cm full --set stage1_tolerance=0.12
 run stop-margin-1cm full --set stop_margin=0.01

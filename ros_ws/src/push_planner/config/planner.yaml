@@ -32,6 +32,7 @@ planner:
     # stage1_lateral_lines: 4         # ... up to this many on each side
     # stage1_choice: cost             # cost (the lowest cost-to-go of the predicted pose) | turn | lookahead
     # stage1_lookahead_after: 15      # from this many stage-1 pushes on, choose as lookahead does (0: never)
+    # stage1_yaw_distance: 0.10       # m: farther from the goal, stage 1 weighs the yaw by this / distance (0: off)
     # stage1_min_incidence: 0.5       # ... of the lines that meet the contact normal at cos >= this
     # stage1_side_directions_deg: 30.0  # deg: the lines also run on directions turned 1x, 2x, ... this
     # stage1_side_directions: 2       # ... to either side of the goal's (0 deg: off)

@@ -320,11 +320,12 @@ def test_stage1_turns_where_the_cost_to_go_says_it_pays(camera, choice, lines_fa
 def test_stage1_lookahead_ranks_the_lines_by_the_sequences_they_start(camera):
     """The same turn left, 'lookahead': 15 cm out the best three-push sequence starts on the 5 mm
     line, a small turn the right way that the one-push 'cost' choice does not take (the pushes
-    after it turn the rest), and 5 cm out the 10 mm line, as 'cost' does."""
+    after it turn the rest), and 5 cm out the 10 mm line, as 'cost' does (the yaw at its full weight
+    15 cm out too: stage1_yaw_distance 0)."""
     for distance, expected in ((0.15, 0.005), (0.05, 0.01)):
         d, state = first_stage1_push(camera, SQUARE, PivotFde(), distance, 0.5, stage1_choice='lookahead',
                                      stage1_lateral_lines=2, stage1_lateral_offset=0.005,
-                                     stage1_side_directions=0)
+                                     stage1_side_directions=0, stage1_yaw_distance=0.0)
         assert d.end[0] > d.start[0] and d.stage == STAGE_TRANSLATE
         assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), (distance, d.reason)
 
@@ -333,11 +334,11 @@ def test_stage1_lookahead_ranks_the_lines_by_the_sequences_they_start(camera):
 def test_stage1_ranks_by_the_lookahead_from_stage1_lookahead_after_pushes_on(camera, after, expected):
     """15 cm out with 0.5 rad left, 'cost' takes the central line and the look-ahead the 5 mm one
     (above): with stage1_lookahead_after=1 the first push is cost's and the second the
-    look-ahead's; with 0 both are cost's."""
+    look-ahead's; with 0 both are cost's (stage1_yaw_distance 0, as above)."""
     planner, mask, state = started_planner(camera, SQUARE, PivotFde(), 0.15, 0.5, pcom_fit=False,
                                            stage1_choice='cost', stage1_lateral_lines=2,
                                            stage1_lateral_offset=0.005, stage1_side_directions=0,
-                                           stage1_lookahead_after=after)
+                                           stage1_lookahead_after=after, stage1_yaw_distance=0.0)
     decisions = [planner.decide(mask, state, state.vcom) for _ in range(2)]
     assert [d.stage for d in decisions] == [STAGE_TRANSLATE] * 2
     assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx(expected, abs=0.001)
@@ -374,6 +375,17 @@ def test_the_cost_to_go_counts_the_yaw_by_lookahead_push_rotation_deg(camera):
                                  stage1_lateral_lines=2, stage1_lateral_offset=0.005,
                                  stage1_side_directions=0, lookahead_push_rotation_deg=90.0)
     assert d.start[1] - state.vcom[1] == pytest.approx(0.0, abs=0.001), d.reason
+
+
+@pytest.mark.parametrize('yaw_distance, expected', [(0.0, 0.01), (0.05, 0.01), (0.005, 0.0)])
+def test_stage1_weighs_the_yaw_less_farther_than_stage1_yaw_distance(camera, yaw_distance, expected):
+    """5 cm from the goal with 0.5 rad left, stage 1 takes the turning line 10 mm to the left
+    (above), also with stage1_yaw_distance 5 cm (weight 1); with 5 mm the yaw weighs a tenth, as
+    if 80 deg of it were one push, and it translates on the central line."""
+    d, state = first_stage1_push(camera, SQUARE, PivotFde(), 0.05, 0.5, stage1_choice='cost',
+                                 stage1_lateral_lines=2, stage1_lateral_offset=0.005,
+                                 stage1_side_directions=0, stage1_yaw_distance=yaw_distance)
+    assert d.start[1] - state.vcom[1] == pytest.approx(expected, abs=0.001), d.reason
 
 
 class DriftFde(torch.nn.Module):

@@ -90,6 +90,8 @@ CONFIG_DOCS = {
                      "'lookahead' the one the look-ahead search over sequences from it ranks best",
     'stage1_lookahead_after': "stage 1: from this many pushes on, its lines are ranked by the look-ahead "
                               "whatever stage1_choice says (0: never)",
+    'stage1_yaw_distance': 'stage 1: farther from the goal than this, its choice weighs the yaw error by '
+                           'this / position error (m); 0 = off',
     'stage1_min_incidence': 'stage 1: only lines that meet the contact normal at cos >= this (grazing '
                             "ones dropped, as in stage 2's candidates); 0 = keep every line",
     'stage1_side_directions_deg': 'stage 1: those lines also on directions turned 1, 2, .. '

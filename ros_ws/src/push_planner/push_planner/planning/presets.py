@@ -3,7 +3,8 @@
 `paper`: the seed paper's hybrid 2-stage method (greedy stage 1, one-step CAP + FDE stage 2 toward
 a bounded sub-goal). `full`: stage 1 that chooses between lines beside the PCOM, toward the goal and
 30 and 60 deg to either side of it, by the look-ahead's cost-to-go of the predicted pose (after 15
-stage-1 pushes, by the look-ahead itself), the look-ahead stage 2 on CAP and uniform roots, the
+stage-1 pushes, by the look-ahead itself; farther than 10 cm from the goal, the yaw weighs less in
+both), the look-ahead stage 2 on CAP and uniform roots, the
 tracked, symmetry-aware orientation, the push memory and the PCOM fit of docs/ARCHITECTURE.md ("The
 two planners"). The planner node runs the preset named by its `planner` parameter; other parameters
 override single fields.
@@ -18,7 +19,8 @@ PRESETS: dict[str, dict] = {
     'paper': {},
     'full': {'track_yaw': True, 'stage2_search': 'lookahead', 'stage1_lateral_offset': 0.01,
              'stage1_lateral_lines': 4, 'stage1_choice': 'cost', 'stage1_side_directions_deg': 30.0,
-             'stage1_side_directions': 2, 'stage1_lookahead_after': 15, 'push_memory': True,
+             'stage1_side_directions': 2, 'stage1_lookahead_after': 15, 'stage1_yaw_distance': 0.10,
+             'push_memory': True,
              'lookahead_uniform_roots': 100, 'pcom_fit': True},
 }
 DEFAULT_PLANNER = 'full'

@@ -75,6 +75,8 @@ class PlannerConfig:
     stage1_side_directions_deg: float = 0.0  # > 0: ... also on directions turned 1x ..
                                            # `stage1_side_directions`x this far either side of the goal's
     stage1_side_directions: int = 1
+    stage1_yaw_distance: float = 0.0       # > 0: stage 1's choice (and its look-ahead) weighs the
+                                           # yaw error by min(1, this / position error) (m)
     track_yaw: bool = False                # orientation from the tracked yaw and the detected symmetry
     push_memory: bool = False              # with track_yaw: correct the FDE near this episode's pushes
     push_memory_angle_deg: float = MemoryConfig.angle_scale_deg  # ... stored pushes whose direction
@@ -319,6 +321,8 @@ class TwoStagePlanner:
             return None, None, None, None
         pushes, starts, ends, c, eligible = lines
         choice = cfg.stage1_choice
+        yaw_weight = (min(1.0, cfg.stage1_yaw_distance / err.position)
+                      if cfg.stage1_yaw_distance > 0 and err.position > 0 else 1.0)
         if 0 < cfg.stage1_lookahead_after <= self.steps[STAGE_TRANSLATE]:
             choice = 'lookahead'
         if choice == 'lookahead':
@@ -327,7 +331,7 @@ class TwoStagePlanner:
                      else lambda s, e, *_: self.stage1_model(s, e))
             result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
                                        (starts[idx], ends[idx], c.point[idx], c.normal[idx]),
-                                       self._search_config(), self.view, self._rng, self.clearance,
+                                       self._search_config(yaw_weight), self.view, self._rng, self.clearance,
                                        cfg.push_forward, roots, None, self._profile)
             if result.index < 0:
                 return None, None, None, None
@@ -345,7 +349,7 @@ class TwoStagePlanner:
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
         if choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
-            score = cost_to_go(left, self._search_config())
+            score = cost_to_go(left, self._search_config(yaw_weight))
         else:
             score = np.abs(turn_left)
         k = int(np.argmin(np.where(eligible, score, np.inf)))
@@ -395,10 +399,10 @@ class TwoStagePlanner:
                           t0, sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]),
                           contact=roots[2][i], normal=roots[3][i])
 
-    def _search_config(self) -> SearchConfig:
+    def _search_config(self, yaw_weight: float = 1.0) -> SearchConfig:
         cfg = self.config
         return SearchConfig(cfg.lookahead_depth, cfg.lookahead_beam, cfg.lookahead_branch,
-                            per_push_rotation_deg=cfg.lookahead_push_rotation_deg,
+                            per_push_rotation_deg=cfg.lookahead_push_rotation_deg / yaw_weight,
                             target_position=cfg.lookahead_target_position,
                             target_orientation_deg=cfg.lookahead_target_orientation_deg)
 
