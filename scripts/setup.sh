@@ -52,13 +52,20 @@ if [ -z "$system_ros" ]; then
 fi
 
 # colcon build, skipped when no source file changed since the last build.
-src_hash=$(find ros_ws/src -type f -not -name '*.pyc' -not -path '*/__pycache__/*' -print0 | sort -z |
+# Tests are run from the source tree, so a change of a package's test/ alone rebuilds nothing.
+src_hash=$(find ros_ws/src -type f -not -name '*.pyc' -not -path '*/__pycache__/*' -not -path 'ros_ws/src/*/test/*' -print0 | sort -z |
            xargs -0 sha256sum | sha256sum | cut -c1-16)
 if [ "$(cat "$stamp/colcon" 2>/dev/null)" != "$src_hash" ] || [ ! -f ros_ws/install/setup.bash ]; then
   log "colcon build of ros_ws"
   # shellcheck disable=SC1091
   source "$root/env.sh" --no-workspace
-  (cd ros_ws && colcon build --symlink-install --event-handlers console_cohesion- \
+  # control_msgs is ours only where the system has none (the wheels lack it; a full ROS install has it).
+  skip=()
+  if [ -n "$system_ros" ] && [ -f "$system_ros/share/control_msgs/package.xml" ]; then
+    skip=(--packages-skip control_msgs)
+    log "using the system's control_msgs"
+  fi
+  (cd ros_ws && colcon build --symlink-install --event-handlers console_cohesion- "${skip[@]}" \
      --cmake-args -DPython3_EXECUTABLE="$venv/bin/python" -DBUILD_TESTING=OFF > build.log 2>&1) ||
     { tail -40 ros_ws/build.log; log "colcon build failed (full log: ros_ws/build.log)"; exit 1; }
   echo "$src_hash" > "$stamp/colcon"

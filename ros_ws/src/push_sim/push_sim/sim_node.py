@@ -30,7 +30,7 @@ from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
-from push_sim.command_gate import check_command
+from push_perception.command_gate import check_command
 from push_sim.world import PushWorld
 
 TRUTH_KEPT = 64    # executed pushes whose after-state /sim/ground_truth still answers for

@@ -1,7 +1,7 @@
 """command_gate: which commands a driver refuses before moving anything, and the reason given."""
 import pytest
 
-from push_sim.command_gate import FUTURE_TOLERANCE, check_command
+from push_perception.command_gate import FUTURE_TOLERANCE, check_command
 
 S = 1_000_000_000
 NOW, RESET = 100 * S, 90 * S

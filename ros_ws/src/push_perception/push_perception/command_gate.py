@@ -3,7 +3,7 @@
 A command is refused when its frame is not `table`, when it carries no stamp, when it was stamped
 before the world's last reset (the world it was planned for is gone), when it is stamped in the
 future beyond FUTURE_TOLERANCE (a clock is wrong), or when it is older than `max_age` seconds.
-The sim checks each command twice: on arrival and again just before executing it.
+Every driver (the sim, push_ur) checks each command twice: on arrival and again just before executing it.
 """
 from dataclasses import dataclass
 
