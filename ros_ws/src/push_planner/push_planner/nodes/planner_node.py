@@ -30,6 +30,7 @@ import dataclasses
 import math
 import threading
 import time
+import traceback
 
 import numpy as np
 from geometry_msgs.msg import PointStamped, PoseStamped
@@ -371,6 +372,11 @@ class Planner(Node):
             except Canceled:
                 self.get_logger().info(f'goal {request.goal_id} cancelled')
                 self._finish(request, CANCELED, f'cancelled after {sum(request.pushes.values())} pushes',
+                             self._errors)
+            except Exception as err:     # a planner bug ends this episode, never the worker
+                self.get_logger().error(f'goal {request.goal_id} failed on an unexpected error:\n'
+                                        f'{traceback.format_exc()}')
+                self._finish(request, FAILED, f'internal error: {type(err).__name__}: {err}',
                              self._errors)
             finally:
                 with self._cond:
