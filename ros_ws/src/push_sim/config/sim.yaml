@@ -2,7 +2,7 @@
 #   ros2 run push_sim sim --ros-args --params-file config/sim.yaml
 sim:
   ros__parameters:
-    object_file: ""          # object YAML (DESIGN.md); "" = installed share/push_sim/objects/novel.yaml
+    object_file: ""          # object YAML (docs/INTERFACES.md, "Object specification"); "" = installed share/push_sim/objects/novel.yaml
     object: ""               # object name in object_file; "" = the first
     seed: 0                  # seed of a random PCOM (pcom: random) and of randomize
     randomize: false         # randomise size (x0.8-1.2) and aspect ratio (x0.8-1.25) of the object
