@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'sim = push_sim.sim_node:main',
+            'sim = push_sim.entry_points:sim',
             'bench = push_sim.bench:main',
             'datagen = push_sim.datagen:main',
         ],
