@@ -10,7 +10,7 @@ import time
 import pytest
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
-DOMAIN = 232
+DOMAIN = 228
 NOISE = ('Traceback', 'KeyboardInterrupt', 'never retrieved', 'lost sys.stderr')
 
 

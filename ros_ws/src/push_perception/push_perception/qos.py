@@ -9,4 +9,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)   # commands, results, goals, state
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                      reliability=ReliabilityPolicy.RELIABLE)              # the camera pose
+# Goals and the statuses that answer them: a burst (a script's goals, a flood of bad ones) must not
+# overwrite messages not yet taken by a busy node; every goal gets its status.
+REQUESTS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 SENSOR_DATA = qos_profile_sensor_data   # best effort, volatile, keep last 5: subscribers of the mask and camera info

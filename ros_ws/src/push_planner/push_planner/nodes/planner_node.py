@@ -37,6 +37,7 @@ from geometry_msgs.msg import PointStamped, PoseStamped
 from push_msgs.action import PushToPose
 from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
@@ -45,7 +46,7 @@ from push_perception.command_id import CommandIds
 from push_perception.contact_kernels import warm as warm_contact_kernels
 from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
-from push_perception.qos import LATCHED, RELIABLE
+from push_perception.qos import LATCHED, RELIABLE, REQUESTS
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.models.cap import load_cap
 from push_planner.models.fde import load_fde
@@ -192,11 +193,13 @@ class Planner(Node):
         self.pcom_floor = 0            # stamp of the frame after the push in flight at a new goal
         self._ids = CommandIds()
         self._goal_id = 0              # the goal of the running episode
-        self._status_pub = self.create_publisher(PlannerStatus, '/push/status', RELIABLE)
+        self._status_pub = self.create_publisher(PlannerStatus, '/push/status', REQUESTS)
         self._command_pub = self.create_publisher(PushCommand, '/push/command', RELIABLE)
         self._pose_pub = self.create_publisher(PoseStamped, '/push/object_pose', LATCHED)
         self._marker_pub = self.create_publisher(MarkerArray, '/push/markers', RELIABLE)
-        self.create_subscription(PoseStamped, '/push/goal', self._on_goal, RELIABLE)
+        # Goals in their own group: masks being measured do not hold them up (none is dropped).
+        self.create_subscription(PoseStamped, '/push/goal', self._on_goal, REQUESTS,
+                                 callback_group=MutuallyExclusiveCallbackGroup())
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
         self._action = PushToPoseServer(self)
