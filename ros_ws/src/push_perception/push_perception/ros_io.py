@@ -64,6 +64,28 @@ def image_to_rgb(msg: Image) -> np.ndarray:
         msg.height, msg.width, 3).copy()
 
 
+def depth_to_image(depth_mm: np.ndarray, stamp, frame_id: str) -> Image:
+    """A (height, width) uint16 depth in millimetres (0 = no reading) as a little-endian `16UC1`
+    Image (step = 2 * width), as realsense2_camera publishes depth."""
+    depth_mm = np.asarray(depth_mm)
+    if depth_mm.ndim != 2 or depth_mm.dtype != np.uint16:
+        raise ValueError(f'depth must be (h, w) uint16 mm, got {depth_mm.shape} {depth_mm.dtype}')
+    msg = _image(np.ascontiguousarray(depth_mm, dtype='<u2'), '16UC1', stamp, frame_id)
+    msg.step = 2 * msg.width
+    return msg
+
+
+def image_to_depth(msg: Image) -> np.ndarray:
+    """A `16UC1` Image as a (height, width) uint16 array of millimetres; ValueError otherwise."""
+    if msg.encoding not in ('16UC1', 'mono16'):
+        raise ValueError(f"depth encoding must be 16UC1, got '{msg.encoding}'")
+    data = np.frombuffer(bytes(msg.data), dtype='>u2' if msg.is_bigendian else '<u2')
+    if msg.step < 2 * msg.width or msg.step % 2 or data.size * 2 != msg.step * msg.height:
+        raise ValueError(f'16UC1 image of {msg.width}x{msg.height} with step {msg.step} cannot '
+                         f'hold {data.size * 2} bytes')
+    return data.reshape(msg.height, msg.step // 2)[:, :msg.width].astype(np.uint16)
+
+
 def camera_info_msg(K, width: int, height: int, stamp, frame_id: str = 'camera_optical') -> CameraInfo:
     """A distortion-free pinhole `CameraInfo` from a 3x3 intrinsic matrix."""
     K = np.asarray(K, dtype=float).reshape(3, 3)
