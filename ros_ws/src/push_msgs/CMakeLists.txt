@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PlannerStatus.msg"
   "srv/ResetEpisode.srv"
   "srv/GetGroundTruth.srv"
+  "srv/SetSpeedScaling.srv"
   "action/PushToPose.action"
   DEPENDENCIES std_msgs geometry_msgs builtin_interfaces action_msgs
 )

@@ -32,6 +32,8 @@ Depth: the true depth along the optical axis (camera z, not the ray length) from
 `DepthNoise` turns it into what a D435 gives: Gaussian noise sigma(z) = 0.8 mm + 1.5e-3 z^2
 (3.1 mm at 1.25 m), 1 mm steps (16UC1 millimetres), no reading (0) on half the pixels next to a
 depth step over 1 cm, 0.2 % random dropouts, and none nearer than 0.28 m (the D435's minimum).
+`ColourNoise` does the same for the colour image: a Gaussian blur of 0.7 px (the optics) and read
+noise of 3 levels (8-bit) per channel.
 """
 from __future__ import annotations
 
@@ -136,6 +138,21 @@ class DepthNoise:
         return to_millimetres(np.where(missing, 0.0, noisy))
 
 
+@dataclasses.dataclass(frozen=True)
+class ColourNoise:
+    """A colour sensor's image: the optics' blur (Gaussian, sigma in px) and per-pixel read noise
+    (Gaussian, in 8-bit levels per channel), so that a mask cannot count on razor-sharp edges."""
+
+    blur_px: float = 0.7
+    sigma: float = 3.0
+
+    def apply(self, colour: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """(h, w, 3) uint8 RGB as the sensor reads the true (h, w, 3) image."""
+        blurred = cv2.GaussianBlur(colour.astype(np.float32), (0, 0), self.blur_px)
+        noisy = blurred + rng.standard_normal(colour.shape, dtype=np.float32) * np.float32(self.sigma)
+        return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
 def edge_pixels(depth: np.ndarray, jump: float) -> np.ndarray:
     """(h, w) bool: pixels with a 4-neighbour whose depth differs by more than `jump` (m)."""
     edges = np.zeros(depth.shape, dtype=bool)
@@ -174,11 +191,12 @@ class RgbdCamera:
     """
 
     def __init__(self, camera_seed: int = 0, noise_seed: int = 0, noise: bool = True,
-                 depth_noise: DepthNoise = DepthNoise()):
+                 depth_noise: DepthNoise = DepthNoise(), colour_noise: ColourNoise = ColourNoise()):
         position, quaternion = camera_pose(camera_seed)
         self.camera = Camera(K=intrinsics(), width=WIDTH, height=HEIGHT, position=position,
                              quaternion=quaternion)
         self.noise = depth_noise if noise else None
+        self.colour_noise = colour_noise
         self._rng = np.random.default_rng(noise_seed)
         self._view = self.camera.view_matrix()
         self._rotation = self.camera.rotation()
@@ -237,6 +255,10 @@ class RgbdCamera:
     def depth_mm(self, depth: np.ndarray) -> np.ndarray:
         """The sensor's 16UC1 reading (mm, 0 = none) of a true depth image (m)."""
         return to_millimetres(depth) if self.noise is None else self.noise.apply(depth, self._rng)
+
+    def colour_reading(self, colour: np.ndarray) -> np.ndarray:
+        """The sensor's reading of a true colour image (blurred and noisy unless `noise` is off)."""
+        return colour if self.noise is None else self.colour_noise.apply(colour, self._rng)
 
     # ---- drawing ----------------------------------------------------------------------------
     def _background(self, board) -> tuple[np.ndarray, np.ndarray]:

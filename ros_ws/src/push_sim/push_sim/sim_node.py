@@ -8,6 +8,12 @@ queued command. Timers republish the last mask, the joint states and the true ob
 cache that the world's observer refreshes while it moves. /sim/ground_truth answers with the state
 now or, given a push id, with the state right after that push: an evaluator that asks once the
 push's result has come cannot be handed the state after a later push that ran meanwhile.
+
+With `interface:=ur` the sim plays Universal Robots' driver instead (ur_driver_interface.py):
+no /push/command and no /push/result (a push driver such as push_ur makes them), but
+FollowJointTrajectory action servers, the program and speed scaling topics and fault services.
+The mask is then rendered afresh at `mask_rate` (of wall time, also while the arm moves, as a
+camera would see it) and right after every trajectory once the object has settled.
 """
 import math
 import queue
@@ -31,6 +37,9 @@ from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
 from push_perception.command_gate import check_command
+from push_sim import trajectory_follower
+from push_sim.rgbd_publisher import RGBD_PARAMETERS, make_rgbd_publisher
+from push_sim.ur_driver_interface import URDriverInterface
 from push_sim.world import PushWorld
 
 TRUTH_KEPT = 64    # executed pushes whose after-state /sim/ground_truth still answers for
@@ -83,8 +92,18 @@ class SimNode(Node):
         self._last_reset_ns = 0
         self._cache_lock = threading.Lock()
         self._truth_after: dict = {}           # push id -> _truth() right after it (under self._lock)
+        self._truth_at_frame: dict = {}        # camera frame stamp (ns) -> _truth() when rendered
+        self.interface, self._tf_prefix = p['interface'], p['tf_prefix']
+        if self.interface not in ('push', 'ur') or (self.interface == 'ur' and p['mode'] != 'arm'):
+            raise ValueError(f"interface must be 'push' or 'ur' (ur with mode:=arm), got "
+                             f"interface:={self.interface} mode:={p['mode']}")
+        ur = self.interface == 'ur'
+        self._ur: URDriverInterface | None = None     # made once the world is reset
+        self._mask_period, self._last_mask = 1.0 / p['mask_rate'], 0.0
+        # ur: trajectory_follower paces the steps (real_time); observe at 100 Hz for 30 Hz joints
         self._world = PushWorld(p['mode'], push_speed=p['push_speed'] or None,
-                                real_time=p['real_time'], observer=self._observe)
+                                real_time=p['real_time'] and not ur, observer=self._observe,
+                                observe_period=0.01 if ur else 0.02)
         self._episode_name = ''
         self._mask_msg = self._info_msg = None
         self._joints = self._pose = None
@@ -93,10 +112,13 @@ class SimNode(Node):
         self._scene_period = 1.0 / p['scene_image_rate'] if p['scene_image_rate'] > 0 else None
         self._last_scene = 0.0
 
-        self._mask_pub = self.create_publisher(Image, '/push/mask', RELIABLE)
-        self._info_pub = self.create_publisher(CameraInfo, '/push/camera_info', RELIABLE)
-        self._camera_pose_pub = self.create_publisher(PoseStamped, '/push/camera_pose', LATCHED)
-        self._result_pub = self.create_publisher(PushResult, '/push/result', RELIABLE)
+        self._rgbd = make_rgbd_publisher(self, self._world, self._lock, p)  # camera:=rgbd, else None
+        if self._rgbd is None:          # rgbd: a segmentation node makes these from the camera
+            self._mask_pub = self.create_publisher(Image, '/push/mask', RELIABLE)
+            self._info_pub = self.create_publisher(CameraInfo, '/push/camera_info', RELIABLE)
+            self._camera_pose_pub = self.create_publisher(PoseStamped, '/push/camera_pose', LATCHED)
+        self._result_pub = (None if ur else
+                            self.create_publisher(PushResult, '/push/result', RELIABLE))
         self._joint_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
         self._truth_pub = self.create_publisher(PoseStamped, '/sim/object_pose', RELIABLE)
         self._scene_pub = self.create_publisher(Image, '/sim/scene_image', 2)
@@ -104,8 +126,9 @@ class SimNode(Node):
         services = MutuallyExclusiveCallbackGroup()
         timers = ReentrantCallbackGroup()
         self._commands: queue.Queue = queue.Queue(maxsize=max(1, p['queue_depth']))
-        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
-                                 callback_group=timers)
+        if not ur:
+            self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
+                                     callback_group=timers)
         self.create_service(ResetEpisode, '/sim/reset', self._on_reset, callback_group=services)
         self.create_service(GetGroundTruth, '/sim/ground_truth', self._on_ground_truth,
                             callback_group=services)
@@ -114,16 +137,23 @@ class SimNode(Node):
         with self._lock:
             self._reset_world(spec, (p['initial_x'], p['initial_y'], p['initial_yaw']), offset)
         self._publish_camera_pose()
-        self.create_timer(1.0 / p['mask_rate'], self._republish_mask, callback_group=timers)
-        self.create_timer(1.0 / p['joint_state_rate'], self._publish_joints,
+        self._ur = (URDriverInterface(self, self._world, self._lock, tf_prefix=self._tf_prefix,
+                                      real_time=p['real_time'],
+                                      episode=lambda: self._last_reset_ns,
+                                      on_motion_end=self._after_motion) if ur else None)
+        self.create_timer(self._mask_period, self._render_mask_when_idle if ur or self._rgbd
+                          else self._republish_mask, callback_group=timers)
+        # ur: 10 % above the rate, so that timer jitter keeps /joint_states at or above it
+        self.create_timer(self._joint_period / (1.1 if ur else 1.0), self._publish_joints,
                           callback_group=timers)
         self.create_timer(1.0 / p['object_pose_rate'], self._publish_truth,
                           callback_group=timers)
         self._running = True
-        self._worker = threading.Thread(target=self._work, daemon=True)
-        self._worker.start()
+        self._worker = None if ur else threading.Thread(target=self._work, daemon=True)
+        if self._worker is not None:
+            self._worker.start()
         self.get_logger().info(
-            f"sim ready: mode {p['mode']}, object '{spec.name}', "
+            f"sim ready: interface {self.interface}, mode {p['mode']}, object '{spec.name}', "
             f"{len(self._specs)} objects in the file")
 
     def _declare_parameters(self) -> dict:
@@ -139,13 +169,19 @@ class SimNode(Node):
             'initial_x': (0.0, 'initial x of the object frame in table (m)'),
             'initial_y': (0.0, 'initial y of the object frame in table (m)'),
             'initial_yaw': (0.0, 'initial yaw of the object frame (rad)'),
-            'mask_rate': (2.0, 'rate at which the last mask is republished (Hz)'),
+            'mask_rate': (2.0, 'rate at which the last mask is republished (Hz); '
+                               'interface ur: rendered afresh at this rate'),
             'joint_state_rate': (30.0, 'rate of /joint_states (Hz)'),
             'object_pose_rate': (10.0, 'rate of /sim/object_pose (Hz)'),
             'scene_image_rate': (2.0, 'rate of the RGB view /sim/scene_image (Hz), rendered only '
                                       'while it has a subscriber; 0 = never'),
             'queue_depth': (8, 'commands that may wait for execution; more are refused'),
             'max_command_age': (10.0, 'commands stamped longer ago are refused (s); 0 = no limit'),
+            'interface': ('push', "'push' (the push driver contract: /push/command, /push/result) "
+                                  "or 'ur' (ur_robot_driver's FollowJointTrajectory controllers; "
+                                  'needs mode arm)'),
+            'tf_prefix': ('', 'prefix of the joint names in /joint_states and the trajectories'),
+            **RGBD_PARAMETERS,
         }
         return {name: declare(self, name, default, text, read_only=True)
                 for name, (default, text) in specs.items()}
@@ -160,9 +196,13 @@ class SimNode(Node):
             self._pose = self._world.object_pose()
         self._send_joints_if_due()
         self._send_scene_if_due()
+        if self._ur is not None:        # frames also while the arm moves, as a camera sees it
+            self._render_mask_if_due()
 
     def _reset_world(self, spec, pose, offset) -> None:
         self._world.reset(spec, pose, offset)
+        if self._rgbd is not None:
+            self._rgbd.on_reset()
         self._last_reset_ns = self.get_clock().now().nanoseconds
         self._episode_name = spec.name
         self._observe()
@@ -170,11 +210,35 @@ class SimNode(Node):
 
     def _publish_mask(self) -> None:
         stamp = self.get_clock().now().to_msg()
-        info = self._world.camera_info()
-        self._mask_msg = mask_to_image(self._world.render_mask(), stamp)
-        self._info_msg = camera_info_msg(info['K'], info['width'], info['height'], stamp)
-        self._republish_mask()
+        if self._rgbd is not None:      # camera:=rgbd: a colour + depth frame instead of a mask
+            self._rgbd.publish(stamp)
+        else:
+            info = self._world.camera_info()
+            self._mask_msg = mask_to_image(self._world.render_mask(), stamp)
+            self._info_msg = camera_info_msg(info['K'], info['width'], info['height'], stamp)
+            self._republish_mask()
+        self._last_mask = time.monotonic()
+        self._keep_frame_truth(stamp)
         return stamp
+
+    def _render_mask_if_due(self) -> None:
+        """interface ur: a fresh mask every mask period (under self._lock)."""
+        if time.monotonic() - self._last_mask >= 0.9 * self._mask_period:
+            self._publish_mask()
+
+    def _render_mask_when_idle(self) -> None:
+        """interface ur's mask timer; while a trajectory runs the world's observer renders."""
+        if self._lock.acquire(blocking=False):
+            try:
+                self._render_mask_if_due()
+            finally:
+                self._lock.release()
+
+    def _after_motion(self) -> None:
+        """interface ur, after a trajectory (under self._lock): the object settles, a new mask."""
+        self._world.settle()
+        self._observe()
+        self._publish_mask()
 
     # ---- commands ------------------------------------------------------------------------
     def _on_command(self, msg: PushCommand) -> None:
@@ -265,6 +329,9 @@ class SimNode(Node):
             spec, offset = resolve_episode(
                 self._specs, request.object_name, request.object_yaml, request.randomize,
                 request.seed, list(request.pcom) if request.use_pcom else None)
+            if self._ur is not None:                  # the running trajectory ends first
+                self._ur.stop_motion(trajectory_follower.Outcome(
+                    trajectory_follower.PATH_TOLERANCE_VIOLATED, 'the world was reset (/sim/reset)'))
             with self._reset_first, self._lock:
                 self._reset_world(spec, pose, offset)
                 x, y, yaw = self._world.object_pose()
@@ -284,13 +351,28 @@ class SimNode(Node):
         return (self._world.object_pose(), self._world.true_pcom(), self._world.centroid(),
                 self._episode_name)
 
+    def _keep_frame_truth(self, stamp) -> None:
+        """Remember the state at a camera frame stamped `stamp` (under self._lock)."""
+        self._truth_at_frame[stamp.sec * 1_000_000_000 + stamp.nanosec] = self._truth()
+        while len(self._truth_at_frame) > TRUTH_KEPT:
+            self._truth_at_frame.pop(next(iter(self._truth_at_frame)))
+
     def _on_ground_truth(self, request, response):
+        frame_ns = request.mask_stamp.sec * 1_000_000_000 + request.mask_stamp.nanosec
         with self._lock:
-            truth = self._truth_after.get(request.after_push) if request.after_push else self._truth()
+            if request.after_push:
+                truth = self._truth_after.get(request.after_push)
+            elif frame_ns:
+                truth = self._truth_at_frame.get(frame_ns)
+            else:
+                truth = self._truth()
         if truth is None:
             response.success = False
-            response.message = (f'no executed push with id {request.after_push} among the last '
-                                f'{TRUTH_KEPT}')
+            response.message = (
+                f'no executed push with id {request.after_push} among the last {TRUTH_KEPT}'
+                if request.after_push else
+                f'no camera frame stamped {request.mask_stamp.sec}.'
+                f'{request.mask_stamp.nanosec:09d} among the last {TRUTH_KEPT}')
             return response
         (x, y, yaw), pcom, centroid, name = truth
         response.success, response.object_name = True, name
@@ -300,6 +382,8 @@ class SimNode(Node):
 
     # ---- periodic publishers -------------------------------------------------------------
     def _publish_camera_pose(self) -> None:
+        if self._rgbd is not None:      # rgbd: the true pose is on /sim/camera_pose
+            return
         info = self._world.camera_info()
         msg = PoseStamped()
         msg.header.stamp = self.get_clock().now().to_msg()
@@ -335,7 +419,7 @@ class SimNode(Node):
             self._last_joints = now
         msg = JointState()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.name = list(joints[0])
+        msg.name = [self._tf_prefix + name for name in joints[0]]
         msg.position, msg.velocity = joints[1].tolist(), joints[2].tolist()
         msg.effort = []
         self._joint_pub.publish(msg)
@@ -365,7 +449,11 @@ class SimNode(Node):
     def shutdown(self) -> None:
         """Stop the worker and close the physics."""
         self._running = False
-        self._worker.join(timeout=5.0)
+        if self._worker is not None:
+            self._worker.join(timeout=5.0)
+        if self._ur is not None:
+            self._ur.stop_motion(trajectory_follower.Outcome(
+                trajectory_follower.PATH_TOLERANCE_VIOLATED, 'the sim is shutting down'), timeout=2.0)
         with self._lock:
             self._world.close()
 
@@ -373,7 +461,8 @@ class SimNode(Node):
 def main(args=None):
     rclpy.init(args=args)
     node = SimNode()
-    executor = MultiThreadedExecutor(num_threads=3)
+    # ur: a running goal and one taking over from it each hold a thread besides timers and services
+    executor = MultiThreadedExecutor(num_threads=3 if node.interface == 'push' else 8)
     executor.add_node(node)
     try:
         executor.spin()

@@ -517,3 +517,30 @@ class PushWorld:
             if np.max(np.abs(arm.joint_positions() - q_prev)) < 1e-3:
                 break
         return contact
+
+    # arm mode, under outside joint control (the sim's ur interface: trajectory_follower.py)
+    def step_arm(self, q, qdot=None) -> None:
+        """One physics step with the arm's motors commanded to positions q (and feed-forward
+        velocities qdot), as `_run_arm` commands them."""
+        self.arm.command(np.asarray(q, dtype=float),
+                         None if qdot is None else np.asarray(qdot, dtype=float))
+        self._step()
+
+    def hold_arm(self, q=None) -> None:
+        """Command the motors to hold q (default: where the joints are now), at rest."""
+        self.arm.command(self.arm.joint_positions() if q is None else np.asarray(q, dtype=float))
+
+    def settle(self) -> bool:
+        """Step until the object is still (as after a push); True if the pusher touched it."""
+        self._require_object()
+        return self._settle()
+
+    def arm_contacts(self) -> tuple[float, float, float]:
+        """(normal force of the arm on the table (N; the pusher itself does not collide with the
+        table), normal force of the arm on the object (N), height of the pusher tip above the
+        table (m)), from the contacts of the last step."""
+        c = self.client
+        table = sum(p[9] for p in pb.getContactPoints(self.arm.body, self.table, physicsClientId=c))
+        obj = (sum(p[9] for p in pb.getContactPoints(self.arm.body, self.body, physicsClientId=c))
+               if self.body is not None else 0.0)
+        return float(table), float(obj), float(self.arm.tip_position()[2])
