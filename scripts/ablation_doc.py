@@ -26,7 +26,7 @@ ORDER = ('paper', 'neither', 'no-uniform-roots', 'no-push-memory', 'no-pcom-fit'
          'stage1-6-lines', 'stage1-no-side-directions', 'stage1-side-30', 'stage1-side-15x4', 'stage1-lookahead', 'stage1-no-lookahead-after',
          'stage1-no-yaw-distance', 'stage1-yaw-distance-7cm', 'stage1-yaw-distance-15cm', 'stage1-handover-5cm', 'stage1-handover-12cm', 'stop-margin-1cm', 'stop-margin-3deg', 'stop-margin-4deg',
          'target-2cm', 'target-3.2cm', 'target-4deg', 'target-7deg', 'cost-rotation-6deg', 'cost-rotation-11deg',
-         'paper-fde', 'shape-fde', 'oracle-stage1')
+         'paper-fde', 'oracle-stage1')
 HEADER = ('| variant | planner fields changed | acc [95 % Wilson] | paired trials | success a - full '
           '| only a / only full succeeded | stage-2 pushes a - full | all pushes a - full '
           '| yaw error at stage 2 (deg) a - full | verdict: success | verdict: stage-2 pushes |\n'

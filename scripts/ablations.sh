@@ -52,12 +52,6 @@ mkdir -p "$paper_fde_models"
 cp models/cap.pt models/cap.json models/ppe.pt models/ppe.json models/paper_fde/fde.pt \
   models/paper_fde/fde.json "$paper_fde_models/"
 run paper-fde full --models-dir "$paper_fde_models"
-# The FDE that also reads the outline profile (models/shape_fde), with the shipped CAP and PPE.
-shape_fde_models="$OUT/shape-fde-models"
-mkdir -p "$shape_fde_models"
-cp models/cap.pt models/cap.json models/ppe.pt models/ppe.json models/shape_fde/fde.pt \
-  models/shape_fde/fde.json "$shape_fde_models/"
-run shape-fde full --models-dir "$shape_fde_models"
 # The simulator's true change of each of stage 1's lines in place of the FDE's (stage 2 as in
 # full): what stage 1's choice loses to the FDE's error.
 run oracle-stage1 oracle-stage1

@@ -40,7 +40,7 @@ OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out
 OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS/paper_fde" \
   --frame table   # the paper's FDE (50 epochs, Adam 1e-4), for make ablations' `paper-fde`
 OMP_NUM_THREADS=1 ros2 run push_planner train_fde --data-dir "$DATA/train" --out-dir "$MODELS/shape_fde" \
-  --frame push --shape-samples 16 --epochs 120 --lr 3e-4   # make ablations' `shape-fde`
+  --frame push --shape-samples 16 --epochs 120 --lr 3e-4   # bench_fde_shapes --models models/shape_fde
 OMP_NUM_THREADS=1 ros2 run push_planner train_cap --data-dir "$DATA/train" --out-dir "$MODELS" \
   --encoder "$MODELS/encoder.pt" --max-sequences 30000
 wait "$ppe"

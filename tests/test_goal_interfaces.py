@@ -175,6 +175,7 @@ def test_the_action_gives_feedback_per_push_and_cancels_after_the_push_in_flight
     assert watch.until(result.done, 240)
     res = result.result().result
     assert res.outcome == PushToPose.Result.OUTCOME_SUCCEEDED, res.reason
+    assert res.cause == PushToPose.Result.CAUSE_NONE
     pushes = res.translate_pushes + res.orient_pushes
     watch.until(lambda: len(feedback) > pushes, 5.0)         # the last feedback may trail the result
     assert pushes >= 1 and len(feedback) == pushes + 1      # one per decision: after every push, and the last
@@ -192,13 +193,14 @@ def test_the_action_gives_feedback_per_push_and_cancels_after_the_push_in_flight
     assert watch.until(result.done, 60)
     res = result.result().result
     assert res.outcome == PushToPose.Result.OUTCOME_CANCELED and 'cancelled' in res.reason
+    assert res.cause == PushToPose.Result.CAUSE_CANCELED
     assert result.result().status == 5                      # GoalStatus.STATUS_CANCELED
     ended_at = time.monotonic()
     watch.until(lambda: False, 5.0)
     after = [t for t, _ in watch.commands if t > cancelled_at]
     assert len(after) <= 1, 'pushes were sent after the cancel (beyond the one in flight)'
     assert not [t for t, _ in watch.commands if t > ended_at]
-    assert watch.ended().outcome == PS.OUTCOME_CANCELED
+    assert watch.ended().outcome == PS.OUTCOME_CANCELED and watch.ended().cause == PS.CAUSE_CANCELED
 
 
 def test_markers_and_a_live_parameter(graph, watch):

@@ -9,7 +9,6 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>push_msgs</exec_depend>
   <exec_depend>push_perception</exec_depend>
-  <exec_depend>push_sim</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
@@ -25,6 +24,11 @@
   <exec_depend>python3-yaml</exec_depend>
   <!-- torch comes from pip (requirements.txt); rosdep has no key for it. -->
 
+  <!-- push_sim is optional at run time: the nodes (planner, ppe) import none of it (.importlinter's
+       deployment contract), so a robot needs no simulator. The research tools (evaluate, the
+       benches, the demo) and bringup with its default simulator (a robot's bringup passes the
+       no-sim flag) import or start it: install push_sim for those. -->
+  <test_depend>push_sim</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -12,10 +12,26 @@ uint8 OUTCOME_REJECTED=3      # the goal itself was refused (NaN, outside the wo
 uint8 OUTCOME_PREEMPTED=4     # a newer goal replaced this one
 uint8 OUTCOME_CANCELED=5      # the PushToPose action goal was cancelled (after the push in flight)
 
+# Why the episode ended (with OUTCOME_FAILED, OUTCOME_REJECTED, ...), as a code; the reason says more.
+uint8 CAUSE_NONE=0            # running, succeeded, or idle
+uint8 CAUSE_STEP_LIMIT=1      # stage 2's step limit or the episode's step cap
+uint8 CAUSE_TIPPED_OVER=2     # the outline stopped matching the first mask (tipped over, lifted, replaced)
+uint8 CAUSE_REJECTED_PUSH=3   # the driver rejected or failed a push
+uint8 CAUSE_OUT_OF_VIEW=4     # the mask lost the object
+uint8 CAUSE_NO_CANDIDATE=5    # no stage-1 push fits; no stage-2 candidate touches the object or keeps it in view
+uint8 CAUSE_TIMEOUT=6         # no PushResult or no mask in time, or the graph not ready within goal_hold_timeout
+uint8 CAUSE_DISTURBED=7       # the object moved or changed more than the pushes explain
+uint8 CAUSE_GOAL_REFUSED=8    # the goal: NaN, outside the workspace or view, unknown frame, bad tolerances, no object
+uint8 CAUSE_PREEMPTED=9       # a newer goal replaced this one
+uint8 CAUSE_CANCELED=10       # the action goal was cancelled
+uint8 CAUSE_INTERNAL_ERROR=11 # an unexpected exception in the planner (reason: its message)
+uint8 CAUSE_OTHER=255         # anything else (the planner shutting down)
+
 std_msgs/Header header        # stamp: when the status was published; frame_id: "table"
 uint32 goal_id                # counts goals received by this planner, starting at 1
 uint8 stage                   # STAGE_*
 uint8 outcome                 # OUTCOME_*
+uint8 cause                   # CAUSE_*
 string reason                 # one line: why the episode ended or the goal was refused
 uint32 step                   # pushes executed in the current stage
 uint32 total_steps            # pushes executed for this goal, both stages

@@ -536,14 +536,6 @@ class _CentredPair:
                          lambda: table_crop(blob, self.camera, vcom, size, res))
 
 
-def rotation_ious(mask_a, mask_b, camera: CameraModel, angles) -> np.ndarray:
-    """IoU of mask b with mask a rotated by each angle (rad, CCW) about a's VCOM, VCOMs aligned,
-    on half-pixel crops. ValueError when either mask is not a single blob."""
-    pair = _CentredPair(mask_a, mask_b, camera)
-    fa, fb = pair.crops(pair.pixel / 2)
-    return _rotation_ious(fa, fb, pair.pixel / 2, np.asarray(angles, float))
-
-
 def register_near(mask_a, mask_b, camera: CameraModel, expected: float, window_deg: float = 40.0,
                   step_deg: float = 0.5, coarse_step_deg: float = 2.0) -> tuple[float, float]:
     """(dyaw, IoU): the rotation of mask b relative to mask a that fits best within +-window_deg of

@@ -22,8 +22,6 @@ planner:
     # stop_margin: 0.005              # m: success is declared this far inside the goal region ...
     # stop_margin_deg: 2.0            # deg: ... a margin for the error of the mask-based estimate
     # push_forward: 0.025             # m: pushes end this far beyond the first contact (the paper's convention)
-    # stage1_long_forward: 0.025      # m: stage-1 forward when far from the goal (= push_forward: off)
-    # stage1_long_distance: 0.10      # m: "far" for stage 1
     # stage1_approach: 0.02           # m: stage-1 pushes start this far before the first contact
     # seed: 0                         # candidate sampling seed (reset for every goal)
     # The full planner's fields (values of the `full` preset; `paper` has them off):

@@ -7,6 +7,7 @@ import pathlib
 from push_planner.evaluation import evaluate
 from push_planner.evaluation.metrics import StepRecord, TrialRecord
 from push_planner.evaluation.trials import TrialResult, TrialSpec
+from push_planner.planning.causes import CAUSE_NONE, CAUSE_STEP_LIMIT
 from push_planner.planning.goal import Goal
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
@@ -28,7 +29,8 @@ def _trial(pushes: int, reached: bool, symmetry=1) -> TrialResult:
     steps += [StepRecord(2, a, b) for a, b in zip(poses, poses[1:])]
     record = TrialRecord((0.0, 0.0, 0.0), TARGET, poses[-1], steps, symmetry)
     reason = 'in the goal region after 9 pushes' if reached else 'stage 2 step limit 26 reached: ...'
-    return TrialResult(record, Goal(*TARGET), reached, reason, 1.0)
+    return TrialResult(record, Goal(*TARGET), reached, reason, 1.0,
+                       cause=CAUSE_NONE if reached else CAUSE_STEP_LIMIT)
 
 
 def _write(out: pathlib.Path, method: str, outcomes: list, name='u_block', symmetry=1):

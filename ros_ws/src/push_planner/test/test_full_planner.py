@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from push_perception.geometry import CameraModel, MaskState, mask_state
+from push_planner.planning.causes import CAUSE_TIPPED_OVER
 from push_planner.planning.goal import Goal
 from push_planner.planning.limits import footprint_in_view, pixel_footprint, start_clearance, view_box
 from push_planner.planning.lookahead import SearchConfig, _expand, _Nodes, cost_to_go, search
@@ -215,34 +216,6 @@ def test_search_breaks_ties_by_the_first_push_progress(camera):
     assert np.sum(left < left[result.index] + 1e-9) < 0.2 * len(left)   # it was a real choice
 
 
-def test_rescore_searches_again_over_the_best_first_pushes(camera):
-    """rescore = (model, k): the k first pushes the search ranks best get their changes from
-    `model` and are the only roots of a second search (the oracle-model baseline)."""
-    state, clearance, _, roots = _square_and_roots(camera, 0)
-    goal = state.vcom + (0.08, 0.0)
-    plain, _ = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
-                      view_box(camera), np.random.default_rng(5), clearance)
-    asked = []
-
-    def truth(starts, ends, contacts, normals, vcom, pcom, area):
-        """As the fake FDE, except that the push ranked best moves the object backwards."""
-        asked.append(ends.copy())
-        d = ends - contacts
-        out = np.zeros((len(ends), 3))
-        out[:, :2] = 0.02 * d / np.linalg.norm(d, axis=1, keepdims=True)
-        out[0, :2] *= -1
-        return out
-
-    result, predicted = search(TranslatingFde(), state, state.vcom, goal, 0.0, 4, roots, SearchConfig(),
-                               view_box(camera), np.random.default_rng(5), clearance, rescore=(truth, 10))
-    top = plain.ranking[:10]
-    assert len(asked) == 1
-    np.testing.assert_array_equal(asked[0], roots[1][top])
-    assert np.isnan(np.delete(predicted, top, axis=0)).all()
-    assert result.index in top[1:] and set(result.ranking) <= set(top)
-    assert result.evaluated > plain.evaluated
-
-
 def started_planner(camera, poly, fde, distance: float, yaw: float, **overrides):
     """(planner, mask, mask state): the full planner started on `poly` (placed at the origin)
     toward a goal `distance` along +x turned by `yaw`; overrides: preset fields (no push memory)."""
@@ -344,30 +317,6 @@ def test_stage1_ranks_by_the_lookahead_from_stage1_lookahead_after_pushes_on(cam
     assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx(expected, abs=0.001)
 
 
-@pytest.mark.parametrize('after', [0, 1])
-def test_stage1_model_replaces_the_fde_for_stage1s_lines(camera, after):
-    """With stage1_model set (the oracle-stage1 baseline) stage 1 ranks its lines by that model's
-    changes, by 'cost' (first push) and by the look-ahead (second push with after=1) alike, and
-    drops the lines it gives NaN: only the line 5 mm to the right of the PCOM survives and is taken, though
-    PivotFde prefers the central one 15 cm out."""
-    asked = []
-
-    def model(starts, ends):
-        asked.append(len(starts))
-        right = np.abs(starts[:, 1] - state.vcom[1] + 0.005) < 0.001
-        return np.where(right[:, None], [[0.02, 0.0, 0.0]], np.nan)
-    planner, mask, state = started_planner(camera, SQUARE, PivotFde(), 0.15, 0.5, pcom_fit=False,
-                                           stage1_choice='cost', stage1_lateral_lines=2,
-                                           stage1_lateral_offset=0.005, stage1_side_directions=0,
-                                           stage1_lookahead_after=after)
-    planner.stage1_model = model
-    decisions = [planner.decide(mask, state, state.vcom) for _ in range(2)]
-    assert [d.stage for d in decisions] == [STAGE_TRANSLATE] * 2
-    assert [d.start[1] - state.vcom[1] for d in decisions] == pytest.approx([-0.005] * 2, abs=0.001)
-    assert decisions[0].predicted == pytest.approx([0.02, 0.0, 0.0])
-    assert asked == [5, 5]          # lines 0, 5 and 10 mm to either side
-
-
 def test_the_cost_to_go_counts_the_yaw_by_lookahead_push_rotation_deg(camera):
     """5 cm from the goal with 0.5 rad left, stage 1 takes the turning line (above); when the
     cost-to-go counts 90 deg of yaw error as one push, the turn is worth little and it translates."""
@@ -439,38 +388,14 @@ def test_an_outline_that_no_longer_matches_the_first_mask_ends_the_episode(camer
         assert d.done == ends, d.reason
         if ends:
             assert d.outcome == OUTCOME_FAILED and 'no longer matches the first mask' in d.reason
-            assert 'has tipped over' in d.reason          # the failure taxonomy's phrase
+            assert d.cause == CAUSE_TIPPED_OVER           # the failure taxonomy's 'tipped over'
 
 
-class ShapeRecorder(torch.nn.Module):
-    """An FDE with shape inputs that records what it is given and predicts a small push along it."""
+class ShapeFde(torch.nn.Module):
+    """An FDE that also reads outline samples (as models/shape_fde does)."""
     shape_samples = 8
 
-    def __init__(self):
-        super().__init__()
-        self.batches = []
 
-    def forward(self, feats):
-        self.batches.append(feats.numpy().copy())
-        d = feats[:, 0:2] - feats[:, 2:4]
-        return torch.cat([0.01 * d / d.norm(dim=1, keepdim=True).clamp_min(1e-9), torch.zeros(len(feats), 1)], 1)
-
-
-def test_the_planner_gives_a_shape_fde_the_outline_of_the_current_mask(camera):
-    from push_perception.shape_profile import profile_of, push_frame_samples
-    fde = ShapeRecorder()
-    mask = polygon_mask(camera, place(L_SHAPE, 0.0, 0.0, 0.3))
-    state = mask_state(mask, camera)
-    planner = TwoStagePlanner(None, fde, camera, preset_config('full', candidate_source='uniform', candidates=60,
-                                                               lookahead_uniform_roots=0))
-    planner.start(Goal(state.vcom[0] + 0.01, state.vcom[1], 1.5), mask, state)
-    d = planner.decide(mask, state, state.vcom)
-    assert not d.done and d.stage == 2
-    assert fde.batches and all(b.shape[1] == 11 + 8 for b in fde.batches)
-    root = fde.batches[0]          # the look-ahead's first pushes, on the mask as it is
-    expected = push_frame_samples(profile_of(mask, camera, state.vcom), root[:, 0:2] - root[:, 2:4], 8)
-    np.testing.assert_allclose(root[:, 11:], expected, atol=1e-6)
-    moved = polygon_mask(camera, place(L_SHAPE, 0.01, 0.0, 0.3))
-    fde.batches.clear()
-    planner.decide(moved, mask_state(moved, camera), state.vcom)     # the PCOM fit adds the last push
-    assert fde.batches and all(b.shape[1] == 19 for b in fde.batches)
+def test_the_planner_refuses_an_fde_that_reads_the_outline(camera):
+    with pytest.raises(ValueError, match='8 outline samples'):
+        TwoStagePlanner(None, ShapeFde(), camera, preset_config('full'))

@@ -8,6 +8,7 @@ from builtin_interfaces.msg import Time
 
 from push_perception.geometry import MaskState
 from push_planner.nodes.markers import decision_markers, moved_contour
+from push_planner.planning.causes import CAUSE_NONE, CAUSE_STEP_LIMIT
 from push_planner.planning.goal import Goal
 from push_planner.planning.goal_requests import (FAILED, SUCCEEDED, GoalRequest, episode_config, is_repeat,
                                                  relative_goal, same_goal, waiting_for)
@@ -30,8 +31,8 @@ def test_a_topic_repeat_of_the_pursued_or_reached_goal_changes_nothing():
     assert is_repeat(again, pursued, None)
     assert not is_repeat(GoalRequest(Goal(0.1, 0.0, 0.5), 'action'), pursued, None)   # a new handle
     reached, failed = GoalRequest(Goal(0.1, 0.0, 0.5)), GoalRequest(Goal(0.1, 0.0, 0.5))
-    reached.finish(SUCCEEDED, 'in the goal region')
-    failed.finish(FAILED, 'step limit')
+    reached.finish(SUCCEEDED, CAUSE_NONE, 'in the goal region')
+    failed.finish(FAILED, CAUSE_STEP_LIMIT, 'step limit')
     assert is_repeat(again, None, reached) and reached.done.is_set()
     assert not is_repeat(again, None, failed)                                           # try again
     assert not is_repeat(GoalRequest(Goal(0.0, 0.1, 0.5)), pursued, reached)

@@ -82,26 +82,6 @@ def test_an_fde_with_shape_inputs_reads_them_and_still_turns_with_the_push():
         FDE(shape_samples=-1)
 
 
-def test_predict_changes_gives_a_shape_fde_the_profile_turned_with_the_node():
-    from push_perception.shape_profile import BINS, push_frame_samples
-    from push_planner.planning.stage2 import predict_changes
-
-    class Recorder(torch.nn.Module):
-        shape_samples = 4
-
-        def forward(self, x):
-            self.seen = x.numpy().copy()
-            return torch.zeros(len(x), 3)
-
-    fde, profile = Recorder(), np.linspace(0.02, 0.05, BINS).astype(np.float32)
-    ends, contacts = np.array([[0.05, 0.0], [0.0, 0.05]]), np.array([[0.02, 0.0], [0.0, 0.02]])
-    predict_changes(fde, ends, contacts, -np.eye(2), [0.0, 0.0], [0.0, 0.0], 0.006, profile, np.array([0.0, 0.3]))
-    assert fde.seen.shape == (2, 15)
-    np.testing.assert_allclose(fde.seen[:, 11:], push_frame_samples(profile, ends - contacts, 4, [0.0, 0.3]))
-    with pytest.raises(ValueError, match='profile'):
-        predict_changes(fde, ends, contacts, -np.eye(2), [0.0, 0.0], [0.0, 0.0], 0.006)
-
-
 def test_the_push_frame_fde_predicts_the_mean_change_of_its_frame_turned_back():
     model = FDE(frame='push')
     feats = np.zeros((2, 11), np.float32)

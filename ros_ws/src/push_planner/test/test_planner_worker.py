@@ -9,6 +9,7 @@ from push_planner.models.cap import CAP
 from push_planner.models.fde import FDE
 from push_planner.models.weights import save_model
 from push_planner.nodes import planner_node
+from push_planner.planning.causes import CAUSE_INTERNAL_ERROR, CAUSE_NONE
 from push_planner.planning.goal import Goal
 from push_planner.planning.goal_requests import FAILED, SUCCEEDED, GoalRequest
 
@@ -27,7 +28,7 @@ def planner(tmp_path, monkeypatch):
         calls.append(request.goal_id)
         if len(calls) == 1:
             raise ZeroDivisionError('injected in the first episode')
-        self._finish(request, SUCCEEDED, 'the second episode ran')
+        self._finish(request, SUCCEEDED, CAUSE_NONE, 'the second episode ran')
     monkeypatch.setattr(planner_node.Planner, '_run', run)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=230)
@@ -55,6 +56,7 @@ def test_an_exception_in_an_episode_fails_it_and_the_worker_serves_the_next_goal
     assert first.done.wait(20.0), 'the first goal never ended'
     assert first.outcome == FAILED
     assert first.reason == 'internal error: ZeroDivisionError: injected in the first episode'
+    assert first.cause == CAUSE_INTERNAL_ERROR
     second = GoalRequest(Goal(0.0, 0.1, 0.0))
     node.submit(second, 'table')
     assert second.done.wait(20.0), 'the worker died with the first episode'

@@ -8,6 +8,7 @@ import torch
 
 from push_perception.geometry import PUSHER_RADIUS, CameraModel, first_contacts, mask_state, relative_pose
 from push_perception.transforms import yaw_from_quaternion
+from push_planner.planning.causes import CAUSE_NO_CANDIDATE, CAUSE_NONE, CAUSE_OUT_OF_VIEW, CAUSE_STEP_LIMIT
 from push_planner.planning.goal import (Goal, goal_errors, goal_mask, in_goal_region, truth_errors,
                                         validate_goal)
 from push_planner.planning.greedy import greedy_push, greedy_variants
@@ -238,6 +239,10 @@ def test_stage2_reprojects_cap_samples_and_drops_bad_ones(camera):
     none = choose_push(FixedCap(actions[2:3]), RecordingFde(), camera, mask, state, mask,
                        [0.01, 0, 0], state.vcom, n=1, clearance=CLEARANCE)
     assert none.start is None and 'none of 1 cap candidates' in none.reason
+    planner = TwoStagePlanner(FixedCap(actions[2:3]), RecordingFde(), camera, PlannerConfig(candidates=1))
+    planner.start(Goal(*state.vcom, 0.5), mask, state)                  # stage 2 at once, no candidate
+    d = planner.decide(mask, state, state.vcom)
+    assert d.done and d.outcome == OUTCOME_FAILED and d.cause == CAUSE_NO_CANDIDATE, d.reason
 
 
 def test_stage2_drops_grazing_pushes_and_keeps_starts_clear(camera):
@@ -305,6 +310,7 @@ def test_planner_stages_and_outcomes(camera):
     planner.decide(mask, state, state.vcom)
     d = planner.decide(mask, state, state.vcom)
     assert d.done and d.outcome == OUTCOME_FAILED and 'stage 2 step limit 2' in d.reason
+    assert d.cause == CAUSE_STEP_LIMIT
     assert d.stage == STAGE_DONE and planner.total_steps == 4
 
     planner.start(Goal(vx + 0.01, vy, 0.6), mask, state)                 # near: straight to stage 2
@@ -312,11 +318,12 @@ def test_planner_stages_and_outcomes(camera):
     assert d.stage == STAGE_ORIENT and d.step == 1
     planner.start(Goal(vx + 0.03, vy, 0.05), mask, state)                # inside the goal region
     d = planner.decide(mask, state, state.vcom)
-    assert d.done and d.outcome == OUTCOME_SUCCEEDED and d.start is None
+    assert d.done and d.outcome == OUTCOME_SUCCEEDED and d.start is None and d.cause == CAUSE_NONE
     planner.start(Goal(0.1, 0.0, 0.0), mask, state)
     lost = mask_state(np.zeros_like(mask), camera)
     d = planner.decide(np.zeros_like(mask), lost, state.vcom)
     assert d.done and d.outcome == OUTCOME_FAILED and 'lost the object' in d.reason
+    assert d.cause == CAUSE_OUT_OF_VIEW
     with pytest.raises(RuntimeError):
         planner.decide(mask, state, state.vcom)
     with pytest.raises(ValueError, match='no object'):

@@ -22,11 +22,12 @@ import numpy as np
 import torch
 
 from push_perception.cli import parse_strict
-from push_perception.geometry import CameraModel, mask_state
+from push_perception.geometry import CameraModel, fde_features, mask_state
+from push_perception.shape_profile import profile_of
 from push_perception.transforms import wrap_angle
-from push_planner.models.fde import load_fde
+from push_planner.models.fde import load_fde, with_shape_samples
 from push_planner.planning.limits import start_clearance
-from push_planner.planning.stage2 import fde_profile, in_workspace, predict_changes, reproject, uniform_actions
+from push_planner.planning.stage2 import in_workspace, reproject, uniform_actions
 from push_planner.planning.two_stage import PlannerConfig
 from push_sim.objects import library_path, load_objects
 from push_sim.world import PushWorld
@@ -64,10 +65,19 @@ def made_pushes(spec, poses: int, pushes: int, rng: np.random.Generator, world):
                np.asarray(observed, float).reshape(-1, 3))
 
 
+@torch.inference_mode()
+def predicted_changes(fde, mask, camera, state, pcom, made) -> np.ndarray:
+    """(K, 3) the FDE's predictions of the pushes made = (ends, contacts, normals); an FDE that also
+    reads the outline (models/shape_fde) gets it from `mask`."""
+    feats = fde_features(*made, state.vcom, pcom, state.area)
+    if fde.shape_samples:
+        feats = with_shape_samples(feats, profile_of(mask, camera, state.vcom), fde.shape_samples)
+    return fde(torch.from_numpy(feats)).double().numpy()
+
+
 def push_errors(fde, spec, poses: int, pushes: int, rng: np.random.Generator, world) -> np.ndarray:
     """(M, 6) predicted (dx, dy, dyaw) and observed (dx, dy, dyaw) of the pushes made on `spec`."""
-    rows = [np.hstack([predict_changes(fde, *made, state.vcom, pcom, state.area,
-                                       fde_profile(fde, mask, camera, state.vcom)), observed])
+    rows = [np.hstack([predicted_changes(fde, mask, camera, state, pcom, made), observed])
             for mask, camera, state, pcom, made, observed in made_pushes(spec, poses, pushes, rng, world)
             if len(observed)]
     return np.concatenate(rows).reshape(-1, 6) if rows else np.zeros((0, 6))

@@ -55,8 +55,6 @@ def _train_all(data: pathlib.Path, models: pathlib.Path, n: int) -> None:
 
 def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     from push_perception.geometry import fde_features, first_contacts, mask_state
-    from push_perception.shape_profile import crop_profiles
-    from push_planner.models.fde import with_shape_samples
     from push_planner.planning.stage2 import predict_changes
     from push_planner.training.model_metrics import crop_camera
     ds = PushDataset.load(data, 1)
@@ -71,11 +69,8 @@ def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     _emit('cap_sample_500_after_encoder',
           _median_ms(lambda: cap.sample_from_features(feats[:1], feats[1:], pcom_rel, 500)), 'ms')
     rel = cap.sample_from_features(feats[:1], feats[1:], pcom_rel, 500) + np.tile(vcom, 2)
-    profile = crop_profiles(crop)[0]
-    x = fde_features(rel[:, 2:], rel[:, :2], np.tile([1.0, 0.0], (500, 1)), vcom, pcom, ds['area'][0, 0])
-    if fde.shape_samples:
-        x = with_shape_samples(x, profile, fde.shape_samples)
-    x = torch.as_tensor(x)
+    x = torch.as_tensor(fde_features(rel[:, 2:], rel[:, :2], np.tile([1.0, 0.0], (500, 1)), vcom, pcom,
+                                     ds['area'][0, 0]))
     with torch.no_grad():
         _emit('fde_500_candidates', _median_ms(lambda: fde(x)), 'ms')
     state = mask_state(crop.astype(np.uint8) * 255, crop_camera(vcom))
@@ -83,7 +78,7 @@ def _inference(data: pathlib.Path, models: pathlib.Path) -> None:
     def score():
         hit = first_contacts(state.contour, state.normals, rel[:, :2], rel[:, 2:])
         return change_cost(predict_changes(fde, rel[:, 2:], np.nan_to_num(hit.point), np.nan_to_num(hit.normal),
-                                           vcom, pcom, state.area, profile), np.zeros(3))
+                                           vcom, pcom, state.area), np.zeros(3))
     _emit('fde_500_candidates_with_first_contacts', _median_ms(score, 20), 'ms')
     tracker = PpeTracker(ppe)
     a = ds.arrays

@@ -30,7 +30,7 @@ from push_planner.bench.emit import emit
 from push_planner.evaluation.oracle_model import simulated_changes
 from push_planner.planning.limits import start_clearance
 from push_planner.planning.presets import preset_config
-from push_planner.planning.stage2 import fde_profile, predict_changes
+from push_planner.planning.stage2 import predict_changes
 from push_planner.planning.two_stage import stage1_lines
 from push_sim.objects import library_path, load_objects
 
@@ -65,8 +65,7 @@ def line_errors(fde, spec, poses: int, pcom_error: float, rng: np.random.Generat
         starts, ends, contacts, normals = starts[eligible], ends[eligible], c.point[eligible], c.normal[eligible]
         true = simulated_changes(world, starts, ends)
         ok = np.all(np.isfinite(true), axis=1)
-        profile = fde_profile(fde, mask, camera, state.vcom)
-        predicted = [predict_changes(fde, ends, contacts, normals, state.vcom, p, state.area, profile)
+        predicted = [predict_changes(fde, ends, contacts, normals, state.vcom, p, state.area)
                      for p in (pcom, wrong)]
         rows.append(np.column_stack([true[:, 2]] + [p[:, 2] - true[:, 2] for p in predicted]
                                     + [(p[:, :2] - true[:, :2]) @ u for p in predicted])[ok])

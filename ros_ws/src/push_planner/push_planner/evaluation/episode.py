@@ -12,6 +12,7 @@ import numpy as np
 
 from push_planner.evaluation.world_driver import OraclePcom, WorldDriver
 from push_planner.planning import episode_loop
+from push_planner.planning.causes import CAUSE_NONE
 from push_planner.planning.goal import Goal
 from push_planner.planning.pcom_sources import TrackerPcom, VcomPcom
 from push_planner.planning.two_stage import OUTCOME_NONE, OUTCOME_SUCCEEDED, TwoStagePlanner
@@ -62,6 +63,7 @@ class EpisodeLog:
     steps: list[StepLog] = field(default_factory=list)
     outcome: int = OUTCOME_NONE
     reason: str = ''
+    cause: int = CAUSE_NONE                # causes.CAUSE_*: why it ended, as the planner says
     final_pose: np.ndarray | None = None
     final_position_error: float = float('nan')
     final_orientation_error: float = float('nan')
@@ -96,7 +98,7 @@ def run_episode(world, planner: TwoStagePlanner, tracker, goal: Goal, pcom_sourc
     driver = WorldDriver(world, camera)
     recorder = _Recorder(world, log, pcom_source == 'ppe', keep_masks)
     result = episode_loop.run_episode(driver, planner, source, goal, driver.frame(), recorder, max_steps)
-    log.outcome, log.reason = result.outcome, result.reason
+    log.outcome, log.reason, log.cause = result.outcome, result.reason, result.cause
     log.final_position_error, log.final_orientation_error = result.final_errors
     log.final_pose = np.asarray(world.object_pose(), float)
     log.seconds = time.perf_counter() - t_start

@@ -40,7 +40,8 @@ from push_planner.evaluation.methods import METHODS, Models, method_config, run_
 from push_planner.evaluation.oracle_model import DEFAULT_CANDIDATES, candidates_per_decision
 from push_planner.evaluation.results_table import method_table, summary_table
 from push_planner.evaluation.trial_bag import RECORD_MODES, should_record, write_trial_bag
-from push_planner.evaluation.trials import RosTrialRunner, TrialResult, TrialSpec, make_trials
+from push_planner.evaluation.trials import (Hardware, RosTrialRunner, TrialResult, TrialSpec,
+                                            make_trials)
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
 from push_planner.planning.presets import parse_overrides, preset_config
 from push_sim import parallel
@@ -185,12 +186,14 @@ def ros_planner_params(method: str, candidates: int, seed: int,
 
 
 def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
-            seed: int, domain_id: int, progress: bool = True, overrides: dict | None = None) -> list:
-    """TrialResults of the trials (in order) through the node graph."""
+            seed: int, domain_id: int, progress: bool = True, overrides: dict | None = None,
+            hardware: Hardware = Hardware()) -> list:
+    """TrialResults of the trials (in order) through the node graph on `hardware`."""
     params, use_ppe = ros_planner_params(method, candidates, seed, overrides)
     out = []
-    with RosTrialRunner(specs, domain_id, models_dir, params, use_ppe) as runner:
-        for t in tqdm(trials, desc=f'{method} (ros)', disable=not progress, file=sys.stderr):
+    with RosTrialRunner(specs, domain_id, models_dir, params, use_ppe, hardware=hardware) as runner:
+        for t in tqdm(trials, desc=f'{method} ({hardware.label})', disable=not progress,
+                      file=sys.stderr):
             out.append(runner.run(t))
     return with_symmetry(trials, out, specs)
 
@@ -206,7 +209,7 @@ def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
             'goal': dataclasses.asdict(result.goal),
             'initial': list(r.initial), 'target': list(r.target), 'final': list(r.final),
             'success': success, 'planner_succeeded': result.planner_succeeded,
-            'reason': result.reason, 'cause': failures.trial_cause(result, success),
+            'reason': result.reason, 'planner_cause': result.cause, 'cause': failures.trial_cause(result, success),
             'final_position_error': pos, 'final_orientation_error': yaw,
             'stage1_steps': sum(1 for s in r.steps if s.stage == 1),
             'stage2_steps': metrics.stage2_steps(r),
@@ -386,6 +389,14 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="a planner config field over every method's preset, e.g. "
                         "--set lookahead_uniform_roots=0 (ablations; repeatable)")
     p.add_argument('--via-ros', action='store_true', help='run the trials through the node graph')
+    p.add_argument('--robot', choices=('sim', 'ur'), default='sim',
+                   help="--via-ros: sim (the sim executes the pushes) or ur (push_ur drives the sim "
+                        "playing ur_robot_driver, in arm mode)")
+    p.add_argument('--camera', choices=('mask', 'rgbd'), default='mask',
+                   help="--via-ros --robot ur: mask (the sim's masks) or rgbd (rgbd_mask on the sim's "
+                        'colour and depth, calibrated from its board first)')
+    p.add_argument('--sim-mode', choices=('fast', 'arm'), default='fast',
+                   help="--via-ros --robot sim: the sim's physics (arm: the UR10 under joint control)")
     p.add_argument('--compare-paths', type=int, default=0, metavar='N',
                    help='run N trials through both paths and report their agreement')
     p.add_argument('--domain-id', type=int, default=DEFAULT_DOMAIN_ID,
@@ -409,6 +420,12 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(parallel.unavailable(args.backend))
     if args.record and args.record[0] not in RECORD_MODES:
         p.error(f"--record takes failed or all, then a folder (got '{args.record[0]}')")
+    if (args.robot, args.camera, args.sim_mode) != ('sim', 'mask', 'fast') and not args.via_ros:
+        p.error('--robot, --camera and --sim-mode choose the node graph of --via-ros')
+    try:
+        args.hardware = Hardware(args.robot, args.camera, 'arm' if args.robot == 'ur' else args.sim_mode)
+    except ValueError as err:
+        p.error(str(err))
     if args.record and args.via_ros:
         p.error('--record records fast-path trials; for the node graph use `ros2 run push_planner record`')
     try:
@@ -464,8 +481,8 @@ def main(argv=None) -> int:
         for m in methods:
             t0 = time.perf_counter()
             results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
-                              args.domain_id, not args.quiet, args.overrides)
-            finish(m, results, 'ros', time.perf_counter() - t0)
+                              args.domain_id, not args.quiet, args.overrides, args.hardware)
+            finish(m, results, args.hardware.label, time.perf_counter() - t0)
     else:
         runs = [FastRun(m, trials_of[m], TrialJournal(out_of(m), journal_settings(m, trials_of[m], args)),
                         (args.record[0], str(pathlib.Path(args.record[1]) / m)) if args.record else None)

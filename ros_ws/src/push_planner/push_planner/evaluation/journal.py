@@ -12,6 +12,7 @@ import pathlib
 
 from push_planner.evaluation.metrics import StepRecord, TrialRecord
 from push_planner.evaluation.trials import TrialResult
+from push_planner.planning.causes import CAUSE_OTHER
 from push_planner.planning.goal import Goal
 
 NAME = 'trials.partial.jsonl'
@@ -42,7 +43,8 @@ def result_from_json(line: dict) -> TrialResult:
                          line['symmetry'])
     pcom = line['pcom_error_mm']
     return TrialResult(record, Goal(**line['goal']), line['planner_succeeded'], line['reason'],
-                       line['seconds'], None if pcom is None else pcom / 1000)
+                       line['seconds'], None if pcom is None else pcom / 1000,
+                       cause=line.get('planner_cause', CAUSE_OTHER))
 
 
 class TrialJournal:

@@ -17,7 +17,6 @@ Every method runs through the same harness, on the same trials, with one of the 
 """
 from __future__ import annotations
 
-import functools
 import pathlib
 from dataclasses import dataclass
 
@@ -28,7 +27,7 @@ from push_planner.models.cap import load_cap
 from push_planner.evaluation.episode import run_episode
 from push_planner.models.fde import load_fde
 from push_planner.evaluation.metrics import StepRecord, TrialRecord
-from push_planner.evaluation.oracle_model import OracleModelPlanner, simulated_changes
+from push_planner.evaluation.oracle_model import OracleModelPlanner, OracleStage1Planner
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.evaluation.trials import TrialResult, TrialSpec, centroid_pose, planner_goal
 from push_planner.planning.presets import preset_config
@@ -101,11 +100,12 @@ def fast_episode(world, models: Models, method: Method, trial: TrialSpec, spec,
     initial = centroid_pose(spec, world.object_pose())
     goal = planner_goal(trial, initial[2])
     config = method_config(method, candidates, planner_seed, overrides)
-    planner = TwoStagePlanner(models.cap, models.fde, camera, config)
-    if method.oracle_stage1:
-        planner.stage1_model = functools.partial(simulated_changes, world)
     if method.oracle_model:
-        planner = OracleModelPlanner(planner, world, oracle_candidates)
+        planner = OracleModelPlanner(models.cap, models.fde, camera, config, world, oracle_candidates)
+    elif method.oracle_stage1:
+        planner = OracleStage1Planner(models.cap, models.fde, camera, config, world)
+    else:
+        planner = TwoStagePlanner(models.cap, models.fde, camera, config)
     tracker = PpeTracker(models.ppe) if method.pcom_source == 'ppe' else None
     log = run_episode(world, planner, tracker, goal, method.pcom_source, keep_masks=keep_masks)
     return log, goal, initial, camera
@@ -130,4 +130,4 @@ def run_fast_trial(world, models: Models, method: Method, trial: TrialSpec, spec
         from push_planner.evaluation.trial_bag import episode_messages   # rclpy only when asked
         messages = episode_messages(log, world.camera_info(), camera)
     return TrialResult(trial_record, goal, log.succeeded, log.reason, log.seconds, pcom_error,
-                       messages)
+                       messages, log.cause)

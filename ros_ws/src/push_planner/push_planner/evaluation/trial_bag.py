@@ -46,7 +46,7 @@ def _pose(x, y, yaw, t_ns) -> PoseStamped:
 
 def _status(step, log, t_ns, k: int, final: bool) -> PlannerStatus:
     msg = PlannerStatus(goal_id=1, stage=3 if final else int(step.stage),
-                        outcome=int(log.outcome) if final else 0,
+                        outcome=int(log.outcome) if final else 0, cause=int(log.cause) if final else 0,
                         reason=log.reason if final else step.reason, step=int(step.step),
                         total_steps=k, position_error=float(step.position_error),
                         orientation_error=float(step.orientation_error),

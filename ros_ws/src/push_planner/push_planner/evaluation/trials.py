@@ -7,11 +7,15 @@ object stays inside), with a uniform yaw; a target whose goal region (modulo the
 symmetry) already holds the initial pose is drawn again. The planner's goal (ARCHITECTURE.md) is
 the target centroid and the target yaw minus the true yaw when the goal is sent.
 
-`RosTrialRunner` runs trials through the real node graph: sim (fast mode), perception, PPE and
-planner as subprocesses on their own ROS domain; per trial it resets the sim over /sim/reset,
-sends /push/goal as a user would (absolute: the yaw of /push/object_pose, the planner's tracked
-pose, plus the turn asked for), follows /push/status to the end, and reads the truth from
-/sim/ground_truth.
+`RosTrialRunner` runs trials through the real node graph: sim, perception, PPE and planner as
+subprocesses on their own ROS domain; per trial it resets the world, sends /push/goal as a user
+would (absolute: the yaw of /push/object_pose, the planner's tracked pose, plus the turn asked
+for), follows /push/status to the end, and reads the truth from /sim/ground_truth. Its `Hardware`
+says what plays the robot and the camera: the sim executing /push/command itself (fast or arm
+mode), or push_ur driving the sim that serves ur_robot_driver's interfaces (`robot='ur'`: resets
+go through push_ur's /push_ur/reset, the truth after a push is asked by the stamp of the mask
+after it); with `camera='rgbd'` the sim renders colour and depth, the runner calibrates from its
+board first (push_perception calibrate), hides the board, and rgbd_mask makes the masks.
 """
 from __future__ import annotations
 
@@ -32,6 +36,7 @@ from push_planner.evaluation.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION
                                              TrialRecord, pose_errors)
 from push_planner.nodes.bringup import stop_group
 from push_planner.nodes.stop_with_parent import guarded
+from push_planner.planning.causes import CAUSE_NONE
 from push_planner.planning.goal import Goal
 from push_sim.objects import ObjectSpec, sample_pcom
 
@@ -39,6 +44,29 @@ SEED_STRIDE = 1_000_003
 MAX_TARGET_DRAWS = 100
 FOREIGN_GRAPH_WAIT = 2.0   # s the node-graph runner looks for nodes already on its domain ...
 FOREIGN_GRAPH_LEAVE = 15.0  # ... and, if it finds some, waits for them to leave
+
+
+@dataclass(frozen=True)
+class Hardware:
+    """What plays the robot and the camera in a node-graph run."""
+
+    robot: str = 'sim'          # sim: the sim executes /push/command; ur: push_ur drives it
+    camera: str = 'mask'        # mask: the sim's masks; rgbd: rgbd_mask on its colour and depth
+    sim_mode: str = 'fast'      # the sim's physics with robot sim (ur always runs the arm)
+
+    def __post_init__(self):
+        if self.robot not in ('sim', 'ur') or self.camera not in ('mask', 'rgbd') \
+                or self.sim_mode not in ('fast', 'arm'):
+            raise ValueError(f'unknown hardware {self}')
+        if self.camera == 'rgbd' and self.robot != 'ur':
+            raise ValueError("camera 'rgbd' needs robot 'ur'")
+
+    @property
+    def label(self) -> str:
+        """'ros' (the sim in fast mode), 'ros-arm', 'ros-ur' or 'ros-ur-rgbd'."""
+        if self.robot == 'ur':
+            return 'ros-ur' + ('-rgbd' if self.camera == 'rgbd' else '')
+        return 'ros' if self.sim_mode == 'fast' else 'ros-arm'
 
 
 @dataclass(frozen=True)
@@ -128,16 +156,20 @@ class TrialResult:
     pcom_error: float | None = None     # mean |PCOM planned with - true PCOM| over decisions (m):
                                         # the PPE estimate, or full's PCOM fit of it
     messages: list | None = None        # the episode as serialized messages (evaluate --record)
+    cause: int = CAUSE_NONE             # the planner's causes.CAUSE_* (PlannerStatus.cause)
 
 
 class RosTrialRunner:
     """Runs trials through the node graph on an isolated ROS domain (see the module docstring)."""
 
-    NODES = {'sim': 'push_sim.sim_node', 'perception': 'push_perception.perception_node',
+    NODES = {'sim': 'push_sim.sim_node', 'driver': 'push_ur.driver_node',
+             'rgbd_mask': 'push_perception.rgbd_mask_node',
+             'perception': 'push_perception.perception_node',
              'ppe': 'push_planner.nodes.ppe_node', 'planner': 'push_planner.nodes.planner_node'}
 
     def __init__(self, specs: list, domain_id: int, models_dir, planner_params: dict,
-                 use_ppe: bool = True, trial_timeout: float = 300.0, start_timeout: float = 90.0):
+                 use_ppe: bool = True, trial_timeout: float = 300.0, start_timeout: float = 90.0,
+                 hardware: Hardware = Hardware()):
         import rclpy
         from geometry_msgs.msg import PoseStamped
         from push_msgs.msg import ObjectState, PlannerStatus, PushResult
@@ -148,7 +180,9 @@ class RosTrialRunner:
                       'PushResult': PushResult, 'GetGroundTruth': GetGroundTruth,
                       'ResetEpisode': ResetEpisode}
         self.specs = {s.name: s for s in specs}
+        self.hardware = hardware
         self.trial_timeout = trial_timeout
+        self._tmp = tempfile.TemporaryDirectory(prefix='trials_')
         self._procs: dict[str, subprocess.Popen] = {}
         self._env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
                          ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PUSH_MODELS_DIR=str(models_dir),
@@ -172,12 +206,14 @@ class RosTrialRunner:
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         n.create_subscription(PoseStamped, '/push/object_pose', self._poses.append, latched)
-        self._reset = n.create_client(ResetEpisode, '/sim/reset')
+        self._reset = n.create_client(
+            ResetEpisode, '/push_ur/reset' if hardware.robot == 'ur' else '/sim/reset')
         self._truth = n.create_client(GetGroundTruth, '/sim/ground_truth')
         self._goals_sent = 0
         try:
             self._refuse_foreign_graph(domain_id)
             self._start_nodes(planner_params, use_ppe, start_timeout)
+            self._wait_ready(use_ppe, start_timeout)
         except Exception:
             self.close()
             raise
@@ -196,19 +232,66 @@ class RosTrialRunner:
             raise RuntimeError(f'ROS domain {domain_id} already has publishers of {", ".join(found())}: '
                                'another node graph runs there (stop it, or choose another --domain-id)')
 
+    def _node_params(self, planner_params: dict) -> dict:
+        """{node: parameters} of the graph for this runner's hardware, in start order."""
+        hw = self.hardware
+        if hw.robot == 'ur':
+            sim = {'interface': 'ur', 'mode': 'arm', 'mask_rate': 5.0}
+            if hw.camera == 'rgbd':
+                sim['camera'] = 'rgbd'
+        else:
+            sim = {'mode': hw.sim_mode, 'push_speed': 0.0, 'mask_rate': 5.0}
+        nodes = {'sim': sim}
+        if hw.robot == 'ur':
+            nodes['driver'] = {'reset_service': '/sim/reset'}
+        if hw.camera == 'rgbd':
+            nodes['rgbd_mask'] = {'calibration': self._calibration_file()}
+        return {**nodes, 'perception': {}, 'ppe': {}, 'planner': planner_params}
+
+    def _start(self, name: str, params: dict) -> None:
+        cmd = [sys.executable, '-m', self.NODES[name], '--ros-args']
+        for key, value in params.items():
+            cmd += ['-p', f'{key}:={value}']
+        self._logs[name] = tempfile.TemporaryFile('w+')
+        self._procs[name] = subprocess.Popen(guarded(cmd), env=self._env, stdout=self._logs[name],
+                                             stderr=subprocess.STDOUT, text=True,
+                                             start_new_session=True)
+
     def _start_nodes(self, planner_params: dict, use_ppe: bool, timeout: float) -> None:
-        args = {'sim': {'mode': 'fast', 'push_speed': 0.0, 'mask_rate': 5.0},
-                'perception': {}, 'ppe': {}, 'planner': planner_params}
-        for name, module in self.NODES.items():
-            if name == 'ppe' and not use_ppe:
-                continue
-            cmd = [sys.executable, '-m', module, '--ros-args']
-            for key, value in args[name].items():
-                cmd += ['-p', f'{key}:={value}']
-            self._logs[name] = tempfile.TemporaryFile('w+')
-            self._procs[name] = subprocess.Popen(guarded(cmd), env=self._env, stdout=self._logs[name],
-                                                 stderr=subprocess.STDOUT, text=True,
-                                                 start_new_session=True)
+        params = self._node_params(planner_params)
+        self._start('sim', params.pop('sim'))
+        if self.hardware.camera == 'rgbd':       # the masks need the camera's pose first
+            self._calibrate(timeout)
+        for name, node_params in params.items():
+            if name != 'ppe' or use_ppe:
+                self._start(name, node_params)
+
+    def _calibration_file(self) -> str:
+        return os.path.join(self._tmp.name, 'calibration.yaml')
+
+    def _calibrate(self, timeout: float) -> None:
+        """Calibrate the camera from the sim's board as a user would (calibrate --out), then hide
+        the board for pushing."""
+        from std_srvs.srv import SetBool
+        cmd = [sys.executable, '-m', 'push_perception.calibrate_node', '--out',
+               self._calibration_file(), '--timeout', str(timeout)]
+        done = subprocess.run(guarded(cmd), env=self._env, capture_output=True, text=True,
+                              timeout=timeout + 30)
+        if done.returncode != 0:
+            raise RuntimeError(f'calibration failed ({done.returncode}):\n{done.stdout[-2000:]}'
+                               f'{done.stderr[-2000:]}\n{self.node_output(running=True)}')
+        self.calibration_output = done.stdout
+        board = self.node.create_client(SetBool, '/sim/board')
+        try:
+            if not self._spin_until(board.service_is_ready, 30.0):
+                raise RuntimeError('/sim/board did not come up')
+            answer = self._call(board, SetBool.Request(data=False))
+            if not answer.success:
+                raise RuntimeError(f'/sim/board refused to hide the board: {answer.message}')
+        finally:
+            self.node.destroy_client(board)
+
+    def _wait_ready(self, use_ppe: bool, timeout: float) -> None:
         n = self.node
         ready = self._spin_until(lambda: self._reset.service_is_ready() and self._truth.service_is_ready()
                                  and n.count_subscribers('/push/goal') >= 1
@@ -238,6 +321,7 @@ class RosTrialRunner:
             stop_group(proc, 5.0)
         for log in self._logs.values():
             log.close()
+        self._tmp.cleanup()
         self.executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()
@@ -265,9 +349,13 @@ class RosTrialRunner:
             raise RuntimeError(f'{client.srv_name} did not answer within {timeout:.0f} s')
         return future.result()
 
-    def _ground_truth(self, after_push: int = 0) -> tuple:
-        """The true (cx, cy, yaw) now, or right after the executed push with id `after_push`."""
-        r = self._call(self._truth, self._msgs['GetGroundTruth'].Request(after_push=after_push))
+    def _ground_truth(self, after_push: int = 0, mask_stamp=None) -> tuple:
+        """The true (cx, cy, yaw) now, right after the executed push with id `after_push`, or when
+        the frame stamped `mask_stamp` was rendered."""
+        request = self._msgs['GetGroundTruth'].Request(after_push=after_push)
+        if mask_stamp is not None:
+            request.mask_stamp = mask_stamp
+        r = self._call(self._truth, request)
         if not r.success:
             raise RuntimeError(f'/sim/ground_truth: {r.message}')
         q = r.pose.orientation
@@ -305,7 +393,7 @@ class RosTrialRunner:
         final = self._ground_truth()
         record = TrialRecord(initial, trial.target, final, steps)
         return TrialResult(record, goal, done.outcome == PS.OUTCOME_SUCCEEDED, done.reason,
-                           time.perf_counter() - t0)
+                           time.perf_counter() - t0, cause=done.cause)
 
     def _tracked_yaw(self, after_ns: int) -> float:
         """The planner's tracked yaw of a mask stamped after `after_ns`."""
@@ -347,8 +435,9 @@ class RosTrialRunner:
                     deadline = min(deadline, time.monotonic() + 5.0)
                 elif msg.stage != PS.STAGE_IDLE:          # IDLE: held until the graph is ready
                     stages[int(msg.total_steps)] = int(msg.stage)
-            elif isinstance(msg, PR) and msg.status == PR.EXECUTED:
-                afters.append(self._ground_truth(msg.id))
+            elif isinstance(msg, PR) and msg.status == PR.EXECUTED:       # push_ur knows no sim ids
+                afters.append(self._ground_truth(mask_stamp=msg.mask_stamp)
+                              if self.hardware.robot == 'ur' else self._ground_truth(msg.id))
         steps, before = [], initial
         for k, after in enumerate(afters):
             steps.append(StepRecord(stages.get(k, stages.get(k - 1, 1)), before, after))

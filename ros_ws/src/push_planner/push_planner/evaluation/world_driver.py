@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from push_perception.geometry import CameraModel, mask_state
+from push_planner.planning.causes import CAUSE_REJECTED_PUSH, CAUSE_TIPPED_OVER
 from push_planner.planning.episode_loop import PushReport
 from push_planner.planning.frames import Frame
 
@@ -23,7 +24,10 @@ class WorldDriver:
     def push(self, start, end) -> PushReport:
         outcome = self.world.push(np.asarray(start, float), np.asarray(end, float))
         if not outcome.ok:
-            return PushReport(False, problem=f'push rejected: {outcome.reason}')
+            from push_sim.world import MAX_TILT        # the world is loaded: no import cost
+            tipped = self.world.tilt() > MAX_TILT       # the world refuses to push a tipped object
+            return PushReport(False, problem=f'push rejected: {outcome.reason}',
+                              cause=CAUSE_TIPPED_OVER if tipped else CAUSE_REJECTED_PUSH)
         self._stamp += 1
         return PushReport(True, self.frame(), contact=bool(outcome.contact_made))
 

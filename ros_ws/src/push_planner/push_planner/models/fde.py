@@ -12,7 +12,8 @@ units. `frame` says where the network works:
   turns with the push exactly.
 `shape_samples` > 0 appends that many columns to the features: the object's outline profile read
 from the push direction (`push_perception.shape_profile.push_frame_samples`), in both frames
-already relative to the push.
+already relative to the push (models/shape_fde: tried, not adopted; the planner refuses such an
+FDE, `stage2.check_fde`, and only the model benches and training read them).
 """
 from __future__ import annotations
 
@@ -107,11 +108,11 @@ class FDE(nn.Module):
         return nn.functional.mse_loss(self.forward_normalised(features), target)
 
 
-def with_shape_samples(features: np.ndarray, profiles, k: int, turn=0.0) -> np.ndarray:
+def with_shape_samples(features: np.ndarray, profiles, k: int) -> np.ndarray:
     """(N, 11) features with k outline-profile samples appended, read from each push's direction
-    (end - contact) on profiles (N, BINS) or one (BINS,), the object turned by `turn` since."""
+    (end - contact) on profiles (N, BINS) or one (BINS,)."""
     from push_perception.shape_profile import push_frame_samples
-    return np.concatenate([features, push_frame_samples(profiles, features[:, 0:2] - features[:, 2:4], k, turn)], 1)
+    return np.concatenate([features, push_frame_samples(profiles, features[:, 0:2] - features[:, 2:4], k)], 1)
 
 
 def dataset_features(ds, steps: np.ndarray, shape_samples: int = 0, chunk: int = 20000) -> np.ndarray:

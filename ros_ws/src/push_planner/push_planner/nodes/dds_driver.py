@@ -13,6 +13,7 @@ import numpy as np
 from push_msgs.msg import PushResult
 
 from push_planner.nodes.ros_common import stamp_ns
+from push_planner.planning.causes import CAUSE_DISTURBED, CAUSE_NONE, CAUSE_REJECTED_PUSH, CAUSE_TIMEOUT
 from push_planner.planning.episode_loop import PushReport
 from push_planner.planning.frames import Frame
 from push_planner.planning.surprise import measured_turn, unexplained_motion
@@ -38,36 +39,40 @@ class DdsDriver:
         self.result_timeout, self.frame_timeout = result_timeout, frame_timeout
         self.mask_timeout, self.move_tolerance = mask_timeout, move_tolerance
 
-    def _before_push(self) -> str:
-        """Why the episode cannot go on to the next push ('' when it can); under the node's lock."""
+    def _before_push(self) -> tuple[str, int] | None:
+        """(why, cause) when the episode cannot go on to the next push (None when it can); under
+        the node's lock."""
         age = time.monotonic() - self.node.last_mask_time()
         if age > self.mask_timeout:
-            return f'no mask for {age:.1f} s (mask_timeout {self.mask_timeout:.1f} s): the driver stopped publishing'
+            return (f'no mask for {age:.1f} s (mask_timeout {self.mask_timeout:.1f} s): the driver stopped '
+                    'publishing', CAUSE_TIMEOUT)
         latest = self.node.frames.latest()
-        return unexplained_motion(self.frame.state, latest.state, 0.0, self.move_tolerance) if latest else ''
+        moved = unexplained_motion(self.frame.state, latest.state, 0.0, self.move_tolerance) if latest else ''
+        return (moved, CAUSE_DISTURBED) if moved else None
 
     def push(self, start, end) -> PushReport:
         node = self.node
         node.wait(lambda: True, 0.0)            # Preempted if a newer goal came during the decision
         problem = node.wait(self._before_push, 0.0)
         if problem:
-            return PushReport(False, problem=problem)
+            return PushReport(False, problem=problem[0], cause=problem[1])
         cid = node.publish_command(start, end)
         got = node.wait(lambda: node.results.pop(cid, None), self.result_timeout, preemptible=False)
         if got is None:
             return PushReport(False, problem=f'no PushResult for push {cid} within '
-                                             f'{self.result_timeout:.1f} s')
+                                             f'{self.result_timeout:.1f} s', cause=CAUSE_TIMEOUT)
         result, count = got
         if result.status != PushResult.EXECUTED:
             kind = 'rejected' if result.status == PushResult.REJECTED else 'failed'
-            return PushReport(result.status == PushResult.FAILED,
+            return PushReport(result.status == PushResult.FAILED, cause=CAUSE_REJECTED_PUSH,
                               problem=f'push {cid} {kind} by the driver: {result.reason}')
         stamp = stamp_ns(result.mask_stamp)
         frames = node.frames
         frame = node.wait(lambda: frames.first_from(stamp) if stamp else frames.first_after(count),
                           self.frame_timeout, preemptible=False)
         if frame is None:
-            return PushReport(True, problem=f'no mask after push {cid} within {self.frame_timeout:.1f} s')
+            return PushReport(True, problem=f'no mask after push {cid} within {self.frame_timeout:.1f} s',
+                              cause=CAUSE_TIMEOUT)
         node.push_settled(frame)
         length = float(np.hypot(end[0] - start[0], end[1] - start[1]))
         moved = unexplained_motion(self.frame.state, frame.state, length, self.move_tolerance)
@@ -75,7 +80,7 @@ class DdsDriver:
             moved = unexplained_motion(self.frame.state, frame.state, length, self.move_tolerance,
                                        measured_turn(self.frame.mask, frame.mask, self.camera))
         self.frame = frame
-        return PushReport(True, frame, problem=moved)
+        return PushReport(True, frame, problem=moved, cause=CAUSE_DISTURBED if moved else CAUSE_NONE)
 
     def stop(self) -> None:
         """Nothing is in flight once run_episode returns."""

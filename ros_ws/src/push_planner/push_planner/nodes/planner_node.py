@@ -15,8 +15,9 @@ action's feedback and /push/markers; the `DdsDriver` sends the /push/command and
 /push/result and the frame after it; `RemotePpe` waits for the PPE's /push/pcom stamped like
 that mask (falling back to the VCOM, logged). A rejected or failed push, a timeout, a lost mask,
 masks that stop coming, or an object that moved more than the pushes explain (`planning.surprise`)
-ends the episode FAILED with that reason; a cancel or a newer goal ends it after the push in
-flight, and the next episode starts from the frame after that push.
+ends the episode FAILED with that reason and its code (`planning.causes`, the status' `cause`);
+a cancel or a newer goal ends it after the push in flight, and the next episode starts from the
+frame after that push.
 
 Every PushCommand carries an id unique across processes (`push_perception.command_id`) and the
 goal id; a PushResult for an id this planner did not issue is ignored (debug log).
@@ -56,6 +57,8 @@ from push_planner.nodes.markers import decision_markers
 from push_planner.nodes.observations import Observations
 from push_planner.nodes.push_action import PushToPoseServer
 from push_planner.nodes.ros_common import param, run_node, stamp_ns
+from push_planner.planning.causes import (CAUSE_CANCELED, CAUSE_GOAL_REFUSED, CAUSE_INTERNAL_ERROR, CAUSE_NONE,
+                                          CAUSE_OUT_OF_VIEW, CAUSE_PREEMPTED, CAUSE_TIMEOUT)
 from push_planner.planning.episode_loop import EpisodeListener, run_episode
 from push_planner.planning.goal import Goal, validate_goal
 from push_planner.planning.lookahead import SearchConfig
@@ -63,6 +66,7 @@ from push_planner.planning.goal_requests import (CANCELED, FAILED, PREEMPTED, RE
                                                  GoalRequest, episode_config, is_repeat,
                                                  relative_goal, waiting_for)
 from push_planner.planning.pose_tracker import PoseTracker
+from push_planner.planning.stage2 import check_fde
 from push_planner.planning.presets import DEFAULT_PLANNER, PRESETS, preset_config
 from push_planner.planning.surprise import MOVE_TOLERANCE
 from push_planner.planning.two_stage import OUTCOME_REJECTED, OUTCOME_SUCCEEDED, PlannerConfig, TwoStagePlanner
@@ -81,8 +85,6 @@ CONFIG_DOCS = {
     'stop_margin': 'the planner declares success this far inside the position tolerance (m)',
     'stop_margin_deg': 'the planner declares success this far inside the orientation tolerance (deg)',
     'push_forward': "pushes end this far beyond the first contact (m; the paper's 0.025)",
-    'stage1_long_forward': 'stage-1 forward distance when far from the goal (m)',
-    'stage1_long_distance': 'stage 1 is "far" above this position error (m)',
     'stage1_approach': 'stage-1 pushes start this far before the first contact (m)',
     'stage1_lateral_offset': 'stage 1 also tries lines 1, 2, .. stage1_lateral_lines times this far beside '
                              'the PCOM and takes one by its FDE prediction (stage1_choice) (m); 0 = off',
@@ -166,7 +168,7 @@ class Planner(Node):
                                          'long (s) before it is refused'))
         plane_height = float(param(self, 'plane_height', 0.02,
                                    'table-plane height (m) of the camera model (as perception)', read_only=True))
-        self._cap, self._fde = load_cap(cap_path), load_fde(fde_path)
+        self._cap, self._fde = load_cap(cap_path), check_fde(load_fde(fde_path))
         self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
         warm_contact_kernels()           # compiled now, not during the first decision
         self._cond = threading.Condition()
@@ -283,12 +285,12 @@ class Planner(Node):
             request.goal_id = self._goal_count
             if reason:
                 self.get_logger().warning(f'goal {request.goal_id} rejected: {reason}')
-                self._finish(request, REJECTED, reason)
+                self._finish(request, REJECTED, CAUSE_GOAL_REFUSED, reason)
                 return
             if feedback is not None:
                 self._feedback[id(request)] = feedback
             if self._next is not None:
-                self._finish(self._next, PREEMPTED, f'preempted by goal {request.goal_id}')
+                self._finish(self._next, PREEMPTED, CAUSE_PREEMPTED, f'preempted by goal {request.goal_id}')
             self.get_logger().info(f'goal {request.goal_id} ({request.source}): ({goal.x:.3f}, {goal.y:.3f}) m, '
                                    f'yaw {math.degrees(goal.yaw):.1f} deg')
             self._next = request
@@ -335,7 +337,7 @@ class Planner(Node):
                     continue
                 if request.cancel_requested:
                     self._next = None
-                    self._finish(request, CANCELED, 'cancelled before it started')
+                    self._finish(request, CANCELED, CAUSE_CANCELED, 'cancelled before it started')
                     continue
                 frame = self.frames.latest()
                 missing = waiting_for(self._obs.camera is not None, frame and frame.state,
@@ -346,7 +348,7 @@ class Planner(Node):
                 held = time.monotonic() - request.received
                 if held > self._hold_timeout:
                     self._next = None
-                    self._finish(request, REJECTED, f'the graph was not ready within '
+                    self._finish(request, REJECTED, CAUSE_TIMEOUT, f'the graph was not ready within '
                                  f'{self._hold_timeout:.0f} s: no {", no ".join(missing)}')
                     continue
                 text = f'goal held: waiting for {", ".join(missing)}'
@@ -371,15 +373,15 @@ class Planner(Node):
                         return
                     newer = self._next.goal_id if self._next else 0
                 self.get_logger().info(f'goal {request.goal_id} preempted by goal {newer}')
-                self._finish(request, PREEMPTED, f'preempted by goal {newer}', self._errors)
+                self._finish(request, PREEMPTED, CAUSE_PREEMPTED, f'preempted by goal {newer}', self._errors)
             except Canceled:
                 self.get_logger().info(f'goal {request.goal_id} cancelled')
-                self._finish(request, CANCELED, f'cancelled after {sum(request.pushes.values())} pushes',
-                             self._errors)
+                self._finish(request, CANCELED, CAUSE_CANCELED,
+                             f'cancelled after {sum(request.pushes.values())} pushes', self._errors)
             except Exception as err:     # a planner bug ends this episode, never the worker
                 self.get_logger().error(f'goal {request.goal_id} failed on an unexpected error:\n'
                                         f'{traceback.format_exc()}')
-                self._finish(request, FAILED, f'internal error: {type(err).__name__}: {err}',
+                self._finish(request, FAILED, CAUSE_INTERNAL_ERROR, f'internal error: {type(err).__name__}: {err}',
                              self._errors)
             finally:
                 with self._cond:
@@ -416,7 +418,7 @@ class Planner(Node):
             self.goal_pcom_count = self.pcom_count
             self._goal_id = request.goal_id
         if pose is None:
-            self._finish(request, FAILED, 'the object is not tracked in the latest mask')
+            self._finish(request, FAILED, CAUSE_OUT_OF_VIEW, 'the object is not tracked in the latest mask')
             return
         goal = relative_goal(request.goal, pose.yaw)
         planner = TwoStagePlanner(self._cap, self._fde, camera, config)
@@ -431,16 +433,16 @@ class Planner(Node):
             if self._next is not None and last is not None and not last.done:
                 raise Preempted()                # the push in flight ended badly after a newer goal
         if result.outcome == OUTCOME_REJECTED:
-            self._finish(request, REJECTED, result.reason)
+            self._finish(request, REJECTED, result.cause, result.reason)
         elif not last.done:       # ended by the driver, a lost mask or the step cap
             self.get_logger().warning(f'goal {request.goal_id} failed: {result.reason}')
             uncounted = planner.total_steps - result.pushes
-            self._finish(request, FAILED, result.reason, decision_errors(last), last.step - uncounted,
-                         result.pushes)
+            self._finish(request, FAILED, result.cause, result.reason, decision_errors(last),
+                         last.step - uncounted, result.pushes)
         else:                     # the listener published the final status
             self.get_logger().info(f'goal {request.goal_id} ended after {result.pushes} pushes: {result.reason}')
             outcome = SUCCEEDED if last.outcome == OUTCOME_SUCCEEDED else FAILED
-            self._finish(request, outcome, result.reason, decision_errors(last), publish=False)
+            self._finish(request, outcome, result.cause, result.reason, decision_errors(last), publish=False)
 
     # ---- outputs ----------------------------------------------------------------------------
     def publish_command(self, start, end) -> int:
@@ -455,21 +457,23 @@ class Planner(Node):
         self._command_pub.publish(msg)
         return msg.id
 
-    def _finish(self, request: GoalRequest, outcome: str, reason: str, errors=None, step: int = 0,
+    def _finish(self, request: GoalRequest, outcome: str, cause: int, reason: str, errors=None, step: int = 0,
                 total: int = 0, publish: bool = True) -> None:
-        """End a request: its last status (unless the listener published it) and the action result."""
+        """End a request (cause: causes.CAUSE_*): its last status (unless the listener published
+        it) and the action result."""
         if publish:
             self._status(request, PlannerStatus.STAGE_DONE, STATUS_OUTCOMES[outcome], reason, step,
-                         total, errors and (errors[0], errors[1], False))
+                         total, errors and (errors[0], errors[1], False), cause)
         self._feedback.pop(id(request), None)
-        request.finish(outcome, reason, errors)
+        request.finish(outcome, cause, reason, errors)
 
     def _status(self, request: GoalRequest, stage: int, outcome: int, reason: str,
-                step: int = 0, total: int = 0, errors: tuple | None = None) -> None:
+                step: int = 0, total: int = 0, errors: tuple | None = None, cause: int = CAUSE_NONE) -> None:
         msg = PlannerStatus()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = TABLE_FRAME
         msg.goal_id, msg.stage, msg.outcome, msg.reason = request.goal_id, stage, outcome, reason
+        msg.cause = int(cause)
         msg.step, msg.total_steps = int(step), int(total)
         if errors is not None:
             msg.position_error, msg.orientation_error = float(errors[0]), float(errors[1])
@@ -534,7 +538,8 @@ class _EpisodeListener(EpisodeListener):
             raise Canceled()
         executed = self.planner.total_steps - (0 if d.done else 1)     # d's own push not yet
         step = d.step if d.done else d.step - 1
-        self.node._status(self.request, d.stage, d.outcome, d.reason, step, executed, decision_errors(d))
+        self.node._status(self.request, d.stage, d.outcome, d.reason, step, executed, decision_errors(d),
+                          d.cause)
         self.node.publish_feedback(self.request, d, step, executed)
         self.node.publish_markers(self.goal_contour, frame, d, pcom)
 

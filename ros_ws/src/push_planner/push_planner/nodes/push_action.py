@@ -13,6 +13,7 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 
 from push_msgs.action import PushToPose
 from push_perception.transforms import yaw_from_quaternion
+from push_planner.planning.causes import CAUSE_OTHER
 from push_planner.planning.goal import Goal
 from push_planner.planning.goal_requests import (CANCELED, FAILED, PREEMPTED, REJECTED, SUCCEEDED,
                                                  GoalRequest)
@@ -34,7 +35,7 @@ def request_from_goal(goal: PushToPose.Goal) -> tuple[GoalRequest, str]:
 
 def result_of(request: GoalRequest) -> PushToPose.Result:
     result = PushToPose.Result()
-    result.outcome, result.reason = RESULT_OUTCOMES[request.outcome], request.reason
+    result.outcome, result.cause, result.reason = RESULT_OUTCOMES[request.outcome], request.cause, request.reason
     result.position_error, result.orientation_error = request.errors
     result.translate_pushes = int(request.pushes[STAGE_TRANSLATE])
     result.orient_pushes = int(request.pushes[STAGE_ORIENT])
@@ -68,7 +69,7 @@ class PushToPoseServer:
             self._planner.submit(request, frame, goal_handle.publish_feedback)
             while not request.done.wait(0.2):
                 if self._planner.shutting_down:
-                    request.finish(FAILED, 'the planner is shutting down')
+                    request.finish(FAILED, CAUSE_OTHER, 'the planner is shutting down')
         finally:
             self._requests.pop(key, None)
         if request.outcome == SUCCEEDED:

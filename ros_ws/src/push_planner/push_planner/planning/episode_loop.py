@@ -5,7 +5,8 @@ A `Driver` executes a push and returns the first frame after it (or why the epis
 an `EpisodeListener` hears every decision and push (the node publishes statuses from it, the
 evaluator records ground truth). `run_episode` starts the planner on the first frame, then
 decides, pushes and updates the PCOM until the planner ends the episode, the driver reports a
-problem, the object leaves the mask, or `max_steps` pushes were made.
+problem, the object leaves the mask, or `max_steps` pushes were made. Each end carries its cause
+(`causes.CAUSE_*`): the planner's, the driver's for its problem, or the loop's own.
 """
 from __future__ import annotations
 
@@ -15,6 +16,8 @@ from typing import Protocol
 
 import numpy as np
 
+from push_planner.planning.causes import (CAUSE_GOAL_REFUSED, CAUSE_NONE, CAUSE_OTHER, CAUSE_OUT_OF_VIEW,
+                                          CAUSE_STEP_LIMIT)
 from push_planner.planning.frames import Frame
 from push_planner.planning.goal import Goal, validate_goal
 from push_planner.planning.two_stage import (OUTCOME_FAILED, OUTCOME_REJECTED, Decision,
@@ -29,6 +32,7 @@ class PushReport:
     frame: Frame | None = None   # the first frame after the push settled (None on a problem)
     problem: str = ''            # why the episode must end ('' = go on)
     contact: bool = False        # the pusher touched the object (where the driver knows)
+    cause: int = CAUSE_NONE      # with a problem: causes.CAUSE_* (CAUSE_OTHER if the driver says none)
 
 
 class Driver(Protocol):
@@ -64,6 +68,7 @@ class EpisodeListener:
 class EpisodeResult:
     outcome: int                 # two_stage.OUTCOME_*
     reason: str
+    cause: int = CAUSE_NONE      # causes.CAUSE_*: why it ended, unless it succeeded
     pushes: int = 0              # executed pushes, both stages
     decisions: list[Decision] = field(default_factory=list)
     last_frame: Frame | None = None
@@ -91,9 +96,9 @@ def run_episode(driver: Driver, planner: TwoStagePlanner, pcom_source: PcomSourc
         except ValueError as err:
             reason = str(err)
     if reason:
-        return EpisodeResult(OUTCOME_REJECTED, reason, last_frame=frame)
+        return EpisodeResult(OUTCOME_REJECTED, reason, CAUSE_GOAL_REFUSED, last_frame=frame)
     listener.on_start(planner, frame)
-    result = EpisodeResult(OUTCOME_FAILED, '', last_frame=frame)
+    result = EpisodeResult(OUTCOME_FAILED, '', CAUSE_OTHER, last_frame=frame)
     pcom = np.asarray(pcom_source.reset(frame), float)
     try:
         while True:
@@ -101,18 +106,18 @@ def run_episode(driver: Driver, planner: TwoStagePlanner, pcom_source: PcomSourc
             result.decisions.append(d)
             listener.on_decision(d, frame, pcom)
             if d.done:
-                result.outcome, result.reason = d.outcome, d.reason
+                result.outcome, result.reason, result.cause = d.outcome, d.reason, d.cause
                 return result
             if result.pushes >= max_steps:
-                result.reason = f'episode step cap {max_steps} reached'
+                result.reason, result.cause = f'episode step cap {max_steps} reached', CAUSE_STEP_LIMIT
                 return result
             report = driver.push(d.start, d.end)
             result.pushes += int(report.executed)
             if not report.problem and not report.frame.state.valid:
-                report.problem = f'lost the object: {report.frame.state.reason}'
+                report.problem, report.cause = f'lost the object: {report.frame.state.reason}', CAUSE_OUT_OF_VIEW
             if report.problem:
                 listener.on_push(d, report, 0.0)
-                result.reason = report.problem
+                result.reason, result.cause = report.problem, report.cause or CAUSE_OTHER
                 return result
             t0 = time.perf_counter()
             pcom = np.asarray(pcom_source.update(frame, report.frame, d.start, d.end), float)

@@ -11,6 +11,7 @@ import threading
 from dataclasses import dataclass, field, replace
 
 from push_perception.transforms import wrap_angle
+from push_planner.planning.causes import CAUSE_NONE
 from push_planner.planning.goal import Goal
 from push_planner.planning.two_stage import STAGE_ORIENT, STAGE_TRANSLATE, PlannerConfig
 
@@ -31,13 +32,14 @@ class GoalRequest:
     goal_id: int = 0
     cancel_requested: bool = False
     outcome: str = ''                   # '' while pending or running
+    cause: int = CAUSE_NONE             # causes.CAUSE_*: why it ended
     reason: str = ''
     errors: tuple = (math.nan, math.nan)
     pushes: dict = field(default_factory=lambda: {STAGE_TRANSLATE: 0, STAGE_ORIENT: 0})
     done: threading.Event = field(default_factory=threading.Event)
 
-    def finish(self, outcome: str, reason: str, errors: tuple | None = None) -> None:
-        self.outcome, self.reason = outcome, reason
+    def finish(self, outcome: str, cause: int, reason: str, errors: tuple | None = None) -> None:
+        self.outcome, self.cause, self.reason = outcome, cause, reason
         if errors is not None:
             self.errors = (float(errors[0]), float(errors[1]))
         self.done.set()

@@ -85,40 +85,25 @@ def cost_to_go(error: np.ndarray, cfg: SearchConfig) -> np.ndarray:
 
 def search(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
            root_pushes: tuple, cfg: SearchConfig, view: tuple, rng: np.random.Generator,
-           clearance: float, forward: float = PUSH_FORWARD,
-           root_model=None, rescore=None, profile=None) -> tuple[SearchResult, np.ndarray]:
+           clearance: float, forward: float = PUSH_FORWARD, root_model=None) -> tuple[SearchResult, np.ndarray]:
     """Scores the root pushes (starts, ends, contacts, normals) by look-ahead; returns the result
     and the predicted change of every root push. root_model(starts, ends, contacts, normals, vcom,
-    pcom, area) predicts the root pushes' changes (default: the FDE), deeper ones always use the FDE.
-    rescore = (model, k): the `k` best-ranked roots get their changes from `model` (same
-    signature) and are searched again, the only roots left (the oracle-model baseline). profile:
-    the state's outline profile, for an FDE with shape inputs (`stage2.predict_changes`)."""
+    pcom, area) predicts the root pushes' changes (default: the FDE), deeper ones always use the FDE."""
     starts, ends, contacts, normals = root_pushes
-    vcom, pcom = np.asarray(state.vcom, float), np.asarray(pcom, float)
-    if root_model is None:
-        predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area, profile)
-    else:
-        predicted = root_model(starts, ends, contacts, normals, vcom, pcom, state.area)
-    goal_xy = np.asarray(goal_xy, float)
-    result = _score(fde, state, pcom, goal_xy, yaw_error, order, predicted, cfg, view, rng,
-                    clearance, forward, profile)
-    if rescore is None or not len(result.ranking):
-        return result, predicted
-    model, k = rescore
-    top = result.ranking[:k]
-    predicted = np.full_like(predicted, np.nan)
-    predicted[top] = model(starts[top], ends[top], contacts[top], normals[top], vcom, pcom, state.area)
-    again = _score(fde, state, pcom, goal_xy, yaw_error, order, predicted, cfg, view, rng,
-                   clearance, forward, profile)
-    return SearchResult(again.index, again.value, result.evaluated + again.evaluated,
-                        again.ranking), predicted
-
-
-def _score(fde, state: MaskState, pcom: np.ndarray, goal_xy: np.ndarray, yaw_error: float,
-           order: int, predicted: np.ndarray, cfg: SearchConfig, view: tuple, rng,
-           clearance: float, forward: float, profile) -> SearchResult:
-    """One look-ahead over the roots whose first-push changes are `predicted` (NaN rows: dropped)."""
     vcom = np.asarray(state.vcom, float)
+    if root_model is None:
+        predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
+    else:
+        predicted = root_model(starts, ends, contacts, normals, vcom, np.asarray(pcom, float), state.area)
+    return score_roots(fde, state, pcom, goal_xy, yaw_error, order, predicted, cfg, view, rng,
+                       clearance, forward), predicted
+
+
+def score_roots(fde, state: MaskState, pcom, goal_xy, yaw_error: float, order: int,
+                predicted: np.ndarray, cfg: SearchConfig, view: tuple, rng, clearance: float,
+                forward: float = PUSH_FORWARD) -> SearchResult:
+    """One look-ahead over the roots whose first-push changes are `predicted` (NaN rows: dropped)."""
+    vcom, pcom, goal_xy = (np.asarray(x, float) for x in (state.vcom, pcom, goal_xy))
     radius = float(np.linalg.norm(state.contour - vcom, axis=1).max())
     start = _Nodes(np.zeros(1), vcom[None], pcom[None], np.array([[*(goal_xy - vcom), yaw_error]]),
                    np.zeros(1, int))                    # the state the root pushes are made in
@@ -139,8 +124,7 @@ def _score(fde, state: MaskState, pcom: np.ndarray, goal_xy: np.ndarray, yaw_err
         rows, e, c, n = _expand(state, frontier, cfg.branch, rng, forward, clearance)
         if not len(rows):
             break
-        pred = predict_changes(fde, e, c, n, frontier.vcom[rows], frontier.pcom[rows], state.area,
-                               profile, frontier.yaw[rows])
+        pred = predict_changes(fde, e, c, n, frontier.vcom[rows], frontier.pcom[rows], state.area)
         evaluated += len(pred)
         nodes = _children(frontier, rows, pred, goal_xy, order)
         keep = _in_view(nodes.vcom, radius, view)

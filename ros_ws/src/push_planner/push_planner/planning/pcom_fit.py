@@ -56,15 +56,14 @@ class PcomFit:
     def __len__(self) -> int:
         return len(self._loglik)
 
-    def add(self, end, contact, normal, vcom, yaw: float, area: float, observed, profile=None) -> None:
-        """One push (table frame, made on the object at (vcom, tracked yaw), whose outline profile
-        was `profile`) and its observed change: its log-likelihood at every candidate, computed once."""
+    def add(self, end, contact, normal, vcom, yaw: float, area: float, observed) -> None:
+        """One push (table frame, made on the object at (vcom, tracked yaw)) and its observed
+        change: its log-likelihood at every candidate, computed once."""
         observed = np.asarray(observed, float)
         if not len(self.grid) or not np.all(np.isfinite(observed)):
             return
         cfg, vcom = self.config, np.asarray(vcom, float)
-        pred = predict_changes(self.fde, end, contact, normal, vcom, rotate_vectors(self.grid, yaw) + vcom,
-                               area, profile)
+        pred = predict_changes(self.fde, end, contact, normal, vcom, rotate_vectors(self.grid, yaw) + vcom, area)
         err = pred - observed
         loglik = -((err[:, :2] ** 2).sum(1) / (2 * cfg.translation_noise ** 2)
                    + err[:, 2] ** 2 / (2 * math.radians(cfg.rotation_noise_deg) ** 2))

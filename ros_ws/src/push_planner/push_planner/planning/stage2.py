@@ -16,10 +16,8 @@ import torch
 
 from push_perception.contract import PUSH_WORKSPACE
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
-from push_perception.shape_profile import profile_of
 from push_perception.geometry import (PUSH_FORWARD, CameraModel, MaskState, clear_starts,
                                       fde_features, first_contacts, table_crop)
-from push_planner.models.fde import with_shape_samples
 from push_planner.planning.costs import change_cost
 
 SOURCES = ('cap', 'uniform')
@@ -107,23 +105,20 @@ def in_workspace(starts: np.ndarray, ends: np.ndarray, workspace: float = PUSH_W
     return np.all(np.abs(np.concatenate([starts, ends], axis=1)) <= workspace, axis=1)
 
 
+def check_fde(fde):
+    """`fde`, or ValueError if it reads more than the contact features (models/shape_fde: an FDE
+    that also reads the outline, tried and not adopted, which the planner does not feed)."""
+    extra = getattr(fde, 'shape_samples', 0)
+    if extra:
+        raise ValueError(f'the planner plans with an FDE of the contact features only; this one also '
+                         f'reads {extra} outline samples')
+    return fde
+
+
 @torch.inference_mode()
-def predict_changes(fde, ends, contacts, normals, vcom, pcom, area, profile=None, turn=0.0) -> np.ndarray:
-    """(N,3) FDE predictions (dx, dy, dyaw) of the pushes. An FDE with shape inputs reads them from
-    `profile` (`shape_profile.profile_of` the mask) on the object turned by `turn` (rad; scalar or
-    (N,)) since the profile was taken."""
-    feats = fde_features(ends, contacts, normals, vcom, pcom, area)
-    k = getattr(fde, 'shape_samples', 0)
-    if k:
-        if profile is None:
-            raise ValueError('this FDE reads the outline profile: pass profile=')
-        feats = with_shape_samples(feats, profile, k, turn)
-    return fde(torch.from_numpy(feats)).double().numpy()
-
-
-def fde_profile(fde, mask, camera: CameraModel, vcom):
-    """The outline profile an FDE with shape inputs needs for `mask` (None for one without)."""
-    return profile_of(mask, camera, vcom) if getattr(fde, 'shape_samples', 0) else None
+def predict_changes(fde, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
+    """(N,3) FDE predictions (dx, dy, dyaw) of the pushes."""
+    return fde(torch.from_numpy(fde_features(ends, contacts, normals, vcom, pcom, area))).double().numpy()
 
 
 def candidate_pushes(cap, camera: CameraModel, mask, state: MaskState, subgoal_mask, pcom, n: int,
@@ -154,8 +149,7 @@ def choose_push(cap, fde, camera: CameraModel, mask: np.ndarray, state: MaskStat
     if len(starts) == 0:
         return Stage2Choice(None, None, None, float('inf'), n, 0,
                             f'none of {n} {source} candidates touches the object inside the workspace')
-    predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area,
-                                fde_profile(fde, mask, camera, vcom))
+    predicted = predict_changes(fde, ends, contacts, normals, vcom, pcom, state.area)
     cost = change_cost(predicted, required, deg_per_cm)
     order = np.argsort(cost, kind='stable')
     best, others = int(order[0]), order[1:6]

@@ -19,17 +19,19 @@ import torch
 
 from push_perception.geometry import CameraModel, MaskState, first_contacts, mask_state
 from push_perception.transforms import wrap_angle
+from push_planner.planning.causes import (CAUSE_NO_CANDIDATE, CAUSE_NONE, CAUSE_OUT_OF_VIEW, CAUSE_STEP_LIMIT,
+                                          CAUSE_TIPPED_OVER)
 from push_planner.planning.costs import DEG_PER_CM
 from push_planner.planning.goal import Goal, GoalErrors, goal_errors, goal_mask, in_goal_region
 from push_planner.planning.greedy import greedy_push, greedy_variants
 from push_planner.planning.limits import footprint_in_view, start_clearance, view_box
-from push_planner.planning.lookahead import SearchConfig, cost_to_go, search
+from push_planner.planning.lookahead import SearchConfig, SearchResult, cost_to_go, search
 from push_planner.planning.orientation import (CONTINUOUS, SHAPE_LOST_OVERLAP, YawTracker, symmetric_error,
                                                symmetry_order)
 from push_planner.planning.pcom_fit import PcomFit
 from push_planner.planning.push_memory import MemoryConfig, PushMemory
-from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, choose_push,
-                                          fde_profile, predict_changes)
+from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, check_fde, choose_push,
+                                          predict_changes)
 from push_planner.planning.subgoal import make_subgoal
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
@@ -57,8 +59,6 @@ class PlannerConfig:
     stop_margin_deg: float = 2.0           # ... and (deg): a margin for its mask-based estimate
                                            # (the VCOM's error: bench_vcom)
     push_forward: float = 0.025            # the paper's convention: end beyond first contact (m)
-    stage1_long_forward: float = 0.025     # stage-1 forward when far from the goal (m)
-    stage1_long_distance: float = 0.10     # "far": position error above this (m)
     stage1_approach: float = 0.02          # stage-1 start before the first contact (m)
     stage1_lateral_offset: float = 0.0     # > 0: stage 1 also tries lines 1x .. `stage1_lateral_lines`x
                                            # this far beside the PCOM and takes one by its FDE
@@ -153,6 +153,7 @@ class Decision:
     alternatives: np.ndarray | None = None  # stage 2: (K, 4) the next-best pushes (start, end)
     pcom: np.ndarray | None = None        # the PCOM it planned with (the given one, or pcom_fit's)
     pcom_std: float = float('nan')        # pcom_fit's posterior spread of it (m; NaN without the fit)
+    cause: int = CAUSE_NONE               # when done and not succeeded: causes.CAUSE_* (why)
 
 
 def stage1_lines(state: MaskState, goal_xy, pcom, cfg: PlannerConfig, forward: float, clearance: float):
@@ -177,7 +178,7 @@ class TwoStagePlanner:
     def __init__(self, cap, fde, camera: CameraModel, config: PlannerConfig | None = None):
         self.config = config or PlannerConfig()
         self.config.check()
-        self.cap, self.fde, self.camera = cap, fde, camera
+        self.cap, self.fde, self.camera = cap, check_fde(fde), camera
         self.goal: Goal | None = None
         self.goal_mask: np.ndarray | None = None
         self._rng = np.random.default_rng(self.config.seed)
@@ -190,15 +191,10 @@ class TwoStagePlanner:
         self._expected_turn = 0.0       # the FDE's predicted turn of the last push (yaw tracking)
         self._memory: PushMemory | None = None
         self._last_push: tuple | None = None   # (contact, direction, vcom, yaw, predicted, end, normal,
-                                               # area, profile) for the memory and the PCOM fit
+                                               # area) for the memory and the PCOM fit
         self._fit: PcomFit | None = None
         self._radius = 0.0
         self._state: MaskState | None = None
-        self._profile = None            # the current mask's outline profile (FDEs with shape inputs)
-        self.rescore_roots = None       # (model, k): the look-ahead's k best first pushes re-scored
-                                        # by `model` and searched again (the oracle-model baseline)
-        self.stage1_model = None        # model(starts, ends): (N, 3) changes of stage 1's lines in
-                                        # place of the FDE's, NaN rows dropped (oracle-stage1 baseline)
 
     def start(self, goal: Goal, mask: np.ndarray, state: MaskState | None = None) -> None:
         """Begin an episode toward `goal` from `mask`; ValueError if the mask shows no object."""
@@ -247,17 +243,16 @@ class TwoStagePlanner:
             raise RuntimeError('decide() needs start() first')
         t0 = time.perf_counter()
         if not state.valid:
-            return self._end(None, OUTCOME_FAILED, f'lost the object: {state.reason}', t0)
+            return self._end(None, OUTCOME_FAILED, CAUSE_OUT_OF_VIEW, f'lost the object: {state.reason}', t0)
         cfg = self.config
         self._state, self._pcom, self._pcom_std = state, np.asarray(pcom, float), math.nan
-        self._profile = fde_profile(self.fde, mask, self.camera, state.vcom)
         if self._yaw is not None:
             self._yaw.update(mask, self._expected_turn)
             self._expected_turn = 0.0
             if self._yaw.overlap < SHAPE_LOST_OVERLAP:      # a tilted object's mask is not its footprint
-                return self._end(None, OUTCOME_FAILED, f'the outline no longer matches the first mask '
-                                 f'(best overlap {self._yaw.overlap:.2f} < {SHAPE_LOST_OVERLAP}): the object '
-                                 'has tipped over or was lifted or replaced', t0)
+                return self._end(None, OUTCOME_FAILED, CAUSE_TIPPED_OVER, f'the outline no longer matches the '
+                                 f'first mask (best overlap {self._yaw.overlap:.2f} < {SHAPE_LOST_OVERLAP}): the '
+                                 'object has tipped over or was lifted or replaced', t0)
             self._remember(state)
             if self._fit is not None:
                 pcom, self._pcom_std = self._fit.estimate(pcom, state.vcom, self._yaw.yaw)
@@ -265,7 +260,7 @@ class TwoStagePlanner:
         err = self.errors(mask, state)
         if in_goal_region(err, cfg.position_tolerance - cfg.stop_margin,
                           math.radians(cfg.orientation_tolerance_deg - cfg.stop_margin_deg)):
-            return self._end(err, OUTCOME_SUCCEEDED,
+            return self._end(err, OUTCOME_SUCCEEDED, CAUSE_NONE,
                              f'in the goal region after {self.total_steps} pushes{self._twin_note()}', t0)
         note = ''
         if self.stage == STAGE_TRANSLATE:
@@ -278,7 +273,7 @@ class TwoStagePlanner:
             else:
                 return self._translate(state, err, pcom, t0)
         if self.steps[STAGE_ORIENT] >= cfg.stage2_max_steps:
-            return self._end(err, OUTCOME_FAILED,
+            return self._end(err, OUTCOME_FAILED, CAUSE_STEP_LIMIT,
                              f'stage 2 step limit {cfg.stage2_max_steps} reached: position error '
                              f'{err.position * 100:.1f} cm, orientation error '
                              f'{math.degrees(err.orientation):.1f} deg', t0)
@@ -298,25 +293,25 @@ class TwoStagePlanner:
 
     def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
         cfg = self.config
-        forward = cfg.stage1_long_forward if err.position > cfg.stage1_long_distance else cfg.push_forward
         push, contact, normal, predicted = None, None, None, None
         if cfg.stage1_lateral_offset > 0:
-            push, contact, normal, predicted = self._turning_greedy(state, err, pcom, forward)
+            push, contact, normal, predicted = self._turning_greedy(state, err, pcom)
         if push is None:
-            push = greedy_push(state, self.goal.position, pcom, forward, cfg.stage1_approach,
+            push = greedy_push(state, self.goal.position, pcom, cfg.push_forward, cfg.stage1_approach,
                                clearance=self.clearance)
         if push is None:
-            return self._end(err, OUTCOME_FAILED, 'stage 1: no push toward the goal fits the workspace', t0)
+            return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE,
+                             'stage 1: no push toward the goal fits the workspace', t0)
         self.steps[STAGE_TRANSLATE] += 1
         return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0,
                           predicted=predicted, contact=contact, normal=normal)
 
-    def _turning_greedy(self, state, err: GoalErrors, pcom, forward: float):
+    def _turning_greedy(self, state, err: GoalErrors, pcom):
         """(push, its first contact and normal, its predicted change) of the stage-1 lines beside the
         PCOM, toward the goal and on the side directions: the best by `stage1_choice` of those that
         meet the contour at cos >= `stage1_min_incidence`; all None if none does."""
         cfg = self.config
-        lines = stage1_lines(state, self.goal.position, pcom, cfg, forward, self.clearance)
+        lines = stage1_lines(state, self.goal.position, pcom, cfg, cfg.push_forward, self.clearance)
         if lines is None:
             return None, None, None, None
         pushes, starts, ends, c, eligible = lines
@@ -327,25 +322,19 @@ class TwoStagePlanner:
             choice = 'lookahead'
         if choice == 'lookahead':
             idx = np.flatnonzero(eligible)
-            roots = (self.root_changes if self.stage1_model is None
-                     else lambda s, e, *_: self.stage1_model(s, e))
             result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
                                        (starts[idx], ends[idx], c.point[idx], c.normal[idx]),
                                        self._search_config(yaw_weight), self.view, self._rng, self.clearance,
-                                       cfg.push_forward, roots, None, self._profile)
+                                       cfg.push_forward, self._stage1_changes)
             if result.index < 0:
                 return None, None, None, None
             k = int(idx[result.index])
             return pushes[k], c.point[k], c.normal[k], predicted[result.index]
-        if self.stage1_model is None:
-            predicted = self._corrected(predict_changes(self.fde, ends, c.point, c.normal, state.vcom, pcom,
-                                                        state.area, self._profile), c.point, ends - starts, state.vcom)
-        else:
-            predicted = self.stage1_model(starts, ends)
-            eligible &= np.all(np.isfinite(predicted), axis=1)
-            if not eligible.any():
-                return None, None, None, None
-            predicted = np.nan_to_num(predicted)
+        predicted = self._stage1_changes(starts, ends, c.point, c.normal, state.vcom, pcom, state.area)
+        eligible &= np.all(np.isfinite(predicted), axis=1)
+        if not eligible.any():
+            return None, None, None, None
+        predicted = np.nan_to_num(predicted)
         turn_left = symmetric_error(err.dyaw - predicted[:, 2], self.symmetry)
         if choice == 'cost':
             left = np.column_stack([err.dx - predicted[:, 0], err.dy - predicted[:, 1], turn_left])
@@ -365,7 +354,7 @@ class TwoStagePlanner:
                              cfg.candidates, cfg.candidate_source, cfg.deg_per_cm, cfg.push_forward,
                              self._rng, self._generator, clearance=self.clearance)
         if choice.start is None:
-            return self._end(err, OUTCOME_FAILED, f'stage 2: {note}{choice.reason}', t0)
+            return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE, f'stage 2: {note}{choice.reason}', t0)
         self.steps[STAGE_ORIENT] += 1
         return self._push(STAGE_ORIENT, choice.start, choice.end, err,
                           f'{note}{choice.valid}/{choice.sampled} candidates valid', t0,
@@ -382,13 +371,12 @@ class TwoStagePlanner:
                                      'uniform', cfg.push_forward, self._rng, self._generator, self.clearance)
             roots = tuple(np.concatenate([a, b]) for a, b in zip(roots, extra))
         if len(roots[0]) == 0:
-            return self._end(err, OUTCOME_FAILED, f'stage 2: {note}none of {cfg.candidates} '
+            return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE, f'stage 2: {note}none of {cfg.candidates} '
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
-        result, predicted = search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry,
-                                   roots, self._search_config(), self.view, self._rng, self.clearance,
-                                   cfg.push_forward, self.root_changes, self.rescore_roots, self._profile)
+        result, predicted = self._stage2_search(state, pcom, err, roots)
         if result.index < 0:
-            return self._end(err, OUTCOME_FAILED, f'stage 2: {note}no candidate keeps the object in view', t0)
+            return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE,
+                             f'stage 2: {note}no candidate keeps the object in view', t0)
         self.steps[STAGE_ORIENT] += 1
         i = result.index
         others = result.ranking[1:ALTERNATIVES + 1]
@@ -406,10 +394,19 @@ class TwoStagePlanner:
                             target_position=cfg.lookahead_target_position,
                             target_orientation_deg=cfg.lookahead_target_orientation_deg)
 
+    def _stage2_search(self, state, pcom, err: GoalErrors, roots) -> tuple[SearchResult, np.ndarray]:
+        """The look-ahead over stage 2's root pushes (starts, ends, contacts, normals)."""
+        return search(self.fde, state, pcom, self.goal.position, err.dyaw, self.symmetry, roots,
+                      self._search_config(), self.view, self._rng, self.clearance, self.config.push_forward,
+                      self.root_changes)
+
+    def _stage1_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
+        """(N, 3) the changes stage 1 ranks its lines by (rows of NaN: lines it drops)."""
+        return self.root_changes(starts, ends, contacts, normals, vcom, pcom, area)
+
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
-        """The forward model of the look-ahead's first push: the FDE, corrected by the push memory
-        (oracle-model: the simulator)."""
-        return self._corrected(predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area, self._profile),
+        """The forward model of the look-ahead's first push: the FDE, corrected by the push memory."""
+        return self._corrected(predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area),
                                contacts, np.asarray(ends) - np.asarray(starts), vcom)
 
     def _corrected(self, predicted, contacts, directions, vcom) -> np.ndarray:
@@ -420,12 +417,12 @@ class TwoStagePlanner:
     def _remember(self, state: MaskState) -> None:
         """The last push's residual into the memory, now that the mask shows what it did."""
         if self._last_push is not None and state.valid:
-            contact, direction, vcom, yaw, predicted, end, normal, area, profile = self._last_push
+            contact, direction, vcom, yaw, predicted, end, normal, area = self._last_push
             observed = (*(np.asarray(state.vcom, float) - vcom), self._yaw.yaw - yaw)
             if self._memory is not None:
                 self._memory.add(contact, direction, vcom, yaw, predicted, observed)
             if self._fit is not None:
-                self._fit.add(end, contact, normal, vcom, yaw, area, observed, profile)
+                self._fit.add(end, contact, normal, vcom, yaw, area, observed)
         self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
@@ -441,21 +438,20 @@ class TwoStagePlanner:
                 contact, normal = (c.point[0], c.normal[0]) if c.touch[0] else (None, None)
                 if predicted is None:
                     predicted = (self._corrected(predict_changes(self.fde, end[None], c.point, c.normal, s.vcom,
-                                                                 self._pcom, s.area, self._profile), c.point,
+                                                                 self._pcom, s.area), c.point,
                                                  (end - start)[None], s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
             if (self._memory is not None or self._fit is not None) and contact is not None:
                 self._last_push = (np.asarray(contact, float), end - start, np.asarray(s.vcom, float),
-                                   self._yaw.yaw, np.asarray(predicted, float), end, normal, s.area,
-                                   self._profile)
+                                   self._yaw.yaw, np.asarray(predicted, float), end, normal, s.area)
         return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
                         err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives,
                         self._pcom, self._pcom_std)
 
-    def _end(self, err: GoalErrors | None, outcome: int, reason: str, t0) -> Decision:
+    def _end(self, err: GoalErrors | None, outcome: int, cause: int, reason: str, t0) -> Decision:
         last = self.stage
         self.stage = STAGE_DONE
         pos, ori = (err.position, err.orientation) if err else (float('nan'), float('nan'))
         return Decision(STAGE_DONE, self.steps.get(last, 0), None, None, pos, ori,
                         bool(err.ambiguous) if err else False, True, outcome, reason,
-                        err.dyaw if err else float('nan'), planning_time=time.perf_counter() - t0)
+                        err.dyaw if err else float('nan'), planning_time=time.perf_counter() - t0, cause=cause)

@@ -40,7 +40,6 @@ import torch
 from push_perception.contract import PUSHER_RADIUS
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_planner.models.cap import CAP, dataset_targets, encode_steps, load_cap, uniform_nll
-from push_perception.shape_profile import crop_profiles
 from push_planner.models.fde import FDE, dataset_features, delta_errors, load_fde
 from push_planner.models.ppe import errors_by_step, load_ppe, spread_calibration
 from push_planner.planning.costs import change_cost
@@ -79,7 +78,7 @@ def fde_metrics(fde: FDE, ds: PushDataset) -> dict:
             'rigid': delta_errors(rigid_deltas(ds['action'][s, t], ds['contact'][s, t]), true)}
 
 
-def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta, profile) -> tuple:
+def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta) -> tuple:
     """(index of the chosen candidate or -1, its FDE-predicted error in mm) among rel (N, 4)."""
     from push_perception.geometry import first_contacts
     from push_planner.planning.stage2 import predict_changes
@@ -88,8 +87,8 @@ def _choose(fde: FDE, rel: np.ndarray, vcom, pcom, area, contour, normals, delta
     ok = np.flatnonzero(hit.touch & ~hit.start_overlaps)
     if len(ok) == 0:
         return -1, np.inf
-    err = change_cost(predict_changes(fde, absolute[ok, 2:], hit.point[ok], hit.normal[ok], vcom, pcom, area,
-                                      profile), delta)
+    err = change_cost(predict_changes(fde, absolute[ok, 2:], hit.point[ok], hit.normal[ok], vcom, pcom, area),
+                      delta)
     best = int(np.argmin(err))
     return int(ok[best]), 1000.0 * float(np.sqrt(err[best]))
 
@@ -122,7 +121,7 @@ def best_of_n(cap: CAP, fde: FDE, ds: PushDataset, steps, features, pcom_rel, bo
         true_rel = ds['action'][s, t] - np.tile(vcom, 2)
         for name, rel in candidates.items():
             k, err = _choose(fde, rel, vcom, ds['pcom'][s, t], ds['area'][s, t], state.contour,
-                             state.normals, ds['delta'][s, t], crop_profiles(ds.crops('crop', s, t))[0])
+                             state.normals, ds['delta'][s, t])
             if k < 0:
                 results[name].append((np.inf, np.inf))
                 continue
