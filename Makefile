@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations outlines seeds results clean
+.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations outlines seeds results hardware clean
 
 setup:
 	@bash scripts/setup.sh
@@ -41,6 +41,10 @@ seeds: setup
 
 results: setup
 	@$(ENV) python scripts/results_doc.py
+
+# The real-robot stack (push_ur, rgbd_mask, calibrate) on the sim playing the UR arm and the camera.
+hardware: setup
+	@$(ENV) bash scripts/hardware.sh
 
 bench: setup-ray
 	@$(ENV) python scripts/run_bench.py --out bench/results.json

@@ -25,6 +25,9 @@ from push_planner.evaluation.results_table import (CAUSE_HEADER, COMPARISON_HEAD
                                                    comparison_cells, fmt, interval, interval_row,
                                                    object_row, paper_rows)
 
+sys.path.insert(0, str(REPO / 'scripts'))
+import hardware_doc  # noqa: E402  (make hardware's section, kept)
+
 METHOD_ORDER = ('paper', 'full', 'paper-random', 'random', 'paper-no-ppe', 'no-ppe',
                 'paper-oracle-pcom', 'oracle-pcom', 'paper-oracle-model', 'oracle-model')
 FAILURE_TEXT = failures.__doc__.split('\n\n', 1)[1].strip()
@@ -356,7 +359,12 @@ def main(argv=None) -> int:
         return 1
     plot = out.parent / 'success_vs_steps.png'
     plot_success(results, plot)
-    out.write_text(document(results, eval_dir, plot.name))
+    text = document(results, eval_dir, plot.name)
+    old = out.read_text() if out.exists() else ''
+    if hardware_doc.BEGIN in old:          # make hardware's section, kept until it regenerates it
+        kept = old[old.index(hardware_doc.BEGIN):old.index(hardware_doc.END) + len(hardware_doc.END)]
+        text = hardware_doc.splice(text, kept + '\n')
+    out.write_text(text)
     print(f'wrote {out} and {plot} from {len(results)} methods')
     return 0
 

@@ -21,8 +21,11 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'perception = push_perception.perception_node:main',
+            'perception = push_perception.entry_points:perception',
             'perception_bench = push_perception.bench:main',
+            'calibrate = push_perception.calibrate_node:main',
+            'board_image = push_perception.board_image:main',
+            'rgbd_mask = push_perception.entry_points:rgbd_mask',
         ],
     },
 )
