@@ -36,7 +36,7 @@ def test_robot_ur_without_the_sim_has_no_reset_forwarding():
 def test_camera_rgbd_adds_rgbd_mask_with_the_calibration():
     graph = dict(names(parsed('--robot', 'ur', '--camera', 'rgbd'), calibration='/x/cal.yaml'))
     assert graph['push_sim/sim'] == ['interface:=ur', 'mode:=arm', 'camera:=rgbd']
-    assert graph['push_perception/rgbd_mask'] == ['calibration:=/x/cal.yaml']
+    assert graph['push_perception/rgbd_mask'] == ['calibration:=/x/cal.yaml', 'reliable_input:=true']
     graph = dict(names(parsed('--robot', 'ur', '--camera', 'rgbd', '--no-sim', '--calibration',
                               'c.yaml'), 'c.yaml'))
     assert graph['push_ur/driver'] == ['calibration:=c.yaml']     # the robot base measured in it

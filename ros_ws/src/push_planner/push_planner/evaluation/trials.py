@@ -243,9 +243,11 @@ class RosTrialRunner:
             sim = {'mode': hw.sim_mode, 'push_speed': 0.0, 'mask_rate': 5.0}
         nodes = {'sim': sim}
         if hw.robot == 'ur':
-            nodes['driver'] = {'reset_service': '/sim/reset'}
+            # a loaded machine can take seconds for the first goal's answer: no trial lost to it
+            nodes['driver'] = {'reset_service': '/sim/reset', 'server_timeout': 15.0}
         if hw.camera == 'rgbd':
-            nodes['rgbd_mask'] = {'calibration': self._calibration_file()}
+            # reliable: a best-effort pair of 0.9 MB frames over loopback loses half of them
+            nodes['rgbd_mask'] = {'calibration': self._calibration_file(), 'reliable_input': True}
         return {**nodes, 'perception': {}, 'ppe': {}, 'planner': planner_params}
 
     def _start(self, name: str, params: dict) -> None:

@@ -67,7 +67,8 @@ def nodes(args, calibration: str | None) -> list[tuple[tuple[str, str], list[str
         driver += [f'calibration:={args.calibration}'] if args.calibration else []   # its robot_base
         out.append((DRIVER, driver + args.ur_args))
     if rgbd:
-        out.append((RGBD, [f'calibration:={calibration}'] + args.rgbd_args))
+        sim_frames = [] if args.no_sim else ['reliable_input:=true']   # the sim publishes reliably
+        out.append((RGBD, [f'calibration:={calibration}'] + sim_frames + args.rgbd_args))
     extra = {'perception': args.perception_args, 'ppe': args.ppe_args, 'planner': args.planner_args}
     out += [((pkg, name), extra[name]) for pkg, name in GRAPH]
     return out
