@@ -23,11 +23,11 @@ stop_background() {
   fi
 }
 trap stop_background EXIT
-evaluate --via-ros --sim-mode arm --domain-id 201 --out "$OUT/ros-arm" &
+evaluate --via-ros --sim-mode arm --domain-id 191 --out "$OUT/ros-arm" &
 background+=($!)
-evaluate --via-ros --robot ur --domain-id 202 --out "$OUT/ros-ur" &
+evaluate --via-ros --robot ur --domain-id 192 --out "$OUT/ros-ur" &
 background+=($!)
-evaluate --via-ros --robot ur --camera rgbd --domain-id 203 --out "$OUT/ros-ur-rgbd" &
+evaluate --via-ros --robot ur --camera rgbd --domain-id 193 --out "$OUT/ros-ur-rgbd" &
 background+=($!)
 evaluate --workers 1 --out "$OUT/fast"
 for pid in "${background[@]}"; do

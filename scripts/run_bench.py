@@ -13,8 +13,11 @@ import sys
 
 BENCHMARKS = [
     'push_perception.bench',
+    'push_perception.bench_rgbd',
+    'push_ur.bench',
     'push_sim.bench',
     'push_sim.bench_datagen',
+    'push_sim.bench_rgbd',
     'push_planner.bench.bench_models',
     'push_planner.bench.bench_planner',
     'push_planner.bench.bench_decision_parts',

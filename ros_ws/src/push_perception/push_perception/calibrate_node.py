@@ -33,7 +33,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from push_perception import base_fit, calibration_file, charuco_calibration, charuco_frame
 from push_perception.charuco_calibration import BoardSpec, CalibrationError
 from push_perception.cli import parse_strict
-from push_perception.qos import SENSOR_DATA
+from push_perception.qos import RELIABLE, SENSOR_DATA
 
 COLOR_TOPIC = '/camera/camera/color/image_raw'
 DEPTH_TOPIC = '/camera/camera/aligned_depth_to_color/image_raw'
@@ -72,6 +72,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--info-topic', default=INFO_TOPIC, help="the colour camera's CameraInfo")
     parser.add_argument('--timeout', type=float, default=15.0, help='s to wait for the images')
     parser.add_argument('--frames', type=int, default=5, help='depth frames to average')
+    parser.add_argument('--reliable', action='store_true',
+                        help='subscribe reliably (a reliable publisher, e.g. the sim: a best-effort '
+                             'subscription can lose large frames over the network)')
     parser.add_argument('--squares', type=int, nargs=2, default=list(charuco_frame.SQUARES),
                         metavar=('NX', 'NY'), help='board squares (columns, rows)')
     parser.add_argument('--square-length', type=float, default=charuco_frame.SQUARE_LENGTH, help='m')
@@ -87,16 +90,17 @@ def _parser() -> argparse.ArgumentParser:
 class FrameCollector(Node):
     """Keeps the latest colour image and CameraInfo and the last `frames` depth images."""
 
-    def __init__(self, color_topic: str, depth_topic: str, info_topic: str, frames: int):
+    def __init__(self, color_topic: str, depth_topic: str, info_topic: str, frames: int,
+                 qos=SENSOR_DATA):
         super().__init__('calibrate')
         self.topics = {'color': color_topic, 'depth': depth_topic, 'info': info_topic}
         self.frames = frames
         self.color = self.info = None
         self.depths: list = []
         self.rejected = ''
-        self.create_subscription(Image, color_topic, self._on_color, SENSOR_DATA)
-        self.create_subscription(Image, depth_topic, self._on_depth, SENSOR_DATA)
-        self.create_subscription(CameraInfo, info_topic, self._on_info, SENSOR_DATA)
+        self.create_subscription(Image, color_topic, self._on_color, qos)
+        self.create_subscription(Image, depth_topic, self._on_depth, qos)
+        self.create_subscription(CameraInfo, info_topic, self._on_info, qos)
 
     def _on_color(self, msg: Image) -> None:
         if msg.encoding in _DTYPES:
@@ -145,7 +149,8 @@ def collect(args, ros_argv=None):
     """(colour, [depth...], CameraInfo) from the topics, or CalibrationError naming what did not
     come within the timeout; `ros_argv` (the command line) gives rclpy its --ros-args."""
     rclpy.init(args=ros_argv)
-    node = FrameCollector(args.color_topic, args.depth_topic, args.info_topic, args.frames)
+    node = FrameCollector(args.color_topic, args.depth_topic, args.info_topic, args.frames,
+                          RELIABLE if args.reliable else SENSOR_DATA)
     try:
         deadline = time.monotonic() + args.timeout
         while rclpy.ok() and time.monotonic() < deadline and not node.ready():

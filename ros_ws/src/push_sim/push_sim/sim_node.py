@@ -43,6 +43,8 @@ from push_sim.ur_driver_interface import URDriverInterface
 from push_sim.world import PushWorld
 
 TRUTH_KEPT = 64    # executed pushes whose after-state /sim/ground_truth still answers for
+FRAMES_KEPT = 512  # camera frames whose state it answers for (over a minute at 5 Hz: an evaluator
+                   # on a loaded machine may ask late)
 
 
 def pose_msg(x: float, y: float, yaw: float) -> Pose:
@@ -354,7 +356,7 @@ class SimNode(Node):
     def _keep_frame_truth(self, stamp) -> None:
         """Remember the state at a camera frame stamped `stamp` (under self._lock)."""
         self._truth_at_frame[stamp.sec * 1_000_000_000 + stamp.nanosec] = self._truth()
-        while len(self._truth_at_frame) > TRUTH_KEPT:
+        while len(self._truth_at_frame) > FRAMES_KEPT:
             self._truth_at_frame.pop(next(iter(self._truth_at_frame)))
 
     def _on_ground_truth(self, request, response):
@@ -372,7 +374,7 @@ class SimNode(Node):
                 f'no executed push with id {request.after_push} among the last {TRUTH_KEPT}'
                 if request.after_push else
                 f'no camera frame stamped {request.mask_stamp.sec}.'
-                f'{request.mask_stamp.nanosec:09d} among the last {TRUTH_KEPT}')
+                f'{request.mask_stamp.nanosec:09d} among the last {FRAMES_KEPT}')
             return response
         (x, y, yaw), pcom, centroid, name = truth
         response.success, response.object_name = True, name

@@ -243,8 +243,10 @@ class RosTrialRunner:
             sim = {'mode': hw.sim_mode, 'push_speed': 0.0, 'mask_rate': 5.0}
         nodes = {'sim': sim}
         if hw.robot == 'ur':
-            # a loaded machine can take seconds for the first goal's answer: no trial lost to it
-            nodes['driver'] = {'reset_service': '/sim/reset', 'server_timeout': 15.0}
+            # The sim's trajectory time is not wall time: on a loaded machine it runs slower than
+            # real time, and its first goal answer can take seconds. No trial is lost to that.
+            nodes['driver'] = {'reset_service': '/sim/reset', 'server_timeout': 15.0,
+                               'result_margin': 120.0}
         if hw.camera == 'rgbd':
             # reliable: a best-effort pair of 0.9 MB frames over loopback loses half of them
             nodes['rgbd_mask'] = {'calibration': self._calibration_file(), 'reliable_input': True}
@@ -276,7 +278,7 @@ class RosTrialRunner:
         the board for pushing."""
         from std_srvs.srv import SetBool
         cmd = [sys.executable, '-m', 'push_perception.calibrate_node', '--out',
-               self._calibration_file(), '--timeout', str(timeout)]
+               self._calibration_file(), '--timeout', str(timeout), '--reliable']
         done = subprocess.run(guarded(cmd), env=self._env, capture_output=True, text=True,
                               timeout=timeout + 30)
         if done.returncode != 0:

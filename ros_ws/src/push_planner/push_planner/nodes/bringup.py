@@ -99,7 +99,7 @@ def calibrate_on_sim(sim: subprocess.Popen, out: str) -> int:
     """Calibrate from the sim's board (the sim is already starting), then hide the board for
     pushing (/sim/board). The exit code of the calibration, or 1 if the board stays shown."""
     code = subprocess.call(guarded([executable('push_perception', 'calibrate'), '--out', out,
-                                    '--timeout', str(CALIBRATION_TIMEOUT)]))
+                                    '--timeout', str(CALIBRATION_TIMEOUT), '--reliable']))
     if code != 0 or sim.poll() is not None:
         return code or 1
     import rclpy

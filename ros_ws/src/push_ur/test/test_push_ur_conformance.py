@@ -1,0 +1,126 @@
+"""The driver conformance checks (push_sim/test/driver_conformance.py) against push_ur driving the
+sim in `interface:=ur`: the sim publishes the camera side and /joint_states, push_ur answers
+/push/command; the reset checks go through push_ur's /push_ur/reset, forwarded to /sim/reset."""
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+import pytest
+
+from push_msgs.srv import ResetEpisode
+
+SRC = pathlib.Path(__file__).resolve().parents[2]
+REPO = SRC.parents[1]
+sys.path.insert(0, str(SRC / 'push_sim' / 'test'))
+sys.path.insert(0, str(REPO / 'tests'))
+import driver_conformance as dc  # noqa: E402
+from ros_helpers import sim_command, sim_env  # noqa: E402
+from support.processes import ros_env, stop  # noqa: E402
+
+DOMAIN_ID = 206
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
+QUEUE_DEPTH = 2
+MAX_AGE = 60.0          # s: a command may wait for the two pushes ahead of it (10 s of trajectory each)
+DRIVER_RESET = '/push_ur/reset'
+
+
+def env() -> dict:
+    paths = [str(SRC / 'push_ur'), sim_env()['PYTHONPATH']]
+    return {**ros_env(DOMAIN_ID), 'PYTHONPATH': os.pathsep.join(paths)}
+
+
+def driver_cmd() -> str:
+    params = ['reset_service:=/sim/reset', f'queue_depth:={QUEUE_DEPTH}',
+              f'max_command_age:={MAX_AGE}',
+              'result_margin:=60.0']      # the sim, unpaced, runs slower than real time when loaded
+    return ' '.join([sys.executable, '-m', 'push_ur.driver_node', '--ros-args',
+                     *[a for p in params for a in ('-p', p)]])
+
+
+def wait_ready(probe, timeout: float = 150.0) -> None:
+    """Until push_ur has compiled its kinematics and heard the robot and the camera: a command
+    starting at the object's centroid is then REJECTED as on or too close to it (nothing moves)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if probe.masks and probe.info and probe.camera_pose:
+            xy = probe.object_xy(probe.masks[-1])
+            msg = probe.command(xy, (xy[0] + 0.05, xy[1]))
+            probe.command_pub.publish(msg)
+            if probe.spin_until(lambda: any(r.id == msg.id and 'the pusher needs' in r.reason
+                                            for r in probe.results), 2.0):
+                return
+        else:
+            probe.spin_until(lambda: False, 0.5)
+    raise AssertionError('push_ur never got ready')
+
+
+@pytest.fixture(scope='module')
+def driver(tmp_path_factory):
+    log = tmp_path_factory.mktemp('push_ur_conformance') / 'sim.log'
+    with open(log, 'w') as out:
+        sim = subprocess.Popen(sim_command('interface:=ur', 'mode:=arm',
+                                           'object:=j_hook', 'initial_x:=0').split(),
+                               env=env(), stdout=out, stderr=subprocess.STDOUT,
+                               start_new_session=True)
+    try:
+        with dc.probed_driver(driver_cmd(), DOMAIN_ID, env=env()) as (probe, proc):
+            wait_ready(probe)
+            yield probe, proc
+    finally:
+        stop(sim)
+        print(f'--- sim\n{log.read_text()[-3000:]}')
+
+
+def reset(probe):
+    client = probe.create_client(ResetEpisode, DRIVER_RESET)
+    assert client.wait_for_service(timeout_sec=10.0), 'no reset service'
+    return client.call_async(ResetEpisode.Request(object_name='j_hook'))
+
+
+def test_qos(driver):
+    dc.check_qos(driver[0])
+
+
+def test_latched_camera_pose(driver):
+    dc.check_latched_camera_pose(driver[0])
+
+
+def test_mask_and_camera(driver):
+    dc.check_mask_and_camera(driver[0])
+
+
+def test_joint_states(driver):
+    dc.check_joint_states(driver[0])
+
+
+def test_push_moves_object(driver):
+    dc.check_push_moves_object(driver[0])
+
+
+def test_rejections(driver):
+    dc.check_rejections(*driver)
+
+
+def test_stale_commands(driver):
+    dc.check_stale_commands(driver[0], MAX_AGE)
+
+
+def test_queue_overflow(driver):
+    dc.check_queue_overflow(driver[0], QUEUE_DEPTH)
+
+
+def test_reset_rules(driver):
+    dc.check_reset_rules(driver[0], reset)
+
+
+def test_no_truth_under_push(driver):
+    dc.check_no_truth_under_push(driver[0])
+
+
+def test_push_command_type(driver):
+    """push_ur, not the sim, subscribes /push/command (the sim in interface:=ur does not)."""
+    subs = driver[0].get_subscriptions_info_by_topic('/push/command')
+    assert {s.node_name for s in subs if s.node_name != driver[0].get_name()} == {'push_ur_driver'}
+    assert all(s.topic_type == 'push_msgs/msg/PushCommand' for s in subs)
