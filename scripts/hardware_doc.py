@@ -104,8 +104,8 @@ def mask_lines(m: dict) -> list[str]:
              f"calibrated from the board): IoU of rgbd_mask's segmenter against the sim's exact mask "
              f"(/sim/mask) median {m['median']:.3f}, 5th percentile {m['p5']:.3f}, min {m['min']:.3f} "
              f"over {m['n']} frames (targets {m['targets']['median']} / {m['targets']['p5']}); "
-             f"frames without a mask {sum(m['refused'].values())}; segmentation "
-             f"{m['segment_ms_median']:.1f} ms per frame (median, this run's machine).", '',
+             f"frames without a mask {sum(m['refused'].values())} (its time per frame: make bench, "
+             f"`rgbd_mask_frame_cpu_*`).", '',
              '| object | frames | IoU median | 5th percentile | min | height error median (mm) |',
              '|---|---|---|---|---|---|']
     for name, r in m['per_object'].items():
@@ -132,6 +132,10 @@ def section(folder: pathlib.Path) -> str:
                   f"{first['seed']}, {first['trials_per_object']} per object, method `{first['method']}`, "
                   f'the goal region 5 cm / 10 deg) run four ways, success on the ground truth:', '',
                   *runs_table(runs), '',
+                  'The sim runs a trajectory as fast as it can, which a loaded machine makes slower '
+                  "than real time: the evaluator gives push_ur 120 s of `result_margin` and 15 s of "
+                  "`server_timeout` (a robot's defaults are 5 s), so that no trial is lost to the "
+                  "machine's speed. Wall times depend on that speed and on the other jobs it ran.", '',
                   'Paired on the same trials (95 % paired-bootstrap intervals; "not distinguishable": '
                   'the interval holds zero):', '', *pairs_table(runs), '']
     lines.append(END)
