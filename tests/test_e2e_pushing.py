@@ -1,4 +1,8 @@
-"""End to end over DDS: the four nodes as separate processes push a novel object to a goal."""
+"""End to end over DDS: the four nodes as separate processes push a novel object to a goal.
+
+One graph for the module: each test starts from a still object (`idle`: a goal where the object
+is, which preempts any episode left running and ends at once) and finds its goals' ids by where
+they are, so the tests pass in any order and alone."""
 import math
 import sys
 
@@ -8,7 +12,7 @@ from conftest import spin_until, true_pose
 from geometry_msgs.msg import PointStamped, PoseStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from support.processes import Processes, output_of
+from support.processes import Processes, output_of, stop
 
 DOMAIN = 164
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
@@ -25,7 +29,34 @@ def goal_msg(x, y, yaw, frame='table') -> PoseStamped:
     return msg
 
 
-@pytest.fixture
+def yaw_of(q) -> float:
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+def goal_id_at(statuses, x, y) -> int:
+    """The newest id the planner gave a goal at (x, y) (0 before its first status)."""
+    return max((s.goal_id for s in statuses if abs(s.goal.x - x) < 1e-6 and abs(s.goal.y - y) < 1e-6),
+               default=0)
+
+
+def send_until_accepted(ros_node, goals, statuses, msg, tries=20) -> int:
+    """Sends the goal until the planner takes it (it may still wait for its first mask); its id."""
+    from push_msgs.msg import PlannerStatus
+    x, y = msg.pose.position.x, msg.pose.position.y
+    goal_id = 0
+    for _ in range(tries):
+        known = goal_id_at(statuses, x, y)
+        goals.publish(msg)
+        spin_until(ros_node, lambda: goal_id_at(statuses, x, y) > known, 10)
+        goal_id = goal_id_at(statuses, x, y)
+        mine = [s for s in statuses if s.goal_id == goal_id]
+        if goal_id and not (mine[-1].outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in mine[-1].reason):
+            return goal_id
+        spin_until(ros_node, lambda: False, 1.0)
+    return goal_id
+
+
+@pytest.fixture(scope='module')
 def graph():
     with Processes(DOMAIN) as procs:
         proc = procs.start([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', 'mode:=fast',
@@ -36,31 +67,48 @@ def graph():
         print(output_of(proc)[-4000:])
 
 
-def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
+@pytest.fixture
+def idle(graph, ros_node):
+    """The graph up and the object still: a goal where the tracked pose is now preempts any
+    episode an earlier test left running and ends at once."""
     from push_msgs.msg import PlannerStatus
-    statuses, pcoms = [], []
+    statuses, poses = [], []
+    ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
+    ros_node.create_subscription(PoseStamped, '/push/object_pose', poses.append, LATE_JOINER)
+    goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
+    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1 and poses
+                      and ros_node.count_publishers('/push/pcom') >= 1
+                      and ros_node.count_publishers('/push/status') >= 1, 90), 'graph did not come up'
+    here = poses[-1].pose
+    goal_id = send_until_accepted(ros_node, goals, statuses, goal_msg(here.position.x, here.position.y,
+                                                                      yaw_of(here.orientation)))
+    assert spin_until(ros_node, lambda: any(s.goal_id == goal_id and s.outcome != PlannerStatus.OUTCOME_NONE
+                                            for s in statuses), 60), 'the goal where the object is did not end'
+    return graph
+
+
+def test_episode_reaches_the_goal_with_pcom_and_status(idle, ros_node):
+    from push_msgs.msg import PlannerStatus
+    statuses, pcoms, poses = [], [], []
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
     # Transient local: the initial estimate comes right after the goal, and on a loaded machine
     # the PPE's writer may match this reader only later (this reader saw the writer first).
     pcom_sub = ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, LATE_JOINER)
+    ros_node.create_subscription(PoseStamped, '/push/object_pose', poses.append, LATE_JOINER)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
     assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1 and pcom_sub.get_publisher_count() >= 1
-                      and ros_node.count_publishers('/push/object_state') >= 1, 90), 'graph did not come up'
+                      and poses, 90), 'graph did not come up'
+    spin_until(ros_node, lambda: False, 1.0)
+    pcoms.clear()                                 # an earlier episode's latched estimate
 
     def ended(goal_id):
         return next((s for s in statuses if s.goal_id == goal_id and s.outcome != 0), None)
 
-    # The planner may still be waiting for its first mask: resend until the goal is accepted.
-    goal_id = 0
+    # Goals are absolute in the planner's tracked frame (/push/object_pose): a turn of 90 deg
+    # from here is the tracked yaw now + 90 deg.
     start = true_pose(ros_node)                   # nothing moves the object before a goal
-    for _ in range(20):
-        goals.publish(goal_msg(0.06, 0.04, math.radians(90)))
-        goal_id += 1
-        spin_until(ros_node, lambda: any(s.goal_id == goal_id for s in statuses), 10)
-        end = ended(goal_id)
-        if not (end and end.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in end.reason):
-            break
-        spin_until(ros_node, lambda: False, 1.0)
+    target_yaw = yaw_of(poses[-1].pose.orientation) + math.radians(90)
+    goal_id = send_until_accepted(ros_node, goals, statuses, goal_msg(0.06, 0.04, target_yaw))
     assert spin_until(ros_node, lambda: ended(goal_id), 240), 'the episode did not end'
     end = ended(goal_id)
     mine = [s for s in statuses if s.goal_id == goal_id]
@@ -89,14 +137,13 @@ def test_episode_reaches_the_goal_with_pcom_and_status(graph, ros_node):
     assert [m.header.stamp for m in late] == [pcoms[-1].header.stamp]
 
 
-def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
+def test_bad_goals_are_rejected_and_a_new_goal_preempts(idle, ros_node):
     from push_msgs.msg import PlannerStatus
     statuses = []
     ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
     goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
     assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1
                       and ros_node.count_publishers('/push/pcom') >= 1, 90)
-    sent = 0                                  # the planner numbers the goals it receives from 1
     bad = (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map'))
     kinds = ('NaN', 'outside the object workspace', "frame 'map'")
 
@@ -107,57 +154,54 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(graph, ros_node):
     for _ in range(5):
         for msg in bad:
             goals.publish(msg)
-            sent += 1
         if spin_until(ros_node, all_kinds_rejected, 10):
             break
     assert all_kinds_rejected(), [(s.goal_id, s.reason) for s in statuses]
     assert all(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in statuses)
     # Two good goals in a row: the second preempts the first (once the planner has a mask).
-    first = None
-    for _ in range(20):
-        goals.publish(goal_msg(0.05, 0.0, 1.0))
-        sent += 1
-        first = sent
-        spin_until(ros_node, lambda: any(s.goal_id == first for s in statuses), 10)
-        mine = [s for s in statuses if s.goal_id == first]
-        if mine and not (mine[-1].outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in mine[-1].reason):
-            break
-        spin_until(ros_node, lambda: False, 1.0)
+    first = send_until_accepted(ros_node, goals, statuses, goal_msg(0.05, 0.0, 1.0))
     goals.publish(goal_msg(-0.05, 0.05, 0.0))
     assert spin_until(ros_node, lambda: any(s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED
-                                            for s in statuses), 30), \
+                                            for s in statuses) and goal_id_at(statuses, -0.05, 0.05), 30), \
         [(s.goal_id, s.stage, s.outcome, s.reason) for s in statuses]
     pre = next(s for s in statuses if s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED)
-    assert pre.reason == f'preempted by goal {first + 1}'
+    assert pre.reason == f'preempted by goal {goal_id_at(statuses, -0.05, 0.05)}'
 
 
-def test_readme_user_flow_with_ros2_commands(graph, ros_node):
-    """The README's flow as a user types it: `ros2 topic echo /push/pcom`, then `ros2 topic pub` a goal."""
+def test_readme_user_flow_with_ros2_commands(idle, ros_node, tmp_path):
+    """The README's flow as a user types it: `ros2 topic echo /push/pcom`, then `ros2 topic pub` a
+    goal: the echo prints the estimates of the goal's pushes (stamped by masks after it)."""
+    import re
     import shutil
-    import time
     ros2 = shutil.which('ros2')
     goal = ('{header: {frame_id: table}, pose: {position: {x: 0.05, y: 0.0}, '
             'orientation: {z: 0.7071068, w: 0.7071068}}}')
+    log = tmp_path / 'echo.log'
+
+    def printed_after(ns: int) -> bool:
+        return any(int(sec) * 10**9 + int(nsec) > ns for sec, nsec in
+                   re.findall(r'stamp:\n    sec: (\d+)\n    nanosec: (\d+)', log.read_text()))
     with Processes(DOMAIN) as procs:
         listeners = ros_node.count_subscribers('/push/pcom')
-        echo = procs.start([ros2, 'topic', 'echo', '--once', '/push/pcom', 'geometry_msgs/msg/PointStamped'])
+        echo = procs.start([ros2, 'topic', 'echo', '/push/pcom', 'geometry_msgs/msg/PointStamped'], log=log)
         # as a user would, send the goal once the echo listens (an episode can be over in 2 s)
         assert spin_until(ros_node, lambda: ros_node.count_subscribers('/push/pcom') > listeners, 60)
         spin_until(ros_node, lambda: False, 1.0)
         # The planner holds a goal that comes before the graph is ready: one is enough. An episode
-        # can end before the echo's reader has matched the PPE's writer (a few pushes in a second);
-        # then, as a user would, send another goal (elsewhere: the same one would change nothing).
+        # can end before the echo's reader has matched the PPE's writer (a few pushes in a second):
+        # the latched last estimate reaches it all the same. If the object already was at the goal
+        # (no push), then, as a user would, send another goal (elsewhere).
         for x in (0.05, -0.05, 0.05):
+            sent = ros_node.get_clock().now().nanoseconds
             pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped',
                              goal.replace('x: 0.05', f'x: {x}')], timeout=90)
             assert pub.returncode == 0, pub.stderr
             assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
-            deadline = time.monotonic() + 50
-            while echo.poll() is None and time.monotonic() < deadline:
-                time.sleep(0.1)
-            if echo.poll() is not None:
+            if spin_until(ros_node, lambda: printed_after(sent), 50):
                 break
-        assert echo.poll() == 0, 'ros2 topic echo /push/pcom printed no estimate'
-        text = output_of(echo)
-        assert text.startswith('header:\n  stamp:\n') and '  frame_id: table\npoint:\n  x: ' in text
-        assert text.endswith('---\n')
+        assert printed_after(sent), f'ros2 topic echo printed no estimate after the goal:\n{log.read_text()}'
+        assert echo.poll() is None, 'ros2 topic echo stopped'
+        stop(echo)
+    text = log.read_text()
+    assert text.startswith('header:\n  stamp:\n') and '  frame_id: table\npoint:\n  x: ' in text
+    assert text.endswith('---\n')

@@ -70,7 +70,9 @@ class Watch:
 @pytest.fixture(scope='module')
 def graph():
     """(processes, seconds from bringup to the first goal, that goal's `ros2 topic pub`, a Watch
-    that listens from before bringup)."""
+    that listens from before bringup, what the Watch had heard of the first goal when it was
+    reached or ended: (reached, its statuses)). The first goal is left to end before any test
+    runs, so that no test preempts it, whichever runs first."""
     import rclpy
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN)
@@ -84,7 +86,19 @@ def graph():
         # As a script would: the goal goes out as soon as the graph is started.
         first = procs.start([ROS2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped',
                              pose_yaml(0.04, -0.04, 0.0)])
-        yield procs, time.monotonic() - started, first, watch
+        delay = time.monotonic() - started
+
+        def reached():        # the latched tracked pose (its statuses may precede our discovery)
+            if not watch.poses:
+                return False
+            p = watch.poses[-1].pose
+            return (math.hypot(p.position.x - 0.04, p.position.y + 0.04) < 0.05
+                    and abs(math.degrees(yaw_of(p.orientation))) < 10.0)
+
+        watch.until(lambda: first.poll() is not None
+                    and (reached() or watch.ended(watch.goal_id_of(0.04, -0.04))), 180)
+        outcome = (reached(), list(watch.statuses))
+        yield procs, delay, first, watch, outcome
         procs.__exit__(None, None, None)
         print(output_of(bringup)[-5000:])
     node.destroy_node()
@@ -101,19 +115,11 @@ def watch(graph):
 
 
 def test_a_goal_sent_at_start_up_is_held_and_reached(graph):
-    _procs, delay, first, watch = graph
+    _procs, delay, first, watch, (reached, statuses) = graph
     assert delay < 1.0, f'the goal was sent {delay:.1f} s after bringup'
     assert first.wait(timeout=120) == 0, output_of(first)
-
-    def reached():        # the latched tracked pose (its statuses may precede our discovery)
-        if not watch.poses:
-            return False
-        p = watch.poses[-1].pose
-        return (math.hypot(p.position.x - 0.04, p.position.y + 0.04) < 0.05
-                and abs(math.degrees(yaw_of(p.orientation))) < 10.0)
-
-    assert watch.until(reached, 180), (watch.poses[-1:], [(s.goal_id, s.reason) for s in watch.statuses])
-    assert not [s for s in watch.statuses if s.goal_id == 1 and s.stage == PS.STAGE_DONE
+    assert reached, (watch.poses[-1:], [(s.goal_id, s.reason) for s in statuses])
+    assert not [s for s in statuses if s.goal_id == 1 and s.stage == PS.STAGE_DONE
                 and s.outcome != PS.OUTCOME_SUCCEEDED]
 
 

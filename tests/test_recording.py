@@ -14,7 +14,7 @@ from support.topic_script import TOPICS
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 INPUTS = ['/push/mask', '/push/camera_info', '/push/camera_pose']
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(200)]
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(200), pytest.mark.spread]   # a domain per test
 
 
 def _record_topic_script(procs, bag, seconds: int):
@@ -108,7 +108,7 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
     with Processes(141) as procs:
         procs.start(['ros2', 'run', 'push_perception', 'perception'])
         assert spin_until(ros_node, lambda: ros_node.count_publishers('/push/object_state') > 0, 30)
-        spin_until(ros_node, lambda: False, 0.5)            # its writer matches our reader
+        spin_until(ros_node, lambda: False, 2.0)            # its writer matches our reader (slow when loaded)
         replay = procs.start(['ros2', 'run', 'push_planner', 'replay', str(bag), '--rate', '4',
                               '--topics', *INPUTS, '--wait', '10'])
         assert spin_until(ros_node, lambda: replay.poll() is not None, 60), output_of(replay)

@@ -49,10 +49,6 @@ def peer(procs):
     return procs.start([sys.executable, '-m', 'support.msg_peer'], cwd=str(TESTS))
 
 
-def test_ros2_is_the_standin_or_real_cli():
-    assert ROS2, 'ros2 is not on PATH: source env.sh'
-
-
 def test_run_passes_arguments_and_exit_code(procs, demo_prefix):
     result = procs.run([ROS2, 'run', 'demo_pkg', 'demo_exe', 'a', '--flag', '--ros-args', '-p', 'x:=1'])
     assert result.returncode == 3
@@ -109,6 +105,7 @@ def _until(procs, argv, predicate, timeout=30.0):
 
 
 def test_list_and_info_show_peer_topics(procs, peer):
+    assert ROS2, 'ros2 is not on PATH: source env.sh'
     listing = _until(procs, ['topic', 'list', '-t'],
                      lambda r: '/rt/ObjectState [push_msgs/msg/ObjectState]' in r.stdout)
     assert '/rt/ObjectState [push_msgs/msg/ObjectState]' in listing.stdout

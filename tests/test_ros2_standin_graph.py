@@ -101,7 +101,7 @@ def test_action_list_info_send_goal_with_feedback(procs, peer):
     # three feedbacks are sent; the first may go out before the server has matched our reader
     assert 1 <= sent.stdout.count('Feedback:\n    stage: 1\nstep: ') <= 3, sent.stdout
     assert 'Feedback:\n    stage: 1\nstep: 3\n' in sent.stdout
-    assert 'Result:\n    outcome: 1\nreason: \'\'\nposition_error: 0.25\n' in sent.stdout
+    assert 'Result:\n    outcome: 1\ncause: 0\nreason: \'\'\nposition_error: 0.25\n' in sent.stdout
     assert sent.stdout.rstrip().endswith('Goal finished with status: SUCCEEDED')
 
 

@@ -118,8 +118,8 @@ def object_states(draw) -> ObjectState:
     return ObjectState(header=draw(headers()), valid=draw(st.booleans()), reason=draw(texts),
                        blob_count=draw(st.integers(0, UINT32)), vcom=draw(points()),
                        vcom_u=draw(numbers), vcom_v=draw(numbers), area=draw(numbers),
-                       contour=[Point(x=float(x), y=float(y)) for x, y in contour],
-                       normals=[Vector3(x=1.0, y=0.0) for _ in range(max(normals, 0))])
+                       contour=[Point(x=x, y=y) for x, y in contour.tolist()],
+                       normals=[Vector3(x=1.0, y=0.0)] * max(normals, 0))    # one message, n times
 
 
 @st.composite

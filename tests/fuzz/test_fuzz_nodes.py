@@ -3,7 +3,8 @@
 One in-process node publishes at least FUZZ_MESSAGES hypothesis-generated messages per topic
 (fuzz_messages.py) as fast as the graph takes them; after each topic every node must still be
 up. Then every refused command and goal seen must carry a reason, and a normal episode, after a
-reset, must reach its goal on ground truth.
+reset, must reach its goal on ground truth. Each topic is fuzzed once per module, by the first test
+that needs it (run alone, the last test fuzzes them all).
 """
 import math
 import sys
@@ -32,7 +33,6 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(200)]
 FUZZ = settings(max_examples=FUZZ_MESSAGES, deadline=None, database=None, derandomize=True,
                 phases=[Phase.generate], suppress_health_check=list(HealthCheck))
-published = {topic: 0 for topic in TOPICS}
 
 
 class Fuzzer:
@@ -56,6 +56,7 @@ class Fuzzer:
                                       LATCHED)
         self.command_ids = set()
         self.clients = {}
+        self.published = {topic: 0 for topic in TOPICS}
 
     def spin_until(self, predicate, timeout: float) -> bool:
         end = time.monotonic() + timeout
@@ -79,6 +80,24 @@ class Fuzzer:
                 futures[name] = client.call_async(ListParameters.Request())
         self.spin_until(lambda: all(f.done() for f in futures.values()), 10.0)
         return {name for name in NODES if name not in futures or not futures[name].done()}
+
+    def fuzz(self, topic: str) -> None:
+        """Publishes FUZZ_MESSAGES fuzzed messages on `topic`, unless that was done already."""
+        if self.published[topic] >= FUZZ_MESSAGES:
+            return
+        strategy = TOPICS[topic][1]
+
+        @FUZZ
+        @given(strategy)
+        def publish(msg):
+            if topic == '/push/command':
+                self.command_ids.add(msg.id)
+            self.pubs[topic].publish(msg)
+            self.published[topic] += 1
+            self.executor.spin_once(timeout_sec=0.0)
+
+        publish()
+        self.spin_until(lambda: False, 1.0)
 
     def planner_statuses(self) -> list:
         return [s for s in self.statuses if not s.reason.startswith(FUZZ_TAG)]
@@ -112,27 +131,20 @@ def fuzzer(tmp_path_factory):
 
 @pytest.mark.parametrize('topic', list(TOPICS))
 def test_every_node_survives_fuzzed_messages_on(fuzzer, topic):
-    kind, strategy = TOPICS[topic]
-
-    @FUZZ
-    @given(strategy)
-    def publish(msg):
-        if topic == '/push/command':
-            fuzzer.command_ids.add(msg.id)
-        fuzzer.pubs[topic].publish(msg)
-        published[topic] += 1
-        fuzzer.executor.spin_once(timeout_sec=0.0)
-
-    publish()
-    assert published[topic] >= FUZZ_MESSAGES
-    fuzzer.spin_until(lambda: False, 1.0)
+    fuzzer.fuzz(topic)
+    assert fuzzer.published[topic] >= FUZZ_MESSAGES
     missing = fuzzer.alive()
-    assert not missing, f'{sorted(missing)} died after {published[topic]} messages on {topic}'
+    assert not missing, f'{sorted(missing)} died after {fuzzer.published[topic]} messages on {topic}'
 
 
+@pytest.mark.timeout(400)              # alone, it fuzzes every topic first
 def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuzzer):
-    print('fuzzed messages per topic:', published)
-    assert all(n >= FUZZ_MESSAGES for n in published.values()), published
+    for topic in TOPICS:
+        fuzzer.fuzz(topic)
+    print('fuzzed messages per topic:', fuzzer.published)
+    assert all(n >= FUZZ_MESSAGES for n in fuzzer.published.values()), fuzzer.published
+    missing = fuzzer.alive()
+    assert not missing, f'{sorted(missing)} died in the fuzz'
     answered = [r for r in fuzzer.results if r.id in fuzzer.command_ids
                 and not r.reason.startswith(FUZZ_TAG)]
     assert answered, 'the sim answered none of the fuzzed commands'

@@ -119,6 +119,11 @@ def state_from_msg(msg):
     if len(contour) < 3 or len(normals) != len(contour):
         return MaskState(False, f'object state has {len(contour)} contour points and '
                                 f'{len(normals)} normals', int(msg.blob_count))
+    numbers = np.concatenate([contour.ravel(), normals.ravel(),
+                              [msg.vcom.x, msg.vcom.y, msg.vcom_u, msg.vcom_v, msg.area]])
+    if not (np.all(np.isfinite(numbers)) and msg.area > 0):
+        return MaskState(False, f'object state has a non-finite value or an area of {msg.area} m^2',
+                         int(msg.blob_count))
     return MaskState(True, '', int(msg.blob_count), np.array([msg.vcom.x, msg.vcom.y]),
                      np.array([msg.vcom_u, msg.vcom_v]), float(msg.area), contour, normals)
 

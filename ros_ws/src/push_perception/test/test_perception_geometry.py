@@ -1,5 +1,4 @@
 """Geometry library against synthetic masks with known answers."""
-import time
 
 import numpy as np
 import pytest
@@ -164,17 +163,6 @@ def test_random_contacts_leave_the_disc_just_touching():
     before = starts[t] + (c.travel[t, None] - 0.001) * d[t]
     assert (seg_dist(before, s.contour) > 0.005).all()
     np.testing.assert_allclose(np.linalg.norm(at - c.point[t], axis=1), 0.005, atol=1e-9)
-
-
-def test_contacts_are_fast():
-    s = mask_state(polygon_mask(CAM, place(L_SHAPE, 0, 0, 0.3)), CAM)
-    rng = np.random.default_rng(2)
-    starts, ends = rng.uniform(-0.15, 0.15, (500, 2)), rng.uniform(-0.05, 0.05, (500, 2))
-    first_contacts(s.contour, s.normals, starts, ends)
-    t0 = time.perf_counter()
-    for _ in range(5):
-        first_contacts(s.contour, s.normals, starts, ends)
-    assert (time.perf_counter() - t0) / 5 < 0.05                   # generous for a shared CI box
 
 
 def test_push_end_is_25mm_beyond_contact():

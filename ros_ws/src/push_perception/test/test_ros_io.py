@@ -9,7 +9,7 @@ from push_perception.geometry import mask_state
 from push_perception.perception_node import state_to_msg
 from push_perception.ros_io import (CameraTracker, camera_info_msg, camera_model_from_msgs, image_to_mask,
                                     image_to_rgb, rgb_to_image,
-                                    mask_to_image)
+                                    mask_to_image, state_from_msg)
 
 
 def test_mask_round_trip_keeps_every_pixel():
@@ -77,6 +77,18 @@ def test_state_message_carries_the_geometry():
     assert (msg.vcom.x, msg.vcom.y) == pytest.approx(tuple(s.vcom))
     assert len(msg.contour) == len(msg.normals) == len(s.contour)
     assert msg.normals[0].x == pytest.approx(s.normals[0, 0])
+
+
+@pytest.mark.parametrize('field, value', [('area', 0.0), ('area', float('nan')),
+                                          ('vcom_u', float('inf'))])
+def test_a_state_message_with_no_area_or_a_non_finite_value_is_invalid(field, value):
+    cam = camera()
+    s = mask_state(polygon_mask(cam, place(L_SHAPE, 0.02, -0.01, 0.3)), cam)
+    msg = state_to_msg(s, mask_to_image(np.zeros((1, 1), np.uint8), Time(sec=5)).header)
+    assert state_from_msg(msg).valid
+    setattr(msg, field, value)
+    state = state_from_msg(msg)
+    assert not state.valid and 'non-finite value or an area' in state.reason
 
 
 def test_camera_tracker_needs_both_messages_and_a_table_pose():

@@ -1,4 +1,5 @@
-"""The evaluator end to end in-process: untrained models, one small object, fast path."""
+"""The evaluator end to end in-process: untrained models, one small object, fast path. The runs
+that several tests only read (`full_run`, `paper_run`) are made once per module."""
 import json
 import math
 
@@ -28,16 +29,21 @@ DISC = """objects:
      pcom: random, symmetry: continuous}
 """
 DESIGN_STATS = {'mean', 'std', 'max', 'min'}
+# Short episodes (an untrained planner runs into the step limits) where a test is not about them.
+QUICK = ('--set', 'stage1_max_steps=3', '--set', 'stage2_max_steps=3')
+pytestmark = pytest.mark.slow
 
 
-@pytest.fixture
-def setup(tmp_path):
+@pytest.fixture(scope='module')
+def setup(tmp_path_factory):
+    """The models and object files; each test writes its runs into a folder of its own here."""
+    folder = tmp_path_factory.mktemp('eval_cli')
     torch.manual_seed(0)
     for name, model in (('cap', CAP()), ('fde', FDE()), ('ppe', PPE())):
-        save_model(model, tmp_path / 'models' / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
-    (tmp_path / 'box.yaml').write_text(BOX)
-    (tmp_path / 'disc.yaml').write_text(DISC)
-    return tmp_path
+        save_model(model, folder / 'models' / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
+    (folder / 'box.yaml').write_text(BOX)
+    (folder / 'disc.yaml').write_text(DISC)
+    return folder
 
 
 def _run(tmp_path, *extra, objects='box.yaml'):
@@ -45,10 +51,25 @@ def _run(tmp_path, *extra, objects='box.yaml'):
                  '--candidates', '40', '--quiet', *extra])
 
 
-@pytest.mark.timeout(240)
-def test_evaluate_writes_results_in_the_design_shape(setup):
-    out = setup / 'eval'
+@pytest.fixture(scope='module')
+def full_run(setup):
+    """The folder of `--trials 2 --method full` (the default method)."""
+    out = setup / 'full'
     assert _run(setup, '--trials', '2', '--out', str(out), '--method', 'full') == 0
+    return out
+
+
+@pytest.fixture(scope='module')
+def paper_run(setup):
+    """The folder of `--trials 2 --method paper` (QUICK)."""
+    out = setup / 'paper'
+    assert _run(setup, '--trials', '2', '--out', str(out), '--method', 'paper', *QUICK) == 0
+    return out
+
+
+@pytest.mark.timeout(240)
+def test_evaluate_writes_results_in_the_design_shape(setup, full_run):
+    out = full_run
     res = json.loads((out / 'results.json').read_text())
     assert res['method'] == 'full' and res['seed'] == 0 and res['models_trained'] is False
     assert set(res['definitions']) >= {'rotation_effort', 'translation_effort'}
@@ -93,7 +114,7 @@ def test_evaluate_writes_results_in_the_design_shape(setup):
 def test_evaluate_all_methods_share_trials_and_write_a_summary(setup):
     out = setup / 'all'
     assert _run(setup, '--trials', '1', '--out', str(out), '--method', 'all',
-                '--oracle-candidates', '8') == 0
+                '--oracle-candidates', '8', *QUICK) == 0
     summary = json.loads((out / 'summary.json').read_text())
     assert set(summary) == set(METHODS)
     goals = {m: json.loads((out / m / 'trials.jsonl').read_text())['goal'] for m in summary}
@@ -113,7 +134,7 @@ def test_evaluate_refuses_missing_models_and_ros_only_methods(setup, capsys):
 @pytest.mark.timeout(240)
 def test_a_disc_is_scored_without_its_orientation(setup):
     out = setup / 'disc'
-    assert _run(setup, '--trials', '1', '--out', str(out), objects='disc.yaml') == 0
+    assert _run(setup, '--trials', '1', '--out', str(out), *QUICK, objects='disc.yaml') == 0
     trial = json.loads((out / 'trials.jsonl').read_text())
     assert trial['symmetry'] == 'continuous' and trial['final_orientation_error'] == 0.0
     assert trial['success'] == (trial['final_position_error'] <= 0.05)
@@ -131,13 +152,12 @@ def _without_timing(path) -> list[dict]:
 
 
 @pytest.mark.timeout(240)
-def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup):
+def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup, full_run):
     from push_planner.evaluation.journal import NAME, TrialJournal, result_from_json, trial_key
     from push_planner.evaluation.evaluate import dumps, journal_settings, parse_args, trial_json
     from push_planner.evaluation.trials import make_trials
     from push_sim.objects import load_objects
-    full = setup / 'full'
-    assert _run(setup, '--trials', '2', '--out', str(full)) == 0
+    full = full_run
     assert not (full / NAME).exists()                   # removed once trials.jsonl is written
     first = json.loads((full / 'trials.jsonl').read_text().splitlines()[0])
     specs = load_objects(setup / 'box.yaml')
@@ -154,16 +174,15 @@ def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup):
 
 
 @pytest.mark.timeout(240)
-def test_several_methods_in_one_pool_give_the_trials_of_separate_runs(setup):
+def test_several_methods_in_one_pool_give_the_trials_of_separate_runs(setup, paper_run):
     """One worker pool, trials queued method after method: each method's trials are those of a
     run of its own; the oracle-model method runs the first --oracle-trials of the same trials."""
     shared = setup / 'shared'
     assert _run(setup, '--trials', '2', '--oracle-trials', '1', '--workers', '2', '--out', str(shared),
-                '--method', 'paper-oracle-model,paper', '--oracle-candidates', '4') == 0
-    assert _run(setup, '--trials', '2', '--out', str(setup / 'paper'), '--method', 'paper') == 0
+                '--method', 'paper-oracle-model,paper', '--oracle-candidates', '4', *QUICK) == 0
     assert _run(setup, '--trials', '1', '--out', str(setup / 'oracle'), '--method', 'paper-oracle-model',
-                '--oracle-candidates', '4') == 0
-    assert _without_timing(shared / 'paper' / 'trials.jsonl') == _without_timing(setup / 'paper' / 'trials.jsonl')
+                '--oracle-candidates', '4', *QUICK) == 0
+    assert _without_timing(shared / 'paper' / 'trials.jsonl') == _without_timing(paper_run / 'trials.jsonl')
     assert (_without_timing(shared / 'paper-oracle-model' / 'trials.jsonl')
             == _without_timing(setup / 'oracle' / 'trials.jsonl'))
     results = {m: json.loads((shared / m / 'results.json').read_text()) for m in ('paper', 'paper-oracle-model')}
@@ -181,13 +200,12 @@ def test_several_methods_in_one_pool_give_the_trials_of_separate_runs(setup):
 
 
 @pytest.mark.timeout(240)
-def test_set_overrides_the_preset_so_full_without_its_additions_is_paper(setup):
+def test_set_overrides_the_preset_so_full_without_its_additions_is_paper(setup, paper_run):
     off = ['stage2_search=subgoal', 'track_yaw=false', 'stage1_lateral_offset=0', 'push_memory=false',
            'lookahead_uniform_roots=0']
-    assert _run(setup, '--trials', '2', '--method', 'full', '--out', str(setup / 'off'),
+    assert _run(setup, '--trials', '2', '--method', 'full', '--out', str(setup / 'off'), *QUICK,
                 *[a for item in off for a in ('--set', item)]) == 0
-    assert _run(setup, '--trials', '2', '--method', 'paper', '--out', str(setup / 'paper')) == 0
-    assert _without_timing(setup / 'off' / 'trials.jsonl') == _without_timing(setup / 'paper' / 'trials.jsonl')
+    assert _without_timing(setup / 'off' / 'trials.jsonl') == _without_timing(paper_run / 'trials.jsonl')
     results = json.loads((setup / 'off' / 'results.json').read_text())
     assert results['planner_overrides']['stage2_search'] == 'subgoal'
     for bad in ('nonsense=1', 'track_yaw=maybe', 'lookahead_depth=two', 'seed=3', 'lookahead_depth=0'):
@@ -197,9 +215,8 @@ def test_set_overrides_the_preset_so_full_without_its_additions_is_paper(setup):
 
 @pytest.mark.ray
 @pytest.mark.timeout(240)
-def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, ray_instance):
-    local, ray = setup / 'local', setup / 'ray'
-    assert _run(setup, '--trials', '2', '--out', str(local)) == 0
+def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, full_run, ray_instance):
+    local, ray = full_run, setup / 'ray'
     assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '2') == 0
     assert _without_timing(ray / 'trials.jsonl') == _without_timing(local / 'trials.jsonl')
     for name in ('results.json',):
@@ -213,8 +230,8 @@ def test_recorded_trials_are_bags_that_render(setup):
     from push_planner.demo.render_bag import main as render_bag
     from push_planner.evaluation.trial_bag import should_record
     from push_planner.recording.bag import summary
-    out, bags = setup / 'eval', setup / 'bags'
-    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags)) == 0
+    out, bags = setup / 'recorded', setup / 'bags'
+    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags), *QUICK) == 0
     line = json.loads((out / 'trials.jsonl').read_text())
     bag = bags / 'full' / 'box_000'
     topics = summary(bag)
@@ -224,7 +241,7 @@ def test_recorded_trials_are_bags_that_render(setup):
     assert topics['/push/goal'] == ('geometry_msgs/msg/PoseStamped', 1)
     assert render_bag([str(bag), '--out', str(setup / 'render' / 'box')]) == 0
     assert (setup / 'render' / 'box.gif').exists()
-    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags)) == 0   # replaced
+    assert _run(setup, '--trials', '1', '--out', str(out), '--record', 'all', str(bags), *QUICK) == 0  # replaced
     assert [should_record(m, ok) for m in ('failed', 'all', None) for ok in (True, False)] == [
         False, True, True, True, False, False]
     with pytest.raises(SystemExit):

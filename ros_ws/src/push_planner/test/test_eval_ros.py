@@ -21,6 +21,7 @@ BOX = """objects:
   - {name: box, shape: polygon, vertices: [[0.0, 0.0], [0.08, 0.0], [0.08, 0.05], [0.0, 0.05]],
      height: 0.04, mass: 0.3, friction: 0.5, pcom: random}
 """
+pytestmark = pytest.mark.spread      # each test on a domain of its own
 
 
 def _models_and_box(tmp_path, monkeypatch) -> None:
@@ -41,6 +42,7 @@ def test_compare_paths_runs_the_same_goal_through_both(tmp_path, monkeypatch):
     out = tmp_path / 'cmp'
     rc = main(['--objects', str(tmp_path / 'box.yaml'), '--models-dir', str(tmp_path),
                '--trials', '1', '--candidates', '40', '--compare-paths', '1', '--domain-id', '71',
+               '--set', 'stage1_max_steps=3', '--set', 'stage2_max_steps=3',   # short episodes
                '--out', str(out), '--quiet'])
     assert rc == 0
     report = json.loads((out / 'compare.json').read_text())
@@ -55,13 +57,15 @@ def test_compare_paths_runs_the_same_goal_through_both(tmp_path, monkeypatch):
 
 @pytest.mark.ros
 @pytest.mark.timeout(120)
-def test_a_graph_already_on_the_domain_is_refused(tmp_path):
+def test_a_graph_already_on_the_domain_is_refused(tmp_path, monkeypatch):
     """Nodes left on the domain (e.g. by a killed run) would mix their pushes and statuses with
-    the runner's: it refuses to start and names what it found."""
+    the runner's: it refuses to start and names what it found (after 1 s here: the stray stays)."""
     import rclpy
     from push_msgs.msg import PlannerStatus
+    from push_planner.evaluation import trials
     from push_planner.evaluation.trials import RosTrialRunner
     from push_sim.objects import load_objects
+    monkeypatch.setattr(trials, 'FOREIGN_GRAPH_LEAVE', 1.0)
     (tmp_path / 'box.yaml').write_text(BOX)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=72)

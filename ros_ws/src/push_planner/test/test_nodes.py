@@ -39,6 +39,7 @@ SRC = REPO / 'ros_ws' / 'src'
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 L_BLOCK = ((0.0, 0.0), (0.08, 0.0), (0.08, 0.03), (0.03, 0.03), (0.03, 0.07), (0.0, 0.07))
+pytestmark = pytest.mark.spread      # each test starts its own graph on a domain of its own
 
 
 class Driver:
@@ -234,6 +235,7 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert driver.wait(lambda: driver.valid_states > 0, 20.0)
         held = driver.wait(lambda: driver.status_of(1, PlannerStatus.OUTCOME_FAILED), 30.0)
         assert held and 'rejected by the driver' in held.reason   # ... and leaves the object in place
+        assert held.cause == PlannerStatus.CAUSE_REJECTED_PUSH
         driver.send_goal(0.1, 0.0, 0.0, frame='map')                      # 2
         driver.send_goal(float('nan'), 0.0, 0.0)                          # 3
         driver.send_goal(0.3, 0.0, 0.0)                                   # 4
@@ -243,6 +245,7 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
                    for s in reasons.values())
         assert "frame 'map'" in reasons[2].reason and 'NaN' in reasons[3].reason
         assert 'outside the object workspace' in reasons[4].reason
+        assert all(s.cause == PlannerStatus.CAUSE_GOAL_REFUSED for s in reasons.values())
 
         g5 = _accepted_goal(driver, 0.1, 0.05, 0.5)                       # the driver refuses
         end5 = driver.wait(lambda: driver.status_of(g5, PlannerStatus.OUTCOME_FAILED), 20.0)
@@ -250,11 +253,13 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         running = driver.status_of(g5)
         assert running.stage == PlannerStatus.STAGE_TRANSLATE and running.outcome == PlannerStatus.OUTCOME_NONE
         assert running.position_error > 0.1 and end5.total_steps == 0
+        assert running.cause == PlannerStatus.CAUSE_NONE and end5.cause == PlannerStatus.CAUSE_REJECTED_PUSH
 
         driver.mode = 'hold'
         driver.send_goal(0.1, 0.05, 0.5)                                  # no result comes
         end6 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
+        assert end6.cause == PlannerStatus.CAUSE_TIMEOUT
         assert all(p.poll() is None for p in nodes.values()), 'a node died'
     except AssertionError as err:
         raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
@@ -284,6 +289,7 @@ def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
         g2 = driver.goals_sent
         pre = driver.wait(lambda: driver.status_of(g1, PlannerStatus.OUTCOME_PREEMPTED), 10.0)
         assert pre and pre.reason == f'preempted by goal {g2}' and pre.stage == PlannerStatus.STAGE_DONE
+        assert pre.cause == PlannerStatus.CAUSE_PREEMPTED
         # The push in flight ended before goal 2's first push, and goal 2 started (in the planner and
         # the PPE) from the frame after it: its first PCOM is stamped no earlier than that mask.
         assert driver.wait(lambda: len(driver.commands) >= 2 and len(driver.pcoms) > pcoms_before, 20.0)
@@ -375,6 +381,7 @@ def test_an_object_moved_between_pushes_ends_the_episode_and_resets_the_ppe(mode
         g = _accepted_goal(driver, 0.1, 0.05, 0.5)
         end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 30.0)
         assert end and 'moved by something else' in end.reason, end
+        assert end.cause == PlannerStatus.CAUSE_DISTURBED
         assert len(driver.commands) == 1, 'the planner pushed on toward the old goal mask'
         procs.__exit__(None, None, None)
         ppe_log = output_of(nodes['ppe'])
@@ -396,6 +403,7 @@ def test_masks_that_stop_coming_end_the_episode(models, monkeypatch):
         g = _accepted_goal(driver, 0.1, 0.05, 0.5)     # the last frame is still a valid one
         end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end and 'no mask for' in end.reason and 'mask_timeout 0.5 s' in end.reason, end
+        assert end.cause == PlannerStatus.CAUSE_TIMEOUT
         assert not driver.commands, 'the planner pushed without a fresh mask'
     except AssertionError as err:
         raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
@@ -439,3 +447,13 @@ def test_every_planner_config_field_is_a_documented_parameter():
     from push_planner.nodes.planner_node import CONFIG_DOCS
     from push_planner.planning.two_stage import PlannerConfig
     assert set(CONFIG_DOCS) == {f.name for f in dataclasses.fields(PlannerConfig)}
+
+
+def test_the_cause_codes_are_the_messages_constants():
+    """planning.causes, PlannerStatus.CAUSE_* and PushToPose.Result.CAUSE_*: the same names and numbers."""
+    from push_msgs.action import PushToPose
+    from push_planner.planning import causes
+    ours = {k: v for k, v in vars(causes).items() if k.startswith('CAUSE_')}
+    for msg in (PlannerStatus, PushToPose.Result):
+        assert {k: getattr(msg, k) for k in dir(msg) if k.startswith('CAUSE_')} == ours, msg
+    assert len(set(ours.values())) == len(ours) and ours['CAUSE_NONE'] == 0

@@ -15,7 +15,7 @@ DOMAIN_ID = 161
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 CUSTOM = os.environ.get('DRIVER_CMD')
 QUEUE_DEPTH = int(os.environ.get('DRIVER_QUEUE_DEPTH', 2))
-MAX_AGE = float(os.environ.get('DRIVER_MAX_COMMAND_AGE', 5.0))
+MAX_AGE = float(os.environ.get('DRIVER_MAX_COMMAND_AGE', 10.0))   # the sim's default
 
 
 @pytest.fixture(scope='module')
