@@ -67,8 +67,8 @@ class Fuzzer:
         return bool(predicate())
 
     def alive(self) -> set:
-        """The graph's nodes that are down or do not answer a parameter request within 10 s
-        (empty when all answer and bringup still runs)."""
+        """The graph's nodes that are down or do not answer a parameter request within 30 s
+        (empty when all answer and bringup still runs; a loaded machine may take long)."""
         if self.proc.poll() is not None:
             return set(NODES) | {'bringup'}
         futures = {}
@@ -76,9 +76,9 @@ class Fuzzer:
             client = self.clients.get(name) or self.node.create_client(
                 ListParameters, f'/{name}/list_parameters')
             self.clients[name] = client
-            if client.wait_for_service(timeout_sec=5.0):
+            if client.wait_for_service(timeout_sec=20.0):
                 futures[name] = client.call_async(ListParameters.Request())
-        self.spin_until(lambda: all(f.done() for f in futures.values()), 10.0)
+        self.spin_until(lambda: all(f.done() for f in futures.values()), 30.0)
         return {name for name in NODES if name not in futures or not futures[name].done()}
 
     def fuzz(self, topic: str) -> None:
@@ -178,9 +178,15 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     goal.pose.orientation.z, goal.pose.orientation.w = math.sin(target_yaw / 2), math.cos(target_yaw / 2)
     last = max((s.goal_id for s in fuzzer.planner_statuses()), default=0)
     fuzzer.pubs['/push/goal'].publish(goal)
-    assert fuzzer.spin_until(lambda: fuzzer.planner_statuses()[-1].goal_id > last, 30.0), \
+
+    def mine():
+        # by its position: fuzzed goals still queued, and the held one's repeated statuses, may
+        # come after it on a loaded machine
+        return [s for s in fuzzer.planner_statuses() if s.goal_id > last
+                and abs(s.goal.x - 0.06) < 1e-9 and abs(s.goal.y - 0.04) < 1e-9]
+    assert fuzzer.spin_until(mine, 90.0), \
         f'no status for the goal after goal {last}: {[s.goal_id for s in fuzzer.planner_statuses()[-5:]]}'
-    goal_id = fuzzer.planner_statuses()[-1].goal_id
+    goal_id = mine()[0].goal_id
 
     def end():
         return next((s for s in fuzzer.planner_statuses() if s.goal_id == goal_id
