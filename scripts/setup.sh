@@ -72,4 +72,12 @@ if [ "$(cat "$stamp/colcon" 2>/dev/null)" != "$src_hash" ] || [ ! -f ros_ws/inst
 else
   log "workspace unchanged"
 fi
+
+# The nodes' numba kernels, compiled into numba's cache now rather than by the first nodes that
+# start (tens of seconds on a loaded machine; seconds when cached).
+log "numba kernels"
+# shellcheck disable=SC1091
+(set +u; source "$root/env.sh" >/dev/null && python -c \
+  'import push_ur.kinematics as k, push_perception.contact_kernels as c; k.warm(); c.warm()') ||
+  { log "compiling the numba kernels failed"; exit 1; }
 log "done: 'source env.sh' to use it"

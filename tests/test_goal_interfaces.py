@@ -71,8 +71,8 @@ class Watch:
 def graph():
     """(processes, seconds from bringup to the first goal, that goal's `ros2 topic pub`, a Watch
     that listens from before bringup, what the Watch had heard of the first goal when it was
-    reached or ended: (reached, its statuses)). The first goal is left to end before any test
-    runs, so that no test preempts it, whichever runs first."""
+    ended: (reached, its statuses)). The first goal is left to end before any test runs, so that
+    no test preempts it, whichever runs first."""
     import rclpy
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN)
@@ -95,8 +95,7 @@ def graph():
             return (math.hypot(p.position.x - 0.04, p.position.y + 0.04) < 0.05
                     and abs(math.degrees(yaw_of(p.orientation))) < 10.0)
 
-        watch.until(lambda: first.poll() is not None
-                    and (reached() or watch.ended(watch.goal_id_of(0.04, -0.04))), 180)
+        watch.until(lambda: first.poll() is not None and watch.ended(watch.goal_id_of(0.04, -0.04)), 180)
         outcome = (reached(), list(watch.statuses))
         yield procs, delay, first, watch, outcome
         procs.__exit__(None, None, None)
@@ -226,8 +225,9 @@ def test_markers_and_a_live_parameter(graph, watch):
     assert watch.until(lambda: watch.ended(watch.goal_id_of(p.position.x, p.position.y)), 240)
     stage2 = [s.reason for s in watch.statuses if s.stage == PS.STAGE_ORIENT]
     assert stage2 and all('/100 candidates valid' in r for r in stage2), stage2
-    assert watch.markers, 'no /push/markers'
-    goal, contour, _subgoal, push, _pcom, _others, _spread = watch.markers[0].markers
+    pushes = [m for m in watch.markers if len(m.markers) == 7 and len(m.markers[3].points) == 2]   # with a push
+    assert pushes, 'no /push/markers with a push'
+    goal, contour, _subgoal, push, _pcom, _others, _spread = pushes[0].markers
     assert any(len(m.markers[5].points) >= 2 for m in watch.markers), 'no faded candidates'
     assert goal.header.frame_id == 'table' and len(goal.points) > 10 and len(contour.points) > 10
     assert push.type == push.ARROW and len(push.points) == 2

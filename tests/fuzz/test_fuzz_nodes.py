@@ -99,6 +99,20 @@ class Fuzzer:
         publish()
         self.spin_until(lambda: False, 1.0)
 
+    def newest_goal(self) -> int:
+        """The id of the newest goal the planner has answered."""
+        return max((s.goal_id for s in self.planner_statuses()), default=0)
+
+    def goals_taken(self, quiet: float = 3.0, timeout: float = 120.0) -> bool:
+        """Spins until no status of a newer goal came for `quiet` s: the fuzzed goals waiting in
+        the planner's queue have all been taken."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            newest = self.newest_goal()
+            if not self.spin_until(lambda: self.newest_goal() > newest, quiet):
+                return True
+        return False
+
     def planner_statuses(self) -> list:
         return [s for s in self.statuses if not s.reason.startswith(FUZZ_TAG)]
 
@@ -157,14 +171,16 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
         f'no goal was refused in {len(statuses)} statuses'
     assert all(s.reason.strip() for s in ended), [s for s in ended if not s.reason.strip()]
 
-    # Undo what the fuzz may have left: the object moved by fuzzed pushes, a wrong latched camera pose.
+    # Undo what the fuzz may have left: fuzzed goals still queued (one would preempt the goal
+    # below), the object moved by fuzzed pushes, a wrong latched camera pose.
+    assert fuzzer.goals_taken(), 'the planner still takes fuzzed goals'
     fuzzer.pubs['/push/camera_pose'].publish(fuzzer.true_camera_pose)
     client = fuzzer.node.create_client(ResetEpisode, '/sim/reset')
     assert client.wait_for_service(timeout_sec=10.0)
     future = client.call_async(ResetEpisode.Request(object_name='arrow', x=-0.08, y=-0.05, yaw=0.3,
                                                     seed=3))
     assert fuzzer.spin_until(future.done, 30.0) and future.result().success
-    fuzzer.spin_until(lambda: False, 2.0)       # fresh masks with the true camera; fuzzed goals done
+    fuzzer.spin_until(lambda: False, 2.0)       # fresh masks with the true camera
 
     start = fuzzer.true_pose()
     # Goals are absolute in the planner's tracked frame (/push/object_pose): a turn of 90 deg from
@@ -176,7 +192,7 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     goal.header.frame_id = 'table'
     goal.pose.position.x, goal.pose.position.y = 0.06, 0.04
     goal.pose.orientation.z, goal.pose.orientation.w = math.sin(target_yaw / 2), math.cos(target_yaw / 2)
-    last = max((s.goal_id for s in fuzzer.planner_statuses()), default=0)
+    last = fuzzer.newest_goal()
     fuzzer.pubs['/push/goal'].publish(goal)
 
     def mine():

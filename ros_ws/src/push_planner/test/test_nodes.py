@@ -260,6 +260,14 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         end6 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
         assert end6.cause == PlannerStatus.CAUSE_TIMEOUT
+
+        driver.node.destroy_publisher(driver.result_pub)                  # no driver is up
+        time.sleep(2.0)                  # the executor lets go of it, the planner's graph loses it
+        sent = len(driver.commands)
+        driver.send_goal(0.1, 0.05, 0.5)
+        end7 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
+        assert end7 and 'no driver (no /push/result publisher) within 2.0 s' in end7.reason, end7
+        assert end7.cause == PlannerStatus.CAUSE_TIMEOUT and len(driver.commands) == sent
         assert all(p.poll() is None for p in nodes.values()), 'a node died'
     except AssertionError as err:
         raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None

@@ -2,10 +2,10 @@
 under Universal Robots' ROS 2 driver (`ur_robot_driver`), or the sim in `interface:=ur`.
 
 Commands wait in a bounded queue (`queue_depth`) and run in order on one worker thread. Each
-gets exactly one /push/result. At start the worker compiles the kinematics (numba, seconds);
-until then every command is REJECTED 'driver starting'. Before anything moves a command is
-REJECTED when `command_gate`
-refuses it (on arrival and again just before it runs; the driver's start counts as a reset), when
+gets exactly one /push/result. At start the worker compiles the kinematics (numba, seconds)
+and only then publishes /push/result and subscribes to /push/command: a planner waits for a
+/push/result publisher (a driver that takes commands) before it sends a command. Before anything moves a command is REJECTED when
+`command_gate` refuses it (on arrival and again just before it runs; the driver's start counts as a reset), when
 its segment is malformed (NaN, zero length, an end outside PUSH_WORKSPACE, a speed outside
 [min_push_speed, max_push_speed]), when the robot program is not running (or nothing was heard on
 robot_program_running yet), when no /joint_states came yet, when its start lies on the object in
@@ -162,12 +162,10 @@ class UrDriver(Node):
         readings = MutuallyExclusiveCallbackGroup()
         clients = ReentrantCallbackGroup()
         services = MutuallyExclusiveCallbackGroup()
-        self._result_pub = self.create_publisher(PushResult, '/push/result', RELIABLE)
         self._trajectory_pub = self.create_publisher(JointTrajectory, '/push_ur/planned_trajectory',
                                                      RELIABLE)
         self._markers_pub = self.create_publisher(MarkerArray, '/push_ur/tip_path', RELIABLE)
-        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
-                                 callback_group=commands)
+        self._commands_group = commands      # /push/command and /push/result come once the kinematics are compiled
         self.create_subscription(Bool, PROGRAM_TOPIC, self._on_program, LATCHED,
                                  callback_group=readings)
         self.create_subscription(Float64, SCALING_TOPIC, self._on_scaling, ANY_PUBLISHER,
@@ -276,7 +274,7 @@ class UrDriver(Node):
     # ---- commands ---------------------------------------------------------------------------
     def _on_command(self, msg: PushCommand) -> None:
         try:
-            refusal = self._refusal(msg) or self._starting(msg) or self._segment_refusal(msg)
+            refusal = self._refusal(msg) or self._segment_refusal(msg)
             if refusal is None:
                 try:
                     self._commands.put_nowait(msg)
@@ -304,12 +302,6 @@ class UrDriver(Node):
                                   self._speeds)
         return self._result(msg, PushResult.REJECTED, reason) if reason else None
 
-    def _starting(self, msg: PushCommand) -> PushResult | None:
-        if self._ready.is_set():
-            return None
-        return self._result(msg, PushResult.REJECTED, 'driver starting: the kinematics are still '
-                                                      'compiling (numba), not taking commands yet')
-
     def _result(self, msg: PushCommand, status: int, reason: str = '') -> PushResult:
         """A result echoing the command's id, goal, stamp and segment."""
         result = PushResult(id=msg.id, goal_id=msg.goal_id, command_stamp=msg.header.stamp,
@@ -323,7 +315,10 @@ class UrDriver(Node):
             warm()                   # numba compiles the IK kernels: seconds, once per process
         except Exception as err:     # then each command's planning reports it
             self.get_logger().error(f'compiling the kinematics failed: {type(err).__name__}: {err}')
+        self._result_pub = self.create_publisher(PushResult, '/push/result', RELIABLE)
         self._ready.set()
+        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
+                                 callback_group=self._commands_group)
         self.get_logger().info(f'kinematics compiled in {time.monotonic() - t0:.1f} s: taking commands')
         while self._running:
             try:

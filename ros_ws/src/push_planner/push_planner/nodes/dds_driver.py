@@ -28,7 +28,8 @@ class DdsDriver:
 
     A push in flight is never abandoned: a newer goal (Preempted) is only raised once its result
     and the frame after it are in (or their timeouts passed), so the next episode starts from a
-    frame that shows what the push did. Before each push the latest frame must be fresh (a mask
+    frame that shows what the push did. Before each push a driver must publish /push/result
+    (it does once it takes commands) and the latest frame must be fresh (a mask
     within `mask_timeout` s) and show the object where the episode last saw it; after each push the
     object must not have moved farther than the push explains (`planning.surprise`).
     """
@@ -56,6 +57,9 @@ class DdsDriver:
         problem = node.wait(self._before_push, 0.0)
         if problem:
             return PushReport(False, problem=problem[0], cause=problem[1])
+        if node.wait(lambda: True if node.driver_up() else None, self.result_timeout) is None:
+            return PushReport(False, problem=f'no driver (no /push/result publisher) within '
+                                             f'{self.result_timeout:.1f} s', cause=CAUSE_TIMEOUT)
         cid = node.publish_command(start, end)
         got = node.wait(lambda: node.results.pop(cid, None), self.result_timeout, preemptible=False)
         if got is None:

@@ -445,6 +445,10 @@ class Planner(Node):
             self._finish(request, outcome, result.cause, result.reason, decision_errors(last), publish=False)
 
     # ---- outputs ----------------------------------------------------------------------------
+    def driver_up(self) -> bool:
+        """Whether a driver takes commands: it publishes /push/result once it does."""
+        return self.count_publishers('/push/result') >= 1
+
     def publish_command(self, start, end) -> int:
         """Sends one push for the running goal; returns its command id."""
         msg = PushCommand()
