@@ -1,7 +1,6 @@
 # Parameters of the perception node (push_perception/perception_node.py).
 perception:
   ros__parameters:
-    plane_height: 0.02        # m: table-plane height that pixel rays are intersected with (object mid-height)
     min_blob_area_px: 20      # px: components smaller than this are noise; more than one larger -> invalid
     contour_spacing: 0.003    # m: arc-length spacing of the published contour points
     normal_smoothing: 0.012   # m: tangents for the normals are averaged over +- this arc length

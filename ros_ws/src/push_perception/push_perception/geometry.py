@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from push_perception.contract import PUSHER_RADIUS
+from push_perception.contract import PLANE_HEIGHT, PUSHER_RADIUS
 from push_perception.dataset_schema import CROP_RESOLUTION, CROP_SIZE
 from push_perception.transforms import wrap_angle
 
@@ -49,7 +49,7 @@ class CameraModel:
     `camera_optical` (x right, y down, z forward) in `table`.
     """
 
-    def __init__(self, K, width: int, height: int, cam_pos, cam_quat_xyzw, plane_height: float = 0.02):
+    def __init__(self, K, width: int, height: int, cam_pos, cam_quat_xyzw, plane_height: float = PLANE_HEIGHT):
         K = np.asarray(K, dtype=float).reshape(3, 3)
         if not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0 or abs(K[2, 2] - 1.0) > 1e-9:
             raise ValueError(f'camera intrinsics are not a pinhole K: {K.flatten().tolist()}')
@@ -71,7 +71,7 @@ class CameraModel:
             raise ValueError(f'camera at {pos.tolist()} gives no finite mapping to the plane')
 
     @classmethod
-    def from_dict(cls, info: dict, plane_height: float = 0.02) -> 'CameraModel':
+    def from_dict(cls, info: dict, plane_height: float = PLANE_HEIGHT) -> 'CameraModel':
         """From the dict of `push_sim.world.PushWorld.camera_info()` (K, width, height, position, quaternion)."""
         return cls(info['K'], info['width'], info['height'], info['position'], info['quaternion'], plane_height)
 

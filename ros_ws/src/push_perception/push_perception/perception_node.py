@@ -6,7 +6,7 @@ from push_msgs.msg import ObjectState
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
-from push_perception.contract import TABLE_FRAME
+from push_perception.contract import PLANE_HEIGHT, TABLE_FRAME
 from push_perception.geometry import MaskState, mask_state
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
@@ -35,7 +35,7 @@ class Perception(Node):
         def param(name, default, description):
             return declare(self, name, default, description, read_only=True)
 
-        self._cameras = CameraTracker(float(param('plane_height', 0.02,
+        self._cameras = CameraTracker(float(param('plane_height', PLANE_HEIGHT,
                                                   'table-plane height (m) that pixel rays meet')))
         self._min_blob = int(param('min_blob_area_px', 20, 'smaller components are noise (px)'))
         self._spacing = float(param('contour_spacing', 0.003, 'arc-length spacing of contour points (m)'))

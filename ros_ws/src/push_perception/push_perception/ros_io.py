@@ -6,6 +6,8 @@ where `CameraInfo` + the camera pose become a `CameraModel`.
 import numpy as np
 from sensor_msgs.msg import CameraInfo, Image
 
+from push_perception.contract import PLANE_HEIGHT
+
 
 def _image(pixels: np.ndarray, encoding: str, stamp, frame_id: str) -> Image:
     """An Image of a contiguous uint8 (h, w) or (h, w, c) array, rows packed (step = w * c)."""
@@ -101,7 +103,7 @@ def camera_info_msg(K, width: int, height: int, stamp, frame_id: str = 'camera_o
     return msg
 
 
-def camera_model_from_msgs(info: CameraInfo, pose_stamped, plane_height: float = 0.02):
+def camera_model_from_msgs(info: CameraInfo, pose_stamped, plane_height: float = PLANE_HEIGHT):
     """A `CameraModel` from `CameraInfo` and the camera's `PoseStamped` in `table`."""
     from push_perception.geometry import CameraModel
     p, q = pose_stamped.pose.position, pose_stamped.pose.orientation
@@ -135,7 +137,7 @@ class CameraTracker:
     cannot be built, else ''; `model` is the CameraModel once both have arrived (None before).
     """
 
-    def __init__(self, plane_height: float = 0.02):
+    def __init__(self, plane_height: float = PLANE_HEIGHT):
         self.plane_height = plane_height
         self.model = None
         self._info = self._pose = None

@@ -53,5 +53,5 @@ planner:
     # move_tolerance: 0.01            # m: the episode fails if the object moved this much more than the last push explains
     # goal_hold_timeout: 30.0        # s: a goal that comes before the graph is ready is held this long
     # push_speed: 0.0                 # m/s: pusher speed in the commands; 0 = the driver's default
-    # plane_height: 0.02              # m: table-plane height of the camera model (same as perception)
+    # plane_height: from push_perception/config/contract.yaml, as for every node
     # frame_buffer: 16                # masks and object states kept for matching by stamp

@@ -2,6 +2,5 @@
 ppe:
   ros__parameters:
     # model_path: <models>/ppe.pt  # PPE weights (.pt + .json); <models> = $PUSH_MODELS_DIR or the repo's models/
-    plane_height: 0.02              # m: table-plane height of the camera model (same as perception)
     after_mask_timeout: 5.0         # s: give up on a push whose mask after it has not arrived
     frame_buffer: 16                # masks and object states kept for matching by stamp

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from push_perception.geometry import CameraModel, MaskState, mask_state
+from push_planner.planning.orientation import YawTracker, symmetry_order
 from push_planner.planning.pose_tracker import PoseTracker
 
 K = np.array([[500.0, 0, 127.5], [0, 500.0, 127.5], [0, 0, 1]])
@@ -78,3 +79,26 @@ def test_an_invalid_mask_keeps_the_track():
     assert tracker.update(np.zeros((256, 256), np.uint8), MaskState(False, 'empty mask', 0), CAMERA) is None
     pose = feed(tracker, L_SHAPE, 0.0, 0.0, 0.4)
     assert pose.track == 1 and pose.yaw == pytest.approx(0.4, abs=math.radians(2))
+
+
+def test_the_node_pose_and_an_episode_orientation_agree():
+    """/push/object_pose's yaw and the yaw an episode tracks from its first mask (with the
+    turns its forward model predicted, off by up to 15 deg) are the same computation: they
+    differ only by registering against different first masks (an L of 27 x 23 pixels here,
+    a registration good to about a degree each)."""
+    rng = np.random.default_rng(4)
+    tracker, episode, start = PoseTracker(), None, None
+    yaw, x = 0.2, -0.06
+    for k in range(16):
+        yaw += rng.uniform(-0.5, 0.5)
+        x += 0.006
+        mask, state = observe(L_SHAPE, x, 0.01, yaw)
+        pose = tracker.update(mask, state, CAMERA)
+        assert pose.track == 1, pose.reason
+        if k == 4:                                   # a goal arrives: the episode starts here
+            episode, start = YawTracker(CAMERA, mask, symmetry_order(state, CAMERA)), pose.yaw
+        elif episode is not None:
+            predicted = (yaw - previous) + math.radians(rng.uniform(-15.0, 15.0))
+            episode.update(mask, predicted)
+            assert math.degrees(abs(pose.yaw - start - episode.yaw)) < 2.5, k
+        previous = yaw

@@ -3,7 +3,7 @@
 #   ros2 run push_ur driver --ros-args --params-file config/driver.yaml
 # Lists of doubles must be written with decimal points ([-0.70, 0.0, 0.0]): rcl refuses mixed lists.
 push_ur_driver:
-  ros__parameters:
+  ros__parameters:   # plane_height and pusher_radius: from push_perception/config/contract.yaml
     controller: scaled_joint_trajectory_controller   # its /<controller>/follow_joint_trajectory takes the pushes; also joint_trajectory_controller, passthrough_trajectory_controller
     tf_prefix: ""              # prefix of the joint names in /joint_states and in the goals (the UR launch file's tf_prefix)
     ur_type: ur10              # kinematics (UR's nominal DH parameters): ur10 | ur10e (ur3, ur5, ur3e, ur5e, ur20 too)
@@ -11,7 +11,6 @@ push_ur_driver:
     base_rpy: [0.0, 0.0, 3.141592653589793]   # its roll, pitch, yaw (rad): `base` is base_link turned by pi about z
     calibration: ""            # table calibration YAML; its robot_base {position, orientation} replaces base_xyz/base_rpy
     tool_length: 0.20          # tool0 to the pusher tip along tool0 z (m)
-    pusher_radius: 0.005       # m; a start needs this + 1 mm from the object's contour
     parked_joints: [0.0, -2.3, 1.4, -0.671, -1.5708, 0.0]   # rad; where the arm waits after each push, out of the camera's view
     joint_speed: 1.0           # joint speed of the joint-space moves to the start and back to parked (rad/s)
     push_speed: 0.05           # pusher speed for a command's speed 0 (m/s)
@@ -26,5 +25,4 @@ push_ur_driver:
     settle_time: 0.2           # mask_stamp = the first /push/mask stamped this long after the controller's answer (s)
     mask_timeout: 5.0          # wait this long for that mask; none: EXECUTED with mask_stamp 0 (s)
     dry_run: false             # true: plan, publish /push_ur/planned_trajectory and /push_ur/tip_path, answer REJECTED "dry run", move nothing (may be set at run time)
-    plane_height: 0.02         # height at which mask pixels meet the table (m), as perception has it
     reset_service: ""          # ResetEpisode service that /push_ur/reset forwards to (with the sim: /sim/reset); "" = none, the operator places the object

@@ -46,7 +46,7 @@ from visualization_msgs.msg import MarkerArray
 from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import ResetEpisode
 from push_perception.command_gate import check_command
-from push_perception.contract import TABLE_FRAME
+from push_perception.contract import PLANE_HEIGHT, PUSHER_RADIUS, TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
@@ -80,7 +80,7 @@ PARAMETERS = {
     'calibration': ('', 'table calibration YAML; its robot_base {position, orientation} replaces '
                         'base_xyz/base_rpy; empty = use them'),
     'tool_length': (0.20, 'tool0 to the pusher tip along tool0 z (m)'),
-    'pusher_radius': (0.005, 'pusher radius (m): a start needs this + 1 mm from the object'),
+    'pusher_radius': (PUSHER_RADIUS, 'pusher radius (m): a start needs this + 1 mm from the object'),
     'parked_joints': ([0.0, -2.3, 1.4, -0.671, -1.5708, 0.0],
                       'joints (rad) the arm returns to after each push, out of the camera view'),
     'joint_speed': (1.0, 'joint speed of the joint-space moves to and from the push (rad/s)'),
@@ -100,7 +100,7 @@ PARAMETERS = {
     'mask_timeout': (5.0, 'wait this long for that mask; none: EXECUTED with mask_stamp 0 (s)'),
     'dry_run': (False, 'plan and publish the trajectory, answer REJECTED "dry run", move nothing '
                        '(may be set at run time: ros2 param set /push_ur_driver dry_run true)'),
-    'plane_height': (0.02, 'height (m) at which mask pixels meet the table, as perception has it'),
+    'plane_height': (PLANE_HEIGHT, 'height (m) at which mask pixels meet the table, as perception has it'),
     'reset_service': ('', 'ResetEpisode service /push_ur/reset forwards to (the sim: /sim/reset); '
                           'empty = none, the operator places the object'),
 }

@@ -30,7 +30,7 @@ from rclpy.node import Node
 
 from push_planner.planning.frames import update_tracker
 from push_perception.contact_kernels import warm as warm_contact_kernels
-from push_perception.contract import TABLE_FRAME
+from push_perception.contract import PLANE_HEIGHT, TABLE_FRAME
 from push_perception.qos import LATCHED, RELIABLE
 from push_planner.nodes.observations import Observations
 from push_planner.models.ppe import PpeTracker, load_ppe
@@ -43,7 +43,7 @@ class PcomEstimator(Node):
         super().__init__('ppe')
         model_path = param(self, 'model_path', default_model_path('ppe.pt'),
                            'PPE weights (.pt with its .json beside it)', read_only=True)
-        plane_height = float(param(self, 'plane_height', 0.02,
+        plane_height = float(param(self, 'plane_height', PLANE_HEIGHT,
                                    'table-plane height (m) of the camera model (as perception)', read_only=True))
         self._after_timeout = float(param(self, 'after_mask_timeout', 5.0,
                                           'give up on a push whose mask after it has not come (s)', read_only=True))

@@ -49,10 +49,11 @@ _CAMERA_HEIGHT = 1.5
 
 def crop_camera(center_xy):
     """A virtual camera whose 64 x 64 image is the table crop centred at center_xy."""
+    from push_perception.contract import PLANE_HEIGHT
     from push_perception.geometry import CameraModel
     f = _CAMERA_HEIGHT / CROP_RESOLUTION
     c = (CROP_SIZE - 1) / 2
-    plane = 0.02
+    plane = PLANE_HEIGHT
     return CameraModel([[f, 0, c], [0, f, c], [0, 0, 1]], CROP_SIZE, CROP_SIZE,
                        [center_xy[0], center_xy[1], plane + _CAMERA_HEIGHT], [1, 0, 0, 0], plane)
 
