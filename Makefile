@@ -18,8 +18,10 @@ test: setup
 test-unit: setup
 	@$(ENV) bash scripts/run_tests.sh -m "not ros" $(PYTEST_ARGS)
 
+# VIEW=1: the live view beside the demo's graph (Foxglove app: ws://127.0.0.1:8765), saved to out/demo_view.mcap
 demo: setup
-	@$(ENV) ros2 run push_planner demo --quiet
+	@$(ENV) $(if $(VIEW),mkdir -p out && { ros2 run push_planner view --save out/demo_view.mcap --overwrite & \
+	  view=$$!; trap 'kill -INT $$view; wait $$view' EXIT; } &&) ros2 run push_planner demo --quiet
 
 models: setup
 	@$(ENV) bash scripts/train_all.sh && python scripts/model_card.py

@@ -27,6 +27,7 @@ BENCHMARKS = [
     'push_planner.bench.bench_pcom_fit',
     'push_planner.bench.bench_vcom',
     'push_planner.bench.bench_fde_shapes',
+    'push_planner.view.bench_view',
 ]
 
 

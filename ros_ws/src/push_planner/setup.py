@@ -21,6 +21,7 @@ console_scripts = [
     'record = push_planner.recording.recorder:main',
     'replay = push_planner.recording.replay:main',
     'render_bag = push_planner.demo.render_bag:main',
+    'view = push_planner.view.node:main',
 ]
 
 setup(

@@ -4,6 +4,7 @@
     ros2 run push_planner bringup --no-sim              # a real robot driver provides the topics
     ros2 run push_planner bringup --sim-args mode:=fast object:=arrow
     ros2 run push_planner bringup --record bags/run1   # and a recorder (ros2 run push_planner record)
+    ros2 run push_planner bringup --view                # and the live view for Foxglove (docs/VIEW.md)
     ros2 run push_planner bringup --robot ur            # push_ur drives the sim playing ur_robot_driver
     ros2 run push_planner bringup --robot ur --no-sim --ur-args ur_type:=ur10e   # a real UR arm
     ros2 run push_planner bringup --robot ur --camera rgbd      # and the sim as an RGB-D camera
@@ -80,6 +81,9 @@ def commands(args, calibration: str | None = None) -> list[list[str]]:
     cmds = [[executable(*node), *ros_args(params)] for node, params in nodes(args, calibration)]
     if args.record:
         cmds.insert(0, [executable('push_planner', 'record'), '-o', args.record])
+    if args.view or args.view_save:
+        save = ['--save', args.view_save] if args.view_save else []
+        cmds.insert(0, [executable('push_planner', 'view'), *save])
     return cmds
 
 
@@ -173,6 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
                             help=f'parameters of the {name} node')
     parser.add_argument('--record', metavar='DIR', default=None,
                         help='also record every topic into the new bag directory DIR')
+    parser.add_argument('--view', action='store_true',
+                        help='also start the live view (ros2 run push_planner view, ws://127.0.0.1:8765)')
+    parser.add_argument('--view-save', metavar='FILE', default=None,
+                        help='start the view and save what it shows to the MCAP file FILE')
     return parser
 
 
