@@ -2,7 +2,9 @@
 
 Per object (default: push_sim's novel library) `--trials` seeded trials (trials.py) with random
 initial and target poses; stage 1 until the position region, then at most 26 stage-2 pushes; goal
-region +-5 cm, +-10 deg, judged on the simulator's ground truth (metrics.py). Fast path (default):
+region +-5 cm, +-10 deg (`--position-tolerance`, `--orientation-tolerance`: another region, planned
+for with the margins that go with it, planning/tolerances.py, and scored at), judged on the
+simulator's ground truth (metrics.py). Fast path (default):
 run_episode in `--workers` spawned processes, one PushWorld (fast mode) each, or in Ray tasks
 (`--backend ray`, push_sim.parallel); each finished trial is journaled (journal.py), so a stopped
 run resumes where it was, on either backend, with the same trials.jsonl. `--via-ros`: the
@@ -44,11 +46,13 @@ from push_planner.evaluation.trials import (Hardware, RosTrialRunner, TrialResul
                                             make_trials)
 from push_planner.models.weights import WeightsError, models_dir as default_models_dir, read_info
 from push_planner.planning.presets import parse_overrides, preset_config
+from push_planner.planning.tolerances import tolerance_overrides
 from push_sim import parallel
 from push_sim.objects import LIBRARIES, library_path, load_objects
 
 ROS_METHODS = ('full', 'random', 'no-ppe', 'paper', 'paper-random', 'paper-no-ppe')
 DEFAULT_DOMAIN_ID = 77
+PAPER_REGION = (metrics.POSITION_TOLERANCE, metrics.ORIENTATION_TOLERANCE_DEG)
 
 _worker: dict = {}
 
@@ -62,11 +66,19 @@ def _init_worker(models_dir: str, specs: list) -> None:
 
 
 def _run_in_worker(job) -> tuple[tuple[int, int], TrialResult]:
-    position, method, trial, candidates, seed, oracle_candidates, record, overrides = job
+    position, method, trial, candidates, seed, oracle_candidates, record, overrides, heights = job
     w = _worker
-    return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial,
-                                    w['specs'][trial.object_name], candidates, seed,
-                                    oracle_candidates, record, overrides)
+    spec = w['specs'][trial.object_name]
+    return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial, spec, candidates,
+                                    seed, oracle_candidates, record,
+                                    with_height(overrides, spec) if heights else overrides)
+
+
+def with_height(overrides: dict, spec) -> dict:
+    """The planner overrides of one trial (`--tipping`): the object's height as the planner's
+    `object_height` (what the RGB-D camera measures on hardware), unless `--set object_height=`
+    fixes it."""
+    return {'object_height': float(spec.height), **overrides}
 
 
 @dataclasses.dataclass
@@ -83,34 +95,37 @@ def run_fast(method: str, trials: list[TrialSpec], specs: list, models_dir, cand
              seed: int, oracle_candidates: int, workers: int = 1, progress: bool = True,
              backend: str = 'local', ray_address: str | None = None,
              journal: TrialJournal | None = None, record: tuple[str, str] | None = None,
-             overrides: dict | None = None) -> list:
+             overrides: dict | None = None, tolerance: tuple = PAPER_REGION) -> list:
     """TrialResults of the trials (in order) through run_episode: in this process (local, one
     worker), in `workers` processes, or as Ray tasks. With a journal, the trials it holds are
     taken from it and each new one is appended as it arrives. record = (failed|all, DIR): the
     chosen trials are also written as bags DIR/<object>_<trial> as they arrive. overrides:
-    PlannerConfig fields set over the method's preset (`--set`)."""
+    PlannerConfig fields set over the method's preset (`--set`). tolerance: the goal region (m,
+    deg) the results are scored at."""
     [(results, _)] = run_methods([FastRun(method, trials, journal, record)], specs, models_dir,
                                  candidates, seed, oracle_candidates, workers, progress, backend,
-                                 ray_address, overrides=overrides)
+                                 ray_address, overrides=overrides, tolerance=tolerance)
     return results
 
 
 def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, seed: int,
                 oracle_candidates: int, workers: int = 1, progress: bool = True,
                 backend: str = 'local', ray_address: str | None = None, on_done=None,
-                overrides: dict | None = None) -> list:
+                overrides: dict | None = None, tolerance: tuple = PAPER_REGION,
+                heights: bool = False) -> list:
     """(TrialResults in trial order, wall seconds) of every run, all through one pool of workers
     (one start-up; no worker waits for the last trial of a method before the next method starts).
     The trials are queued run after run and runs complete in order: a run's seconds reach from
     the completion of the run before it (or the start) to its own last trial. on_done(index,
-    results, seconds) is called as each run completes."""
+    results, seconds) is called as each run completes. heights: give the planner each trial's
+    object height (`--tipping`)."""
     outs, jobs = [], []
     for k, run in enumerate(runs):
         journaled = run.journal.load() if run.journal else {}
         outs.append([result_from_json(journaled[trial_key(t)]) if trial_key(t) in journaled else None
                      for t in run.trials])
         jobs += [((k, i), run.method, t, candidates, seed, oracle_candidates, run.record is not None,
-                  overrides or {})
+                  overrides or {}, heights)
                  for i, t in enumerate(run.trials) if outs[k][i] is None]
     total = sum(len(run.trials) for run in runs)
     desc = runs[0].method if len(runs) == 1 else f'{len(runs)} methods'
@@ -124,7 +139,7 @@ def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, s
         nonlocal last
         while len(done) < len(runs) and missing[len(done)] == 0:
             k, now = len(done), time.perf_counter()
-            done.append((with_symmetry(runs[k].trials, outs[k], specs), now - last))
+            done.append((with_symmetry(runs[k].trials, outs[k], specs, tolerance), now - last))
             last = now
             if on_done:
                 on_done(k, *done[k])
@@ -132,6 +147,7 @@ def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, s
     def collect(results) -> None:
         finish_ready()
         for (k, i), res in results:
+            res.record.tolerance = tuple(tolerance)
             _keep(runs[k], runs[k].trials[i], res)
             outs[k][i] = res
             missing[k] -= 1
@@ -151,11 +167,14 @@ def run_methods(runs: list[FastRun], specs: list, models_dir, candidates: int, s
     return done
 
 
-def with_symmetry(trials: list[TrialSpec], results: list, specs: list) -> list:
-    """The results, each record scored modulo its object's symmetry (ObjectSpec.symmetry)."""
+def with_symmetry(trials: list[TrialSpec], results: list, specs: list,
+                  tolerance: tuple = PAPER_REGION) -> list:
+    """The results, each record scored modulo its object's symmetry (ObjectSpec.symmetry) at the
+    goal region `tolerance` (m, deg)."""
     symmetry = {s.name: s.symmetry for s in specs}
     for t, r in zip(trials, results):
         r.record.symmetry = symmetry[t.object_name]
+        r.record.tolerance = tuple(tolerance)
     return results
 
 
@@ -187,7 +206,7 @@ def ros_planner_params(method: str, candidates: int, seed: int,
 
 def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candidates: int,
             seed: int, domain_id: int, progress: bool = True, overrides: dict | None = None,
-            hardware: Hardware = Hardware()) -> list:
+            hardware: Hardware = Hardware(), tolerance: tuple = PAPER_REGION) -> list:
     """TrialResults of the trials (in order) through the node graph on `hardware`."""
     params, use_ppe = ros_planner_params(method, candidates, seed, overrides)
     out = []
@@ -195,7 +214,7 @@ def run_ros(method: str, trials: list[TrialSpec], specs: list, models_dir, candi
         for t in tqdm(trials, desc=f'{method} ({hardware.label})', disable=not progress,
                       file=sys.stderr):
             out.append(runner.run(t))
-    return with_symmetry(trials, out, specs)
+    return with_symmetry(trials, out, specs, tolerance)
 
 
 def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
@@ -204,7 +223,7 @@ def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
     pos, yaw = metrics.pose_errors(r.final, r.target, r.symmetry)
     success = metrics.succeeded(r)
     return {'object': trial.object_name, 'trial': trial.index, 'seed': trial.seed,
-            'symmetry': r.symmetry,
+            'symmetry': r.symmetry, 'tolerance': list(r.tolerance),
             'initial_frame_pose': list(trial.initial), 'pcom_offset': list(trial.pcom_offset),
             'goal': dataclasses.asdict(result.goal),
             'initial': list(r.initial), 'target': list(r.target), 'final': list(r.final),
@@ -250,16 +269,18 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
                 'failures': failures.cause_counts(causes)}
 
     library = args.objects or 'novel'
+    region = getattr(args, 'tolerance', PAPER_REGION)
     planner_claims = sum(1 for r in results if r.planner_succeeded)
     return {'method': method, 'description': METHODS[method].description, 'seed': args.seed,
             'path': path, 'definitions': metrics.DEFINITIONS, 'primary_reading': metrics.PRIMARY_READING,
             'library': library if library in LIBRARIES else display_path(library),
             'trials_per_object': max(t.index for t in trials) + 1,
             'candidates': args.candidates, 'planner_overrides': args.overrides,
+            'object_heights': getattr(args, 'tipping', False),
             'oracle_candidates': simulated_per_decision(method, args),
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
-            'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': metrics.POSITION_TOLERANCE,
-                         'orientation_tolerance_deg': metrics.ORIENTATION_TOLERANCE_DEG,
+            'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': region[0],
+                         'orientation_tolerance_deg': region[1],
                          'judged_on': 'simulator ground truth, yaw modulo the object symmetry'},
             'objects': {name: {'symmetry': res[0].record.symmetry, **summary_of(res)}
                         for name, res in by_object.items()},
@@ -296,9 +317,10 @@ def compare_paths(method: str, trials: list, specs: list, args, out_dir: pathlib
     """The same trials through the fast path and the node graph: agreement of the ground-truth
     outcome and of the object pose after every push the two have in common."""
     fast = run_fast(method, trials, specs, args.models_dir, args.candidates, args.seed,
-                    args.oracle_candidates, 1, not args.quiet, overrides=args.overrides)
+                    args.oracle_candidates, 1, not args.quiet, overrides=args.overrides,
+                    tolerance=args.tolerance)
     ros = run_ros(method, trials, specs, args.models_dir, args.candidates, args.seed,
-                  args.domain_id, not args.quiet, args.overrides)
+                  args.domain_id, not args.quiet, args.overrides, tolerance=args.tolerance)
     rows = [{'object': t.object_name, 'trial': t.index,
              'goal_fast': dataclasses.asdict(f.goal), 'goal_ros': dataclasses.asdict(r.goal),
              'success_fast': metrics.succeeded(f.record), 'success_ros': metrics.succeeded(r.record),
@@ -348,7 +370,7 @@ def simulated_per_decision(method: str, args) -> int | None:
 def journal_settings(method: str, trials: list[TrialSpec], args) -> dict:
     """What a journaled trial's result depends on besides its own spec: a resumed run must match."""
     return {'method': method, 'seed': args.seed, 'candidates': args.candidates,
-            'planner_overrides': args.overrides,
+            'planner_overrides': args.overrides, 'tolerance': list(args.tolerance), 'tipping': args.tipping,
             'oracle_candidates': simulated_per_decision(method, args), 'models_dir': display_path(args.models_dir),
             'trials': [list(trial_key(t)) for t in trials]}
 
@@ -388,6 +410,15 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE', dest='set',
                    help="a planner config field over every method's preset, e.g. "
                         "--set lookahead_uniform_roots=0 (ablations; repeatable)")
+    p.add_argument('--position-tolerance', type=float, default=metrics.POSITION_TOLERANCE, metavar='M',
+                   help='goal region: position (m; default the paper\'s 0.05); planned for, with the '
+                        'stop margin and look-ahead target that go with it, and scored at')
+    p.add_argument('--orientation-tolerance', type=float, default=metrics.ORIENTATION_TOLERANCE_DEG,
+                   metavar='DEG', help="goal region: orientation (deg; default the paper's 10), as above")
+    p.add_argument('--tipping', action='store_true',
+                   help="fast path: give the planner each object's height (its object_height, what the "
+                        'RGB-D camera measures), so that it never chooses a push that would tip the '
+                        'object over (planning/tipping.py)')
     p.add_argument('--via-ros', action='store_true', help='run the trials through the node graph')
     p.add_argument('--robot', choices=('sim', 'ur'), default='sim',
                    help="--via-ros: sim (the sim executes the pushes) or ur (push_ur drives the sim "
@@ -434,8 +465,34 @@ def parse_args(argv=None) -> argparse.Namespace:
             preset_config(METHODS[m].planner, **args.overrides)
     except ValueError as err:
         p.error(f'--set: {err}')
+    try:
+        args.tolerance, args.overrides = region_overrides(args.methods, args.overrides,
+                                                          args.position_tolerance, args.orientation_tolerance)
+    except ValueError as err:
+        p.error(str(err))
     args.models_dir = pathlib.Path(args.models_dir or default_models_dir())
     return args
+
+
+def region_overrides(methods: list, overrides: dict, position_tolerance: float,
+                     orientation_tolerance_deg: float) -> tuple[tuple, dict]:
+    """((m, deg) the trials are scored at, the planner overrides that plan for that region): the
+    `--set` overrides plus the fields planning.tolerances sets where they differ from the preset's
+    (none at the paper's region). ValueError for a bad region, one that `--set` also sets, or
+    methods whose presets would need different fields."""
+    if {'position_tolerance', 'orientation_tolerance_deg'} & set(overrides):
+        raise ValueError('the goal region is set by --position-tolerance and --orientation-tolerance, '
+                         'not --set')
+    changes = []
+    for m in methods:
+        config = preset_config(METHODS[m].planner, **overrides)
+        changes.append({k: v for k, v in tolerance_overrides(config, position_tolerance,
+                                                             orientation_tolerance_deg).items()
+                        if v != getattr(config, k)})
+    if any(c != changes[0] for c in changes):
+        raise ValueError('--position-tolerance, --orientation-tolerance: the methods\' presets need '
+                         'different margins; evaluate them one at a time')
+    return (float(position_tolerance), float(orientation_tolerance_deg)), {**overrides, **changes[0]}
 
 
 def main(argv=None) -> int:
@@ -481,7 +538,8 @@ def main(argv=None) -> int:
         for m in methods:
             t0 = time.perf_counter()
             results = run_ros(m, trials, specs, args.models_dir, args.candidates, args.seed,
-                              args.domain_id, not args.quiet, args.overrides, args.hardware)
+                              args.domain_id, not args.quiet, args.overrides, args.hardware,
+                              args.tolerance)
             finish(m, results, args.hardware.label, time.perf_counter() - t0)
     else:
         runs = [FastRun(m, trials_of[m], TrialJournal(out_of(m), journal_settings(m, trials_of[m], args)),
@@ -493,7 +551,8 @@ def main(argv=None) -> int:
             runs[k].journal.remove()
 
         run_methods(runs, specs, args.models_dir, args.candidates, args.seed, args.oracle_candidates,
-                    args.workers, not args.quiet, args.backend, args.ray_address, done, args.overrides)
+                    args.workers, not args.quiet, args.backend, args.ray_address, done, args.overrides,
+                    args.tolerance, args.tipping)
     if len(methods) > 1:
         base.mkdir(parents=True, exist_ok=True)
         (base / 'summary.json').write_text(dumps(all_results, indent=2))

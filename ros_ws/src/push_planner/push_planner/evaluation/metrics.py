@@ -92,6 +92,7 @@ class TrialRecord:
     final: tuple
     steps: list = field(default_factory=list)
     symmetry: object = 1      # the object's rotational symmetry: an order n >= 1 or 'continuous'
+    tolerance: tuple = (POSITION_TOLERANCE, ORIENTATION_TOLERANCE_DEG)   # goal region it is scored at (m, deg)
 
 
 def yaw_error(dyaw: float, symmetry=1) -> float:
@@ -111,10 +112,13 @@ def pose_errors(pose, target, symmetry=1) -> tuple[float, float]:
             yaw_error(pose[2] - target[2], symmetry))
 
 
-def succeeded(trial: TrialRecord, position_tolerance: float = POSITION_TOLERANCE,
-              orientation_tolerance_deg: float = ORIENTATION_TOLERANCE_DEG) -> bool:
-    """Whether the final true pose is inside the goal region around the target (modulo symmetry)."""
+def succeeded(trial: TrialRecord, position_tolerance: float | None = None,
+              orientation_tolerance_deg: float | None = None) -> bool:
+    """Whether the final true pose is inside the goal region around the target (modulo symmetry);
+    the region: the record's `tolerance` unless given."""
     pos, yaw = pose_errors(trial.final, trial.target, trial.symmetry)
+    position_tolerance = trial.tolerance[0] if position_tolerance is None else position_tolerance
+    orientation_tolerance_deg = trial.tolerance[1] if orientation_tolerance_deg is None else orientation_tolerance_deg
     return pos <= position_tolerance and yaw <= math.radians(orientation_tolerance_deg)
 
 
@@ -143,9 +147,9 @@ def error_removed(trial: TrialRecord) -> tuple[float, float]:
 
 
 def asked(trial: TrialRecord) -> tuple[bool, bool]:
-    """(rotation, translation): whether the trial began outside the goal region in that dimension."""
+    """(rotation, translation): whether the trial began outside its goal region in that dimension."""
     pos0, yaw0 = pose_errors(trial.initial, trial.target, trial.symmetry)
-    return yaw0 > math.radians(ORIENTATION_TOLERANCE_DEG), pos0 > POSITION_TOLERANCE
+    return yaw0 > math.radians(trial.tolerance[1]), pos0 > trial.tolerance[0]
 
 
 def efforts(trial: TrialRecord, reading: str) -> tuple[float | None, float | None]:

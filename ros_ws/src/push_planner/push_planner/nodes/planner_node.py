@@ -38,6 +38,7 @@ from geometry_msgs.msg import PointStamped, PoseStamped
 from push_msgs.action import PushToPose
 from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from rcl_interfaces.msg import SetParametersResult
+from std_msgs.msg import Float64
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
@@ -45,7 +46,7 @@ from visualization_msgs.msg import MarkerArray
 
 from push_perception.command_id import CommandIds
 from push_perception.contact_kernels import warm as warm_contact_kernels
-from push_perception.contract import TABLE_FRAME
+from push_perception.contract import PLANE_HEIGHT, TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE, REQUESTS
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
@@ -69,6 +70,7 @@ from push_planner.planning.pose_tracker import PoseTracker
 from push_planner.planning.stage2 import check_fde
 from push_planner.planning.presets import DEFAULT_PLANNER, PRESETS, preset_config
 from push_planner.planning.surprise import MOVE_TOLERANCE
+from push_planner.planning.tipping import height_problem
 from push_planner.planning.two_stage import OUTCOME_REJECTED, OUTCOME_SUCCEEDED, PlannerConfig, TwoStagePlanner
 
 CONFIG_DOCS = {
@@ -117,6 +119,13 @@ CONFIG_DOCS = {
     'lookahead_push_rotation_deg': 'cost-to-go (look-ahead and stage 1): yaw error counted as one push, '
                                    f'as {SearchConfig.per_push_translation * 100:g} cm of position is (deg)',
     'seed': 'seed of the candidate sampling (reset for every goal)',
+    'object_height': 'object height (m): pushes that would tip it over are never chosen; /push/object_height '
+                     '(std_msgs/Float64, the RGB-D camera\'s measurement) replaces it; 0 = unknown, no check',
+    'tip_friction': "tipping check: the table's friction coefficient against the object",
+    'tip_margin': 'tipping check: a push is safe when its lever (centre of mass to the leading edge along '
+                  'the push) exceeds tip_friction x the contact height by this (m)',
+    'tip_spread_deg': 'tipping check: levers along the push and along directions turned this far either way '
+                      "(the pusher's friction and the object's turn during the push) (deg)",
 }
 
 
@@ -166,7 +175,7 @@ class Planner(Node):
         self._hold_timeout = float(param(self, 'goal_hold_timeout', 30.0,
                                          'a goal that arrives before the graph is ready is held this '
                                          'long (s) before it is refused'))
-        plane_height = float(param(self, 'plane_height', 0.02,
+        plane_height = float(param(self, 'plane_height', PLANE_HEIGHT,
                                    'table-plane height (m) of the camera model (as perception)', read_only=True))
         self._cap, self._fde = load_cap(cap_path), check_fde(load_fde(fde_path))
         self.get_logger().info(f'CAP from {cap_path}, FDE from {fde_path}')
@@ -204,6 +213,8 @@ class Planner(Node):
                                  callback_group=MutuallyExclusiveCallbackGroup())
         self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
         self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
+        self._measured_height: float | None = None    # /push/object_height, over object_height
+        self.create_subscription(Float64, '/push/object_height', self._on_object_height, RELIABLE)
         self._action = PushToPoseServer(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._worker = threading.Thread(target=self._work, name='planner_episodes', daemon=True)
@@ -233,6 +244,20 @@ class Planner(Node):
             while len(self.pcoms) > 32:
                 self.pcoms.pop(next(iter(self.pcoms)))
             self._cond.notify_all()
+
+    def _on_object_height(self, msg: Float64) -> None:
+        reason = height_problem(msg.data)
+        if reason:
+            self.get_logger().warning(f'object height ignored: {reason}', throttle_duration_sec=5.0)
+            return
+        with self._cond:
+            self._measured_height = float(msg.data)
+
+    def _with_height(self, config: PlannerConfig) -> PlannerConfig:
+        """config with the measured object height, once /push/object_height gave one (under the lock)."""
+        if self._measured_height is None:
+            return config
+        return dataclasses.replace(config, object_height=self._measured_height)
 
     def _track(self):
         """The tracked pose of the newest frame (under the lock); None without camera or object."""
@@ -312,7 +337,7 @@ class Planner(Node):
             try:
                 config = dataclasses.replace(self._config, **changes)
                 config.check()
-                episode = self._current and episode_config(config, self._current)
+                episode = self._current and self._with_height(episode_config(config, self._current))
             except (TypeError, ValueError) as err:
                 return SetParametersResult(successful=False, reason=str(err))
             self._config = config
@@ -414,7 +439,7 @@ class Planner(Node):
         with self._cond:
             frame, camera = self.frames.latest(), self._obs.camera
             pose = self._track()
-            config = episode_config(self._config, request)
+            config = self._with_height(episode_config(self._config, request))
             self.goal_pcom_count = self.pcom_count
             self._goal_id = request.goal_id
         if pose is None:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from push_perception.contract import ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE
 from push_perception.geometry import CameraModel, MaskState, first_contacts, mask_state
 from push_perception.transforms import wrap_angle
 from push_planner.planning.causes import (CAUSE_NO_CANDIDATE, CAUSE_NONE, CAUSE_OUT_OF_VIEW, CAUSE_STEP_LIMIT,
@@ -33,6 +34,7 @@ from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, check_fde, choose_push,
                                           predict_changes)
 from push_planner.planning.subgoal import make_subgoal
+from push_planner.planning.tipping import TipModel, safe_pushes
 
 STAGE_TRANSLATE, STAGE_ORIENT, STAGE_DONE = 1, 2, 3
 SEARCHES = ('subgoal', 'lookahead')
@@ -53,8 +55,8 @@ class PlannerConfig:
     stage1_tolerance: float = 0.02         # m: stage 1 hands over to stage 2 below this
     stage1_max_steps: int = 30
     stage2_max_steps: int = 26             # the paper's limit
-    position_tolerance: float = 0.05       # goal region (m)
-    orientation_tolerance_deg: float = 10.0
+    position_tolerance: float = POSITION_TOLERANCE       # goal region (m; contract.yaml's)
+    orientation_tolerance_deg: float = ORIENTATION_TOLERANCE_DEG
     stop_margin: float = 0.005             # the planner stops this far inside the goal region (m) ...
     stop_margin_deg: float = 2.0           # ... and (deg): a margin for its mask-based estimate
                                            # (the VCOM's error: bench_vcom)
@@ -93,6 +95,11 @@ class PlannerConfig:
     lookahead_push_rotation_deg: float = SearchConfig.per_push_rotation_deg  # the cost-to-go counts this
                                            # much yaw error (deg) as one push, as it does
                                            # SearchConfig.per_push_translation of position
+    object_height: float = 0.0             # m: > 0: pushes that would tip the object over are never
+                                           # chosen (planning/tipping.py); 0 = unknown, no check
+    tip_friction: float = 0.5              # ... the table's friction coefficient it assumes
+    tip_margin: float = 0.005              # ... m the lever must exceed friction x contact height by
+    tip_spread_deg: float = 25.0           # ... along the push and directions turned this far either way
     seed: int = 0
 
     def check(self) -> None:
@@ -271,7 +278,12 @@ class TwoStagePlanner:
                 note = (f'stage 1 step limit {cfg.stage1_max_steps} reached at '
                         f'{err.position * 100:.1f} cm; ')
             else:
-                return self._translate(state, err, pcom, t0)
+                decision = self._translate(state, err, pcom, t0)
+                if decision is not None:
+                    return decision
+                note = 'stage 1: no push toward the goal is safe from tipping the object over; '
+                if self.steps[STAGE_ORIENT] < cfg.stage2_max_steps:   # one stage-2 push, then stage 1 again
+                    return self._orient(mask, state, err, pcom, note, t0)
         if self.steps[STAGE_ORIENT] >= cfg.stage2_max_steps:
             return self._end(err, OUTCOME_FAILED, CAUSE_STEP_LIMIT,
                              f'stage 2 step limit {cfg.stage2_max_steps} reached: position error '
@@ -291,7 +303,8 @@ class TwoStagePlanner:
         return (f', modulo the {self.symmetry}-fold symmetry the shape shows '
                 f'({math.degrees(exact):.0f} deg from the goal yaw itself)')
 
-    def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision:
+    def _translate(self, state, err: GoalErrors, pcom, t0) -> Decision | None:
+        """Stage 1's push, or its end; None when no push toward the goal is safe from tipping."""
         cfg = self.config
         push, contact, normal, predicted = None, None, None, None
         if cfg.stage1_lateral_offset > 0:
@@ -302,6 +315,8 @@ class TwoStagePlanner:
         if push is None:
             return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE,
                              'stage 1: no push toward the goal fits the workspace', t0)
+        if predicted is None and not self._safe(push.start[None], push.end[None])[0]:
+            return None                 # stage 2 looks for a safe push in every direction
         self.steps[STAGE_TRANSLATE] += 1
         return self._push(STAGE_TRANSLATE, push.start, push.end, err, push.reason, t0,
                           predicted=predicted, contact=contact, normal=normal)
@@ -315,6 +330,9 @@ class TwoStagePlanner:
         if lines is None:
             return None, None, None, None
         pushes, starts, ends, c, eligible = lines
+        eligible = eligible & self._safe(starts, ends)
+        if not eligible.any():
+            return None, None, None, None
         choice = cfg.stage1_choice
         yaw_weight = (min(1.0, cfg.stage1_yaw_distance / err.position)
                       if cfg.stage1_yaw_distance > 0 and err.position > 0 else 1.0)
@@ -373,6 +391,12 @@ class TwoStagePlanner:
         if len(roots[0]) == 0:
             return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE, f'stage 2: {note}none of {cfg.candidates} '
                              f'{cfg.candidate_source} candidates touches the object inside the workspace', t0)
+        safe = self._safe(roots[0], roots[1])
+        if not safe.any():
+            return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE, f'stage 2: {note}{self._unsafe_reason(len(safe))}', t0)
+        if not safe.all():
+            roots = tuple(a[safe] for a in roots)
+            note += f'{int((~safe).sum())} candidates dropped as unsafe from tipping; '
         result, predicted = self._stage2_search(state, pcom, err, roots)
         if result.index < 0:
             return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE,
@@ -386,6 +410,23 @@ class TwoStagePlanner:
                           + f', {result.evaluated} predictions, {result.value:.1f} pushes to go',
                           t0, sub.change, predicted[i], np.hstack([roots[0][others], roots[1][others]]),
                           contact=roots[2][i], normal=roots[3][i])
+
+    def _safe(self, starts, ends) -> np.ndarray:
+        """(N,) bool: the pushes that do not tip the object over (planning/tipping.py), judged on
+        the current contour and the PCOM planned with (all of them without a known height)."""
+        s = self._state
+        return safe_pushes(s.contour, self._pcom, starts, ends, self._tip_model(), fallback=s.vcom,
+                           camera=(self.camera.position, self.camera.plane_height))
+
+    def _tip_model(self) -> TipModel:
+        cfg = self.config
+        return TipModel(cfg.object_height, cfg.tip_friction, cfg.tip_margin, cfg.tip_spread_deg)
+
+    def _unsafe_reason(self, n: int) -> str:
+        t = self._tip_model()
+        return (f'no push is safe from tipping the object over: none of {n} candidates has the lever of '
+                f'{t.required_lever * 100:.1f} cm it needs (height {t.height * 100:.1f} cm, table '
+                f'friction {t.friction:g})')
 
     def _search_config(self, yaw_weight: float = 1.0) -> SearchConfig:
         cfg = self.config

@@ -1,0 +1,156 @@
+"""Pushes that would tip the object over: a quasi-static check made before a push is chosen.
+
+A push presses the pusher (a vertical cylinder from `PUSHER_LOWER_END` above the table up) on the
+object's side along a line from that height to the object's top. The horizontal force F at
+height h_c is balanced by the table's friction at z = 0, so it moves the centre of pressure of
+the table's support from below the centre of mass by F h_c / (m g) along the force; while the
+object slides, F <= mu m g. The object tips over its leading bottom edge when that point leaves
+the footprint: when mu h_c exceeds the horizontal distance from the (estimated) centre of mass
+to the footprint's boundary along the push (the lever). A push is safe when
+
+    lever >= mu * h_c + margin
+
+with h_c = (PUSHER_LOWER_END + height) / 2, the resultant of a load spread evenly along the
+contact line. Why that height: where along the line the force goes is statically indeterminate
+for rigid bodies; a compliant contact (a real pusher and object) spreads it, and PyBullet puts it
+lower (its contact points sit at the line's two ends, the lower one carrying most: the resultant
+measured at 0.1-0.45 of the height), because once the object starts to turn over the leading
+edge its pushed face leans away above the lowest point. The mid-height is therefore an upper
+bound for the simulator and a fair one for reality; the pusher's friction on the rising face,
+which holds the object down, is left out (conservative). The margin absorbs the centre of mass's
+estimation error and the impact of the push. The footprint is the mask's contour (the support
+polygon is its convex hull).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+PUSHER_LOWER_END = 0.005      # m: the pusher's lower end above the table during a push (the contract's)
+
+
+@dataclass(frozen=True)
+class TipModel:
+    """What the check needs to know of the object and the table."""
+
+    height: float                 # m; 0 = unknown: every push is safe
+    friction: float = 0.5         # the table's friction coefficient against the object
+    margin: float = 0.005         # m the lever must exceed mu * h_c by
+    spread_deg: float = 25.0      # the force's direction: the push's turned up to this either way
+
+    @property
+    def known(self) -> bool:
+        return self.height > 0
+
+    @property
+    def contact_height(self) -> float:
+        """h_c (m): the resultant's height on the contact line."""
+        return (PUSHER_LOWER_END + max(self.height, PUSHER_LOWER_END)) / 2
+
+    @property
+    def required_lever(self) -> float:
+        """The smallest lever (m) of a safe push."""
+        return self.friction * self.contact_height + self.margin
+
+
+def levers(contour: np.ndarray, com, directions: np.ndarray) -> np.ndarray:
+    """(N,) the distance (m) from com along each of directions (N, 2) to the boundary of the
+    contour's convex hull (0 where com lies outside it)."""
+    hull = _convex_hull(np.asarray(contour, float))
+    com = np.asarray(com, float)
+    d = np.asarray(directions, float)
+    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    a, b = hull, np.roll(hull, -1, axis=0)
+    edge = b - a
+    normal = np.column_stack([edge[:, 1], -edge[:, 0]])           # outward for a CCW hull
+    gap = ((a - com) * normal).sum(1)                              # > 0 while com is inside
+    if np.any(gap < 0):
+        return np.zeros(len(d))
+    rate = d @ normal.T                                            # (N, E) approach to each edge
+    with np.errstate(divide='ignore', invalid='ignore'):
+        t = np.where(rate > 1e-12, gap[None] / rate, np.inf)
+    return t.min(axis=1)
+
+
+def safe_pushes(contour: np.ndarray, com, starts: np.ndarray, ends: np.ndarray, model: TipModel,
+                fallback=None, camera=None) -> np.ndarray:
+    """(N,) bool: which pushes (starts, ends: (N, 2)) do not tip the object over (all, when the
+    height is unknown). com: the centre of mass estimate; one outside the contour's hull is wrong,
+    and `fallback` (the VCOM) is taken instead where given. camera: (position (3,), plane height)
+    of the camera the contour was seen by: the footprint is then bounded as `footprint_views` says."""
+    starts, ends = np.atleast_2d(np.asarray(starts, float)), np.atleast_2d(np.asarray(ends, float))
+    if not model.known or len(starts) == 0:
+        return np.ones(len(starts), bool)
+    d = ends - starts
+    directions = np.concatenate([_turned(d, a) for a in (-model.spread_deg, 0.0, model.spread_deg)])
+
+    def lever_from(point):
+        if camera is None:
+            return levers(contour, point, directions)
+        views, ground = footprint_views(contour, point, model.height, *camera)
+        return np.min([levers(v, ground, directions) for v in views], axis=0)
+
+    lever = lever_from(com)
+    if fallback is not None and not np.any(lever > 0):
+        lever = lever_from(fallback)
+    return lever.reshape(3, len(d)).min(axis=0) >= model.required_lever
+
+
+def _turned(v: np.ndarray, deg: float) -> np.ndarray:
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
+
+
+def footprint_views(contour: np.ndarray, com, height: float, camera_position, plane_height: float):
+    """([two outlines whose intersection bounds the footprint], the centre of mass on the table)
+    for a prism `height` tall whose silhouette `contour` a camera at camera_position (table frame)
+    saw, its rays met with the plane z = plane_height. The silhouette spans the projections of
+    the bottom and the top face: scaled about the point below the camera by H / (H - z_p) it
+    holds the footprint's bottom, by (H - height) / (H - z_p) its top face moved onto the
+    bottom's place; the centre of mass, seen about half-way up, by (H - height / 2) / (H - z_p)."""
+    c = np.asarray(camera_position, float)
+    foot, up = c[:2], float(c[2])
+    seen = up - float(plane_height)
+    contour = np.asarray(contour, float)
+
+    def scaled(points, factor):
+        return foot + (np.asarray(points, float) - foot) * factor
+
+    return ([scaled(contour, up / seen), scaled(contour, (up - height) / seen)],
+            scaled(com, (up - height / 2) / seen))
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def _convex_hull(points: np.ndarray) -> np.ndarray:
+    """The convex hull (CCW, no repeated point) of (N, 2) points (monotone chain)."""
+    pts = np.unique(points, axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def half(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and _cross(out[-1] - out[-2], p - out[-2]) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    return np.array(half(pts) + half(pts[::-1]))
+
+
+MAX_HEIGHT = 0.5              # m: a measured height above this is not an object on the table
+
+
+def height_problem(height) -> str:
+    """Why a measured object height (m) cannot be used ('' if it can)."""
+    try:
+        h = float(height)
+    except (TypeError, ValueError):
+        return f'{height!r} is not a number'
+    if not (0.0 <= h <= MAX_HEIGHT):
+        return f'{h} m is not in [0, {MAX_HEIGHT}] m'
+    return ''
