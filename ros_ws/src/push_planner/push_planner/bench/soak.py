@@ -21,14 +21,13 @@ import json
 import math
 import os
 import pathlib
-import subprocess
 import sys
 import time
 
 import numpy as np
 
 from push_planner.nodes.bringup import stop_group
-from push_planner.nodes.stop_with_parent import guarded
+from push_planner.nodes.graph_client import GraphClient, start_bringup
 
 NODES = ('sim', 'perception', 'ppe', 'planner')
 OBJECTS = ('arrow', 'u_block', 'j_hook', 'half_disk')
@@ -74,115 +73,45 @@ def rss_slope(trace: list[dict]) -> dict:
     return {n: float(np.polyfit(x, [t[n] for t in trace], 1)[0]) for n in trace[0]}
 
 
-class Soak:
-    """The observer node: resets, goals, statuses and ground truth."""
-
-    def __init__(self, domain_id: int):
-        import rclpy
-        from geometry_msgs.msg import PoseStamped
-        from push_msgs.msg import PlannerStatus
-        from push_msgs.srv import GetGroundTruth, ResetEpisode
-
-        from push_perception.qos import LATCHED, RELIABLE
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node('soak', context=self.context)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.statuses = []
-        self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
-        self.goals = self.node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-        self.poses = []                 # /push/object_pose: goals are absolute in its frame
-        self.node.create_subscription(PoseStamped, '/push/object_pose', self.poses.append, LATCHED)
-        self.reset_client = self.node.create_client(ResetEpisode, '/sim/reset')
-        self.truth_client = self.node.create_client(GetGroundTruth, '/sim/ground_truth')
-        self._types = PoseStamped, ResetEpisode, GetGroundTruth, PlannerStatus
-
-    def spin_until(self, predicate, timeout: float) -> bool:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return True
-            self.executor.spin_once(timeout_sec=0.05)
-        return bool(predicate())
-
-    def call(self, client, request, timeout: float = 30.0):
-        assert client.wait_for_service(timeout_sec=timeout), f'{client.srv_name} not available'
-        future = client.call_async(request)
-        assert self.spin_until(future.done, timeout), f'{client.srv_name} did not answer'
-        return future.result()
-
-    def true_pose(self) -> tuple[float, float, float]:
-        gt = self.call(self.truth_client, self._types[2].Request())
-        q = gt.pose.orientation
-        return gt.centroid.x, gt.centroid.y, 2 * math.atan2(q.z, q.w)
-
-    def episode(self, rng, timeout: float) -> dict:
-        """One reset + goal; the outcome on ground truth and the planner's."""
-        from push_planner.nodes.ros_common import stamp_ns
-        from push_planner.planning.goal import Goal, truth_errors
-        PoseStamped, ResetEpisode, _, PlannerStatus = self._types
-        obj = str(rng.choice(OBJECTS))
-        start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-3, 3)))
-        requested = self.node.get_clock().now().nanoseconds
-        reset = self.call(self.reset_client, ResetEpisode.Request(object_name=obj, x=start[0], y=start[1],
-                                                                  yaw=start[2], seed=int(rng.integers(1 << 30))))
-        assert reset.success, reset.message
-        self.spin_until(lambda: False, 1.0)                 # masks of the new scene reach the planner
-        before = self.true_pose()
-        goal = Goal(float(rng.uniform(-0.12, 0.12)), float(rng.uniform(-0.12, 0.12)),
-                    float(rng.uniform(-math.pi / 2, math.pi / 2)))
-        msg = PoseStamped()
-        msg.header.frame_id = 'table'
-        msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
-
-        def fresh():        # a pose of a mask of the new scene: the one before the reset is stale
-            return bool(self.poses) and stamp_ns(self.poses[-1].header.stamp) > requested
-        assert self.spin_until(fresh, 10.0), 'no /push/object_pose of a mask after the reset'
-        q = self.poses[-1].pose.orientation             # the turn, composed on the tracked yaw
-        target = 2 * math.atan2(q.z, q.w) + goal.yaw       # as a user would from the echoed pose
-        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(target / 2), math.cos(target / 2)
-        last = max((s.goal_id for s in self.statuses), default=0)
-        t0 = time.monotonic()
-        self.goals.publish(msg)
-
-        def end():
-            return next((s for s in self.statuses if s.goal_id > last
-                         and s.outcome != PlannerStatus.OUTCOME_NONE), None)
-        ended = self.spin_until(end, timeout)
-        pos, yaw = truth_errors(before, self.true_pose(), goal)
-        status = end()
-        return {'object': obj, 'start': start, 'goal': [goal.x, goal.y, goal.yaw],
-                'reached': bool(ended and pos <= 0.05 and yaw <= math.radians(10)),
-                'true_position_error_m': pos, 'true_orientation_error_deg': math.degrees(yaw),
-                'planner_outcome': status.outcome if status else None,
-                'reason': status.reason if status else f'no end within {timeout:.0f} s',
-                'pushes': status.total_steps if status else None, 'seconds': time.monotonic() - t0}
-
-    def close(self):
-        self.node.destroy_node()
-        self.executor.shutdown()
-        self.context.try_shutdown()
+def episode(client: GraphClient, rng, timeout: float) -> dict:
+    """One reset + goal; the outcome on ground truth and the planner's."""
+    from push_planner.planning.goal import Goal, truth_errors
+    obj = str(rng.choice(OBJECTS))
+    start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-3, 3)))
+    requested = client.node.get_clock().now().nanoseconds
+    client.reset(client.reset_request(object_name=obj, x=start[0], y=start[1], yaw=start[2],
+                                      seed=int(rng.integers(1 << 30))))
+    client.spin_until(lambda: False, 1.0)                 # masks of the new scene reach the planner
+    before = client.ground_truth()
+    goal = Goal(float(rng.uniform(-0.12, 0.12)), float(rng.uniform(-0.12, 0.12)),
+                float(rng.uniform(-math.pi / 2, math.pi / 2)))
+    tracked = client.tracked_pose(after_ns=requested)[2]  # a mask of the new scene: not a stale one
+    last = client.newest_goal()
+    t0 = time.monotonic()
+    client.send_goal(goal.x, goal.y, tracked + goal.yaw)  # the turn, on the tracked yaw, as a user would
+    status = client.wait_final(last, timeout)
+    pos, yaw = truth_errors(before, client.ground_truth(), goal)
+    return {'object': obj, 'start': start, 'goal': [goal.x, goal.y, goal.yaw],
+            'reached': bool(status and pos <= 0.05 and yaw <= math.radians(10)),
+            'true_position_error_m': pos, 'true_orientation_error_deg': math.degrees(yaw),
+            'planner_outcome': status.outcome if status else None,
+            'reason': status.reason if status else f'no end within {timeout:.0f} s',
+            'pushes': status.total_steps if status else None, 'seconds': time.monotonic() - t0}
 
 
 def run(args) -> int:
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(args.domain_id), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     with open(args.log, 'w') as log:
-        bringup = subprocess.Popen(guarded([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args',
-                                            'mode:=fast', 'object:=arrow']), env=env, stdout=log,
-                                   stderr=subprocess.STDOUT, start_new_session=True)
-    soak = Soak(args.domain_id)
+        bringup = start_bringup(args.domain_id, ['--sim-args', 'mode:=fast', 'object:=arrow'], log)
+    soak = GraphClient(args.domain_id, 'soak')
     rng = np.random.default_rng(args.seed)
     episodes, first, before, trace = [], None, None, []
     try:
-        assert soak.spin_until(lambda: soak.goals.get_subscription_count() >= 1      # the planner
-                               and soak.node.count_publishers('/push/pcom') >= 1       # the PPE
-                               and soak.node.count_publishers('/push/object_state') >= 1, 120), 'graph not up'
+        assert soak.spin_until(soak.graph_up, 120), 'graph not up'
         soak.spin_until(lambda: False, 3.0)
         pids = node_pids(bringup.pid)
         assert set(pids) == set(NODES), f'nodes found: {pids}'
         for k in range(args.episodes):
-            episodes.append(soak.episode(rng, args.timeout))
+            episodes.append(episode(soak, rng, args.timeout))
             e = episodes[-1]
             print(f"episode {k + 1}/{args.episodes}: {e['object']} {'reached' if e['reached'] else 'missed'} "
                   f"({e['true_position_error_m'] * 100:.1f} cm, {e['true_orientation_error_deg']:.1f} deg, "

@@ -18,27 +18,21 @@ import os
 import pathlib
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from push_msgs.msg import PlannerStatus, PushCommand, PushResult
 from push_msgs.srv import GetGroundTruth
-from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
 from push_perception.cli import parse_strict
-from push_perception.contract import TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_perception.ros_io import camera_model_from_msgs, image_to_mask, image_to_rgb
-from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.demo.episode_render import EpisodeTrace, write_gif, write_plot
 from push_planner.nodes.bringup import stop_group
-from push_planner.nodes.stop_with_parent import guarded
+from push_planner.nodes.graph_client import GraphClient, start_bringup
 from push_planner.planning.goal import Goal, goal_mask, truth_errors
 from push_planner.planning.two_stage import PlannerConfig
 
@@ -47,93 +41,63 @@ STAGES = {0: 'idle', 1: 'stage 1', 2: 'stage 2', 3: 'done'}
 OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED', 5: 'CANCELED'}
 
 
-class Observer(Node):
-    """Feeds what the topics say during the episode into an EpisodeTrace (under `lock`)."""
+class Observer:
+    """Feeds what the topics say during the episode into an EpisodeTrace, on the graph client's
+    node (spun by the client's caller)."""
 
-    def __init__(self):
-        super().__init__('demo_observer')
-        self.lock = threading.Lock()
+    def __init__(self, client: GraphClient):
+        self.client = client
         self.trace = EpisodeTrace()
         self.info = self.camera_pose = None
-        self.true_pose = None          # (centroid x, y, yaw) from the last /sim/ground_truth
-        self.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA)
-        self.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m),
-                                 SENSOR_DATA)
-        self.create_subscription(PoseStamped, '/push/camera_pose', lambda m: setattr(self, 'camera_pose', m), LATCHED)
-        self.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
-        self.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
-        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
-        self.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
-        self.create_subscription(Image, '/sim/scene_image', self._on_scene, 2)
-        self.goal_pub = self.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-        self.truth_client = self.create_client(GetGroundTruth, '/sim/ground_truth')
+        n = client.node
+        n.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA)
+        n.create_subscription(CameraInfo, '/push/camera_info', lambda m: setattr(self, 'info', m), SENSOR_DATA)
+        n.create_subscription(PoseStamped, '/push/camera_pose', lambda m: setattr(self, 'camera_pose', m), LATCHED)
+        n.create_subscription(PlannerStatus, '/push/status', self._on_status, RELIABLE)
+        n.create_subscription(PointStamped, '/push/pcom', self._on_pcom, RELIABLE)
+        n.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
+        n.create_subscription(PushResult, '/push/result', self._on_result, RELIABLE)
+        n.create_subscription(Image, '/sim/scene_image', self._on_scene, 2)
+        self._log = n.get_logger()
 
     def _on_mask(self, msg):
         try:
             mask = image_to_mask(msg)
         except ValueError as error:
-            self.get_logger().warning(f'bad mask: {error}')
+            self._log.warning(f'bad mask: {error}')
             return
-        with self.lock:
-            self.trace.mask = mask
+        self.trace.mask = mask
 
     def _on_scene(self, msg):
         try:
             rgb = image_to_rgb(msg)
         except ValueError as error:
-            self.get_logger().warning(f'bad scene image: {error}')
+            self._log.warning(f'bad scene image: {error}')
             return
-        with self.lock:
-            self.trace.on_scene(rgb)
+        self.trace.on_scene(rgb)
 
     def _on_status(self, msg):
-        with self.lock:
-            self.trace.status = msg
+        self.trace.status = msg
 
     def _on_pcom(self, msg):
-        with self.lock:
-            self.trace.pcom = np.array([msg.point.x, msg.point.y])
+        self.trace.pcom = np.array([msg.point.x, msg.point.y])
 
     def _on_command(self, msg):
-        with self.lock:
-            self.trace.on_command((msg.start.x, msg.start.y), (msg.end.x, msg.end.y))
+        self.trace.on_command((msg.start.x, msg.start.y), (msg.end.x, msg.end.y))
 
-    def _on_result(self, _msg):
-        with self.lock:
-            self.trace.on_result()
-        self.request_truth()
-
-    def request_truth(self):
-        if self.truth_client.service_is_ready():
-            self.truth_client.call_async(GetGroundTruth.Request()).add_done_callback(self._on_truth)
+    def _on_result(self, msg):
+        self.trace.on_result()
+        truth = self.client.truth_client
+        if truth.service_is_ready():         # the true PCOM right after this push
+            truth.call_async(GetGroundTruth.Request(after_push=msg.id)).add_done_callback(self._on_truth)
 
     def _on_truth(self, future):
         res = future.result()
         if res is not None and res.success:
-            q = res.pose.orientation
-            with self.lock:
-                self.trace.truth = np.array([res.pcom.x, res.pcom.y])
-                self.true_pose = (res.centroid.x, res.centroid.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            self.trace.truth = np.array([res.pcom.x, res.pcom.y])
 
     def camera(self):
         return camera_model_from_msgs(self.info, self.camera_pose)
-
-
-def wait_for(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise TimeoutError(f'demo: no {what} after {timeout:.0f} s')
-        time.sleep(0.1)
-
-
-def goal_msg(goal: Goal) -> PoseStamped:
-    msg = PoseStamped()
-    msg.header.frame_id = TABLE_FRAME
-    msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
-    o = msg.pose.orientation
-    o.x, o.y, o.z, o.w = quaternion_from_yaw(goal.yaw)
-    return msg
 
 
 def run(args) -> int:
@@ -142,31 +106,27 @@ def run(args) -> int:
     sim_args = [f'mode:={args.mode}', f'object:={args.object}', f'initial_x:={args.start[0]}',
                 f'initial_y:={args.start[1]}', f'initial_yaw:={args.start[2]}', f'seed:={args.seed}']
     record = ['--record', args.record] if args.record else []
-    bringup = subprocess.Popen(guarded([sys.executable, '-m', 'push_planner.nodes.bringup', *record,
-                                        '--sim-args', *sim_args]),
-                               stdout=subprocess.DEVNULL if args.quiet else None, stderr=subprocess.STDOUT
-                               if args.quiet else None, start_new_session=True)
-    rclpy.init()
-    node = Observer()
-    executor = MultiThreadedExecutor(num_threads=3)
-    executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    domain = int(os.environ.get('ROS_DOMAIN_ID', '0'))
+    log = subprocess.DEVNULL if args.quiet else None
+    bringup = start_bringup(domain, [*record, '--sim-args', *sim_args], log)
+    client = GraphClient(domain, 'demo_observer', check=lambda: _check(bringup))
+    node = Observer(client)
+
+    def wait_for(predicate, timeout: float, what: str) -> None:
+        if not client.spin_until(predicate, timeout):
+            raise TimeoutError(f'demo: no {what} after {timeout:.0f} s')
     try:
         wait_for(lambda: node.trace.mask is not None and node.info and node.camera_pose, 90, 'mask and camera')
-        wait_for(lambda: node.goal_pub.get_subscription_count() >= 1
-                 and node.count_publishers('/push/pcom') >= 1, 90, 'planner and ppe')
-        wait_for(node.truth_client.service_is_ready, 30, '/sim/ground_truth')
-        node.request_truth()
-        wait_for(lambda: node.true_pose is not None, 10, 'ground truth')
-        time.sleep(1.0)
-        start_pose = node.true_pose
+        wait_for(client.graph_up, 90, 'planner and ppe')
+        client.spin_until(lambda: False, 1.0)
+        start_pose = client.ground_truth()
         goal = Goal(*args.goal)
         start_mask, camera = node.trace.mask.copy(), node.camera()
         target = goal_mask(start_mask, mask_state(start_mask, camera), camera, goal)
         print(f'demo: {args.object} at ({args.start[0]:+.2f}, {args.start[1]:+.2f}) -> goal '
               f'({goal.x:+.2f}, {goal.y:+.2f}) turned {math.degrees(goal.yaw):+.0f} deg', flush=True)
         t0 = time.monotonic()
-        node.goal_pub.publish(goal_msg(goal))
+        client.send_goal(goal.x, goal.y, goal.yaw)
         last = None
         while True:
             if time.monotonic() - t0 > args.timeout:
@@ -174,10 +134,9 @@ def run(args) -> int:
             s = node.trace.status
             if s is not None and s.outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in s.reason:
                 print(f'  goal refused ({s.reason}); sending it again', flush=True)
-                with node.lock:                   # the graph is still starting up
-                    node.trace.status = None
-                time.sleep(1.0)
-                node.goal_pub.publish(goal_msg(goal))
+                node.trace.status = None          # the graph is still starting up
+                client.spin_until(lambda: False, 1.0)
+                client.send_goal(goal.x, goal.y, goal.yaw)
                 continue
             if s is not None and (s.stage, s.step, s.outcome) != last:
                 last = (s.stage, s.step, s.outcome)
@@ -187,15 +146,11 @@ def run(args) -> int:
                       f'{s.reason}', flush=True)
                 if s.outcome != PlannerStatus.OUTCOME_NONE:
                     break
-            time.sleep(0.05)
-        time.sleep(1.0)                     # the last mask
-        node.true_pose = None
-        node.request_truth()
-        wait_for(lambda: node.true_pose is not None, 10, 'ground truth')
-        with node.lock:
-            trace = node.trace
-            final, steps = trace.status, list(trace.steps)
-        true_pos, true_yaw = truth_errors(start_pose, node.true_pose, goal)
+            client.spin_until(lambda: False, 0.05)
+        client.spin_until(lambda: False, 1.0)     # the last mask
+        trace = node.trace
+        final, steps = trace.status, list(trace.steps)
+        true_pos, true_yaw = truth_errors(start_pose, client.ground_truth(), goal)
         reached = (true_pos <= GOAL_REGION.position_tolerance
                    and true_yaw <= math.radians(GOAL_REGION.orientation_tolerance_deg))
         stage1 = sum(1 for st in steps if st.stage == 1)
@@ -222,10 +177,13 @@ def run(args) -> int:
         print(f'demo: wrote {out}/demo.gif ({frames} frames), {out}/demo.png, {out}/demo_summary.json')
         return 0 if reached else 3
     finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+        client.close()
         stop_group(bringup, 15.0)
+
+
+def _check(bringup) -> None:
+    if bringup.poll() is not None:
+        raise RuntimeError(f'demo: bringup exited with {bringup.returncode}')
 
 
 def main(argv=None) -> int:

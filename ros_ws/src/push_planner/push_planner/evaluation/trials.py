@@ -30,11 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
-from push_perception.transforms import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
+from push_perception.contract import OBJECT_WORKSPACE
+from push_perception.transforms import wrap_angle
 from push_planner.evaluation.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE, StepRecord,
                                              TrialRecord, pose_errors)
 from push_planner.nodes.bringup import stop_group
+from push_planner.nodes.graph_client import GraphClient, graph_env
 from push_planner.nodes.stop_with_parent import guarded
 from push_planner.planning.causes import CAUSE_NONE
 from push_planner.planning.goal import Goal
@@ -170,46 +171,23 @@ class RosTrialRunner:
     def __init__(self, specs: list, domain_id: int, models_dir, planner_params: dict,
                  use_ppe: bool = True, trial_timeout: float = 300.0, start_timeout: float = 90.0,
                  hardware: Hardware = Hardware()):
-        import rclpy
-        from geometry_msgs.msg import PoseStamped
         from push_msgs.msg import ObjectState, PlannerStatus, PushResult
-        from push_msgs.srv import GetGroundTruth, ResetEpisode
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        self._msgs = {'PoseStamped': PoseStamped, 'PlannerStatus': PlannerStatus,
-                      'PushResult': PushResult, 'GetGroundTruth': GetGroundTruth,
-                      'ResetEpisode': ResetEpisode}
+        from push_msgs.srv import ResetEpisode
+        self._msgs = {'PlannerStatus': PlannerStatus, 'PushResult': PushResult, 'ResetEpisode': ResetEpisode}
         self.specs = {s.name: s for s in specs}
         self.hardware = hardware
         self.trial_timeout = trial_timeout
         self._tmp = tempfile.TemporaryDirectory(prefix='trials_')
         self._procs: dict[str, subprocess.Popen] = {}
-        self._env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
-                         ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PUSH_MODELS_DIR=str(models_dir),
-                         OMP_NUM_THREADS='1')   # one torch thread, as the fast path: the same floats
-        self._env.pop('ROS_LOCALHOST_ONLY', None)
+        self._env = graph_env(domain_id, PUSH_MODELS_DIR=str(models_dir),
+                              OMP_NUM_THREADS='1')   # one torch thread, as the fast path: the same floats
         self._logs: dict[str, object] = {}      # node name -> its output file (a pipe would fill up)
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node('evaluator', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-        self._events, self._state_stamps = [], []      # statuses and results in arrival order
-        n = self.node
-        self._goal_pub = n.create_publisher(PoseStamped, '/push/goal', reliable)
-        n.create_subscription(PlannerStatus, '/push/status', self._events.append, reliable)
-        n.create_subscription(PushResult, '/push/result', self._events.append, reliable)
-        n.create_subscription(ObjectState, '/push/object_state',
-                              lambda m: self._state_stamps.append(m.header.stamp), 10)
-        self._poses = []                               # /push/object_pose, the planner's tracked pose
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        n.create_subscription(PoseStamped, '/push/object_pose', self._poses.append, latched)
-        self._reset = n.create_client(
-            ResetEpisode, '/push_ur/reset' if hardware.robot == 'ur' else '/sim/reset')
-        self._truth = n.create_client(GetGroundTruth, '/sim/ground_truth')
-        self._goals_sent = 0
+        self.client = GraphClient(domain_id, 'evaluator', check=self._check_nodes,
+                                  reset_service='/push_ur/reset' if hardware.robot == 'ur' else '/sim/reset')
+        self.node = self.client.node
+        self._state_stamps = []
+        self.node.create_subscription(ObjectState, '/push/object_state',
+                                      lambda m: self._state_stamps.append(m.header.stamp), 10)
         try:
             self._refuse_foreign_graph(domain_id)
             self._start_nodes(planner_params, use_ppe, start_timeout)
@@ -296,12 +274,9 @@ class RosTrialRunner:
             self.node.destroy_client(board)
 
     def _wait_ready(self, use_ppe: bool, timeout: float) -> None:
-        n = self.node
-        ready = self._spin_until(lambda: self._reset.service_is_ready() and self._truth.service_is_ready()
-                                 and n.count_subscribers('/push/goal') >= 1
-                                 and (n.count_publishers('/push/pcom') >= 1 or not use_ppe)
-                                 and n.count_publishers('/push/status') >= 1
-                                 and n.count_publishers('/push/object_state') >= 1, timeout)
+        c = self.client
+        ready = self._spin_until(lambda: c.reset_client.service_is_ready() and c.truth_client.service_is_ready()
+                                 and c.graph_up(use_ppe), timeout)
         if not ready:
             raise RuntimeError('node graph did not come up within '
                                f'{timeout:.0f} s:\n{self.node_output(running=True)}')
@@ -326,9 +301,7 @@ class RosTrialRunner:
         for log in self._logs.values():
             log.close()
         self._tmp.cleanup()
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.context.try_shutdown()
+        self.client.close()
 
     def __enter__(self):
         return self
@@ -337,34 +310,15 @@ class RosTrialRunner:
         self.close()
 
     # ---- ROS helpers ---------------------------------------------------------------------
+    def _check_nodes(self) -> None:
+        if any(p.poll() is not None for p in self._procs.values()):
+            raise RuntimeError(f'a node exited:\n{self.node_output()}')
+
     def _spin_until(self, predicate, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if predicate():
-                return True
-            if any(p.poll() is not None for p in self._procs.values()):
-                raise RuntimeError(f'a node exited:\n{self.node_output()}')
-            self.executor.spin_once(timeout_sec=0.05)
-        return bool(predicate())
+        return self.client.spin_until(predicate, timeout)
 
     def _call(self, client, request, timeout: float = 30.0):
-        future = client.call_async(request)
-        if not self._spin_until(future.done, timeout):
-            raise RuntimeError(f'{client.srv_name} did not answer within {timeout:.0f} s')
-        return future.result()
-
-    def _ground_truth(self, after_push: int = 0, mask_stamp=None) -> tuple:
-        """The true (cx, cy, yaw) now, right after the executed push with id `after_push`, or when
-        the frame stamped `mask_stamp` was rendered."""
-        request = self._msgs['GetGroundTruth'].Request(after_push=after_push)
-        if mask_stamp is not None:
-            request.mask_stamp = mask_stamp
-        r = self._call(self._truth, request)
-        if not r.success:
-            raise RuntimeError(f'/sim/ground_truth: {r.message}')
-        q = r.pose.orientation
-        yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
-        return float(r.centroid.x), float(r.centroid.y), yaw
+        return self.client.call(client, request, timeout)
 
     # ---- one trial -------------------------------------------------------------------------
     def run(self, trial: TrialSpec) -> TrialResult:
@@ -376,10 +330,10 @@ class RosTrialRunner:
         req.x, req.y, req.yaw = trial.initial
         req.use_pcom, req.pcom = True, list(trial.pcom_offset)
         requested = self.node.get_clock().now().nanoseconds
-        resp = self._call(self._reset, req)
-        if not resp.success:
-            raise RuntimeError(f'/sim/reset refused trial {trial.index} of {trial.object_name}: '
-                               f'{resp.message}')
+        try:
+            self.client.reset(req)
+        except RuntimeError as err:
+            raise RuntimeError(f'trial {trial.index} of {trial.object_name}: {err}') from None
         # The planner takes the latest mask + object state when the goal arrives: wait for the
         # state of a mask published after the reset, then a little for the planner to have it.
         if not self._spin_until(lambda: any(s.sec * 10**9 + s.nanosec > requested
@@ -387,28 +341,18 @@ class RosTrialRunner:
             raise RuntimeError('no object state after /sim/reset within 10 s')
         self._spin_until(lambda: False, 0.5)
         self._state_stamps.clear()
-        initial = self._ground_truth()
+        initial = self.client.ground_truth()
         goal = planner_goal(trial, initial[2])
         # As a user would: the goal is absolute in the planner's tracked yaw (/push/object_pose).
-        tracked = self._tracked_yaw(requested)
+        tracked = self.client.tracked_pose(after_ns=requested)[2]
+        self.client.poses.clear()
         sent = Goal(goal.x, goal.y, tracked + goal.yaw)
         PS = self._msgs['PlannerStatus']
         steps, done = self._follow(trial, sent, initial)
-        final = self._ground_truth()
+        final = self.client.ground_truth()
         record = TrialRecord(initial, trial.target, final, steps)
         return TrialResult(record, goal, done.outcome == PS.OUTCOME_SUCCEEDED, done.reason,
                            time.perf_counter() - t0, cause=done.cause)
-
-    def _tracked_yaw(self, after_ns: int) -> float:
-        """The planner's tracked yaw of a mask stamped after `after_ns`."""
-        def newest():
-            fresh = [p for p in self._poses if p.header.stamp.sec * 10**9 + p.header.stamp.nanosec > after_ns]
-            return fresh[-1] if fresh else None
-        if not self._spin_until(lambda: newest() is not None, 10.0):
-            raise RuntimeError('no /push/object_pose after /sim/reset within 10 s')
-        q = newest().pose.orientation
-        self._poses.clear()
-        return yaw_from_quaternion(q.x, q.y, q.z, q.w)
 
     def _follow(self, trial: TrialSpec, goal: Goal, initial: tuple) -> tuple[list, object]:
         """Sends the goal and follows its episode: (step records, the final PlannerStatus).
@@ -420,19 +364,20 @@ class RosTrialRunner:
         recorded right after it (asked for by its id): the planner's next push may already have
         run when this process gets to ask, most likely on a loaded machine.
         """
-        self._events.clear()
-        self._send_goal(goal)
-        goal_id = self._goals_sent
+        events = self.client.events
+        events.clear()
+        self.client.send_goal(goal.x, goal.y, goal.yaw)
+        goal_id = self.client.goals_sent
         afters, stages, done = [], {}, None
         PS, PR = self._msgs['PlannerStatus'], self._msgs['PushResult']
         deadline = time.monotonic() + self.trial_timeout
         while done is None or len(afters) < done.total_steps:
-            if not self._spin_until(lambda: self._events, max(0.0, deadline - time.monotonic())):
+            if not self._spin_until(lambda: events, max(0.0, deadline - time.monotonic())):
                 if done is not None:
                     break
                 raise RuntimeError(f'trial {trial.index} of {trial.object_name} did not end within '
                                    f'{self.trial_timeout:.0f} s:\n{self.node_output(running=True)}')
-            msg = self._events.pop(0)
+            msg = events.pop(0)
             if isinstance(msg, PS) and msg.goal_id == goal_id:
                 if msg.stage == PS.STAGE_DONE:
                     done = msg
@@ -440,20 +385,10 @@ class RosTrialRunner:
                 elif msg.stage != PS.STAGE_IDLE:          # IDLE: held until the graph is ready
                     stages[int(msg.total_steps)] = int(msg.stage)
             elif isinstance(msg, PR) and msg.status == PR.EXECUTED:       # push_ur knows no sim ids
-                afters.append(self._ground_truth(mask_stamp=msg.mask_stamp)
-                              if self.hardware.robot == 'ur' else self._ground_truth(msg.id))
+                afters.append(self.client.ground_truth(mask_stamp=msg.mask_stamp)
+                              if self.hardware.robot == 'ur' else self.client.ground_truth(msg.id))
         steps, before = [], initial
         for k, after in enumerate(afters):
             steps.append(StepRecord(stages.get(k, stages.get(k - 1, 1)), before, after))
             before = after
         return steps, done
-
-    def _send_goal(self, goal: Goal) -> None:
-        msg = self._msgs['PoseStamped']()
-        msg.header.frame_id = TABLE_FRAME
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        msg.pose.position.x, msg.pose.position.y = goal.x, goal.y
-        o = msg.pose.orientation
-        o.x, o.y, o.z, o.w = quaternion_from_yaw(goal.yaw)
-        self._goal_pub.publish(msg)
-        self._goals_sent += 1
