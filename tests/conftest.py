@@ -37,21 +37,3 @@ def spin_until(node, predicate, timeout: float) -> bool:
         return predicate()
     finally:
         executor.remove_node(node)
-
-
-def true_pose(node, timeout: float = 20.0, spin=spin_until) -> tuple[float, float, float]:
-    """The object's true (centroid x, centroid y, yaw) in `table`, from the sim's /sim/ground_truth
-    (`spin(node, predicate, timeout)` spins the node meanwhile)."""
-    import math
-    from push_msgs.srv import GetGroundTruth
-    client = node.create_client(GetGroundTruth, '/sim/ground_truth')
-    try:
-        assert client.wait_for_service(timeout_sec=timeout), '/sim/ground_truth not available'
-        future = client.call_async(GetGroundTruth.Request())
-        assert spin(node, future.done, timeout), '/sim/ground_truth did not answer'
-        gt = future.result()
-    finally:
-        node.destroy_client(client)
-    assert gt.success
-    q = gt.pose.orientation
-    return gt.centroid.x, gt.centroid.y, 2 * math.atan2(q.z, q.w)

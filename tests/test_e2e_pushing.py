@@ -8,14 +8,13 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import spin_until, true_pose
 from geometry_msgs.msg import PointStamped, PoseStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from push_planner.nodes.graph_client import GraphClient
 from support.processes import Processes, output_of, stop
 
 DOMAIN = 164
-RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 LATE_JOINER = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 pytestmark = [pytest.mark.ros, pytest.mark.domain(DOMAIN), pytest.mark.timeout(280)]
@@ -29,30 +28,26 @@ def goal_msg(x, y, yaw, frame='table') -> PoseStamped:
     return msg
 
 
-def yaw_of(q) -> float:
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-
-
 def goal_id_at(statuses, x, y) -> int:
     """The newest id the planner gave a goal at (x, y) (0 before its first status)."""
     return max((s.goal_id for s in statuses if abs(s.goal.x - x) < 1e-6 and abs(s.goal.y - y) < 1e-6),
                default=0)
 
 
-def send_until_accepted(ros_node, goals, statuses, msg, tries=20) -> int:
+def send_until_accepted(client, x, y, yaw, tries=20) -> int:
     """Sends the goal until the planner takes it (it may still wait for its first mask); its id."""
     from push_msgs.msg import PlannerStatus
-    x, y = msg.pose.position.x, msg.pose.position.y
+    statuses = client.statuses
     goal_id = 0
     for _ in range(tries):
         known = goal_id_at(statuses, x, y)
-        goals.publish(msg)
-        spin_until(ros_node, lambda: goal_id_at(statuses, x, y) > known, 10)
+        client.send_goal(x, y, yaw)
+        client.spin_until(lambda: goal_id_at(statuses, x, y) > known, 10)
         goal_id = goal_id_at(statuses, x, y)
         mine = [s for s in statuses if s.goal_id == goal_id]
         if goal_id and not (mine[-1].outcome == PlannerStatus.OUTCOME_REJECTED and 'yet' in mine[-1].reason):
             return goal_id
-        spin_until(ros_node, lambda: False, 1.0)
+        client.spin_until(lambda: False, 1.0)
     return goal_id
 
 
@@ -68,52 +63,47 @@ def graph():
 
 
 @pytest.fixture
-def idle(graph, ros_node):
-    """The graph up and the object still: a goal where the tracked pose is now preempts any
-    episode an earlier test left running and ends at once."""
-    from push_msgs.msg import PlannerStatus
-    statuses, poses = [], []
-    ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
-    ros_node.create_subscription(PoseStamped, '/push/object_pose', poses.append, LATE_JOINER)
-    goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1 and poses
-                      and ros_node.count_publishers('/push/pcom') >= 1
-                      and ros_node.count_publishers('/push/status') >= 1, 90), 'graph did not come up'
-    here = poses[-1].pose
-    goal_id = send_until_accepted(ros_node, goals, statuses, goal_msg(here.position.x, here.position.y,
-                                                                      yaw_of(here.orientation)))
-    assert spin_until(ros_node, lambda: any(s.goal_id == goal_id and s.outcome != PlannerStatus.OUTCOME_NONE
-                                            for s in statuses), 60), 'the goal where the object is did not end'
-    return graph
+def client(graph):
+    """The test's graph client; the graph up."""
+    with GraphClient(DOMAIN, 'test_e2e_pushing') as c:
+        assert c.spin_until(lambda: c.poses and c.graph_up(), 90), 'graph did not come up'
+        yield c
 
 
-def test_episode_reaches_the_goal_with_pcom_and_status(idle, ros_node):
+@pytest.fixture
+def idle(client):
+    """The object still: a goal where the tracked pose is now preempts any episode an earlier
+    test left running and ends at once."""
     from push_msgs.msg import PlannerStatus
-    statuses, pcoms, poses = [], [], []
-    ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
+    goal_id = send_until_accepted(client, *client.tracked_pose())
+    assert client.spin_until(lambda: any(s.goal_id == goal_id and s.outcome != PlannerStatus.OUTCOME_NONE
+                                         for s in client.statuses), 60), 'the goal where the object is did not end'
+    return client
+
+
+def test_episode_reaches_the_goal_with_pcom_and_status(idle):
+    from push_msgs.msg import PlannerStatus
+    client, pcoms = idle, []
     # Transient local: the initial estimate comes right after the goal, and on a loaded machine
     # the PPE's writer may match this reader only later (this reader saw the writer first).
-    pcom_sub = ros_node.create_subscription(PointStamped, '/push/pcom', pcoms.append, LATE_JOINER)
-    ros_node.create_subscription(PoseStamped, '/push/object_pose', poses.append, LATE_JOINER)
-    goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1 and pcom_sub.get_publisher_count() >= 1
-                      and poses, 90), 'graph did not come up'
-    spin_until(ros_node, lambda: False, 1.0)
+    pcom_sub = client.node.create_subscription(PointStamped, '/push/pcom', pcoms.append, LATE_JOINER)
+    assert client.spin_until(lambda: pcom_sub.get_publisher_count() >= 1, 90), 'no PPE'
+    client.spin_until(lambda: False, 1.0)
     pcoms.clear()                                 # an earlier episode's latched estimate
 
     def ended(goal_id):
-        return next((s for s in statuses if s.goal_id == goal_id and s.outcome != 0), None)
+        return next((s for s in client.statuses if s.goal_id == goal_id and s.outcome != 0), None)
 
     # Goals are absolute in the planner's tracked frame (/push/object_pose): a turn of 90 deg
     # from here is the tracked yaw now + 90 deg.
-    start = true_pose(ros_node)                   # nothing moves the object before a goal
-    target_yaw = yaw_of(poses[-1].pose.orientation) + math.radians(90)
-    goal_id = send_until_accepted(ros_node, goals, statuses, goal_msg(0.06, 0.04, target_yaw))
-    assert spin_until(ros_node, lambda: ended(goal_id), 240), 'the episode did not end'
+    start = client.ground_truth()                 # nothing moves the object before a goal
+    target_yaw = client.tracked_pose()[2] + math.radians(90)
+    goal_id = send_until_accepted(client, 0.06, 0.04, target_yaw)
+    assert client.spin_until(lambda: ended(goal_id), 240), 'the episode did not end'
     end = ended(goal_id)
-    mine = [s for s in statuses if s.goal_id == goal_id]
+    mine = [s for s in client.statuses if s.goal_id == goal_id]
     # Success on ground truth: the true centroid within 5 cm of the goal, turned 90 deg +- 10 deg.
-    final = true_pose(ros_node)
+    final = client.ground_truth()
     miss = math.hypot(final[0] - 0.06, final[1] - 0.04)
     turn_error = abs(math.remainder(final[2] - start[2] - math.radians(90), 2 * math.pi))
     assert miss <= 0.05 and turn_error <= math.radians(10), \
@@ -128,22 +118,22 @@ def test_episode_reaches_the_goal_with_pcom_and_status(idle, ros_node):
     assert max((s.step for s in mine if s.stage == PlannerStatus.STAGE_ORIENT), default=0) <= 26
     # One PCOM estimate at the start and one per executed push (the last may still be on its way),
     # all finite and in `table`.
-    assert spin_until(ros_node, lambda: len(pcoms) >= end.total_steps + 1, 10), (len(pcoms), end.total_steps)
+    assert client.spin_until(lambda: len(pcoms) >= end.total_steps + 1, 10), (len(pcoms), end.total_steps)
     assert all(p.header.frame_id == 'table' and np.isfinite([p.point.x, p.point.y]).all() for p in pcoms)
     # /push/pcom is latched: a subscriber that comes after the episode still gets its last estimate.
     late = []
-    ros_node.create_subscription(PointStamped, '/push/pcom', late.append, LATE_JOINER)
-    assert spin_until(ros_node, lambda: late, 10), 'a late subscriber got no PCOM estimate'
+    client.node.create_subscription(PointStamped, '/push/pcom', late.append, LATE_JOINER)
+    assert client.spin_until(lambda: late, 10), 'a late subscriber got no PCOM estimate'
     assert [m.header.stamp for m in late] == [pcoms[-1].header.stamp]
 
 
-def test_bad_goals_are_rejected_and_a_new_goal_preempts(idle, ros_node):
+def test_bad_goals_are_rejected_and_a_new_goal_preempts(idle):
     from push_msgs.msg import PlannerStatus
+    client = idle
+    newest = client.newest_goal()
     statuses = []
-    ros_node.create_subscription(PlannerStatus, '/push/status', statuses.append, RELIABLE)
-    goals = ros_node.create_publisher(PoseStamped, '/push/goal', RELIABLE)
-    assert spin_until(ros_node, lambda: goals.get_subscription_count() >= 1
-                      and ros_node.count_publishers('/push/pcom') >= 1, 90)
+    client.node.create_subscription(PlannerStatus, '/push/status',
+                                    lambda s: s.goal_id > newest and statuses.append(s), 100)
     bad = (goal_msg(float('nan'), 0.0, 0.0), goal_msg(0.6, 0.0, 0.0), goal_msg(0.0, 0.0, 0.0, 'map'))
     kinds = ('NaN', 'outside the object workspace', "frame 'map'")
 
@@ -153,22 +143,23 @@ def test_bad_goals_are_rejected_and_a_new_goal_preempts(idle, ros_node):
     # reader only later on a loaded machine, and a status published before that is lost: send again.
     for _ in range(5):
         for msg in bad:
-            goals.publish(msg)
-        if spin_until(ros_node, all_kinds_rejected, 10):
+            client.goal_pub.publish(msg)
+        if client.spin_until(all_kinds_rejected, 10):
             break
     assert all_kinds_rejected(), [(s.goal_id, s.reason) for s in statuses]
     assert all(s.outcome == PlannerStatus.OUTCOME_REJECTED for s in statuses)
     # Two good goals in a row: the second preempts the first (once the planner has a mask).
-    first = send_until_accepted(ros_node, goals, statuses, goal_msg(0.05, 0.0, 1.0))
-    goals.publish(goal_msg(-0.05, 0.05, 0.0))
-    assert spin_until(ros_node, lambda: any(s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED
+    first = send_until_accepted(client, 0.05, 0.0, 1.0)
+    statuses = client.statuses
+    client.send_goal(-0.05, 0.05, 0.0)
+    assert client.spin_until(lambda: any(s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED
                                             for s in statuses) and goal_id_at(statuses, -0.05, 0.05), 30), \
         [(s.goal_id, s.stage, s.outcome, s.reason) for s in statuses]
     pre = next(s for s in statuses if s.goal_id == first and s.outcome == PlannerStatus.OUTCOME_PREEMPTED)
     assert pre.reason == f'preempted by goal {goal_id_at(statuses, -0.05, 0.05)}'
 
 
-def test_readme_user_flow_with_ros2_commands(idle, ros_node, tmp_path):
+def test_readme_user_flow_with_ros2_commands(idle, tmp_path):
     """The README's flow as a user types it: `ros2 topic echo /push/pcom`, then `ros2 topic pub` a
     goal: the echo prints the estimates of the goal's pushes (stamped by masks after it)."""
     import re
@@ -181,23 +172,24 @@ def test_readme_user_flow_with_ros2_commands(idle, ros_node, tmp_path):
     def printed_after(ns: int) -> bool:
         return any(int(sec) * 10**9 + int(nsec) > ns for sec, nsec in
                    re.findall(r'stamp:\n    sec: (\d+)\n    nanosec: (\d+)', log.read_text()))
+    client = idle
     with Processes(DOMAIN) as procs:
-        listeners = ros_node.count_subscribers('/push/pcom')
+        listeners = client.node.count_subscribers('/push/pcom')
         echo = procs.start([ros2, 'topic', 'echo', '/push/pcom', 'geometry_msgs/msg/PointStamped'], log=log)
         # as a user would, send the goal once the echo listens (an episode can be over in 2 s)
-        assert spin_until(ros_node, lambda: ros_node.count_subscribers('/push/pcom') > listeners, 60)
-        spin_until(ros_node, lambda: False, 1.0)
+        assert client.spin_until(lambda: client.node.count_subscribers('/push/pcom') > listeners, 60)
+        client.spin_until(lambda: False, 1.0)
         # The planner holds a goal that comes before the graph is ready: one is enough. An episode
         # can end before the echo's reader has matched the PPE's writer (a few pushes in a second):
         # the latched last estimate reaches it all the same. If the object already was at the goal
         # (no push), then, as a user would, send another goal (elsewhere).
         for x in (0.05, -0.05, 0.05):
-            sent = ros_node.get_clock().now().nanoseconds
+            sent = client.node.get_clock().now().nanoseconds
             pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped',
                              goal.replace('x: 0.05', f'x: {x}')], timeout=90)
             assert pub.returncode == 0, pub.stderr
             assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
-            if spin_until(ros_node, lambda: printed_after(sent), 50):
+            if client.spin_until(lambda: printed_after(sent), 50):
                 break
         assert printed_after(sent), f'ros2 topic echo printed no estimate after the goal:\n{log.read_text()}'
         assert echo.poll() is None, 'ros2 topic echo stopped'

@@ -9,14 +9,12 @@ import sys
 import time
 
 import pytest
-from conftest import spin_until
-from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionClient
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from push_msgs.action import PushToPose
 from push_msgs.msg import PlannerStatus, PushCommand
-from push_msgs.srv import GetGroundTruth
+from push_planner.nodes.graph_client import GraphClient
 from support.processes import Processes, output_of
 from visualization_msgs.msg import MarkerArray
 
@@ -24,7 +22,6 @@ DOMAIN = 126
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.domain(DOMAIN), pytest.mark.timeout(400)]
 ROS2 = shutil.which('ros2')
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PS = PlannerStatus
 
 
@@ -37,20 +34,18 @@ def pose_yaml(x, y, yaw) -> str:
             f'orientation: {{z: {math.sin(yaw / 2)}, w: {math.cos(yaw / 2)}}}}}}}')
 
 
-class Watch:
-    """What the graph says: statuses, commands, object poses, markers; the ground truth."""
+class Watch(GraphClient):
+    """The graph client, and the commands and markers the graph publishes."""
 
-    def __init__(self, node):
-        self.node, self.statuses, self.commands, self.poses, self.markers = node, [], [], [], []
-        node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
-        node.create_subscription(PushCommand, '/push/command',
-                                 lambda m: self.commands.append((time.monotonic(), m)), RELIABLE)
-        node.create_subscription(PoseStamped, '/push/object_pose', self.poses.append, LATCHED)
-        node.create_subscription(MarkerArray, '/push/markers', self.markers.append, RELIABLE)
-        self.truth = node.create_client(GetGroundTruth, '/sim/ground_truth')
+    def __init__(self):
+        super().__init__(DOMAIN, 'goal_interfaces_test')
+        self.commands, self.markers = [], []
+        self.node.create_subscription(PushCommand, '/push/command',
+                                      lambda m: self.commands.append((time.monotonic(), m)), RELIABLE)
+        self.node.create_subscription(MarkerArray, '/push/markers', self.markers.append, RELIABLE)
 
     def until(self, predicate, timeout):
-        return spin_until(self.node, predicate, timeout)
+        return self.spin_until(predicate, timeout)
 
     def goal_id_of(self, x, y):
         """The id the planner gave the goal at (x, y) (0 before its first status)."""
@@ -61,10 +56,7 @@ class Watch:
                      and (goal_id is None or s.goal_id == goal_id)), None)
 
     def true_yaw(self) -> float:
-        assert self.until(self.truth.service_is_ready, 30)
-        future = self.truth.call_async(GetGroundTruth.Request())
-        assert self.until(future.done, 30)
-        return yaw_of(future.result().pose.orientation)
+        return self.ground_truth()[2]
 
 
 @pytest.fixture(scope='module')
@@ -73,11 +65,7 @@ def graph():
     that listens from before bringup, what the Watch had heard of the first goal when it was
     ended: (reached, its statuses)). The first goal is left to end before any test runs, so that
     no test preempts it, whichever runs first."""
-    import rclpy
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
-    node = rclpy.create_node('goal_interfaces_test', context=context)
-    watch = Watch(node)
+    watch = Watch()
     with Processes(DOMAIN) as procs:
         started = time.monotonic()
         bringup = procs.start([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', 'mode:=fast',
@@ -100,8 +88,7 @@ def graph():
         yield procs, delay, first, watch, outcome
         procs.__exit__(None, None, None)
         print(output_of(bringup)[-5000:])
-    node.destroy_node()
-    context.try_shutdown()
+    watch.close()
 
 
 @pytest.fixture

@@ -11,17 +11,15 @@ import sys
 import time
 
 import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped
 from hypothesis import HealthCheck, Phase, given, settings
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from conftest import true_pose
 from fuzz_messages import FUZZ_TAG, TOPICS
 from push_msgs.msg import PlannerStatus, PushResult
-from push_msgs.srv import ResetEpisode
 from rcl_interfaces.srv import ListParameters
+
+from push_planner.nodes.graph_client import GraphClient
 from support.processes import Processes
 
 DOMAIN = 165
@@ -40,31 +38,21 @@ class Fuzzer:
 
     def __init__(self, proc):
         self.proc = proc
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = rclpy.create_node('fuzzer', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        self.client = GraphClient(DOMAIN, 'fuzzer')
+        self.node, self.executor = self.client.node, self.client.executor
+        self.spin_until = self.client.spin_until
         self.pubs = {t: self.node.create_publisher(kind, t, LATCHED if t == '/push/camera_pose'
                                                    else RELIABLE) for t, (kind, _) in TOPICS.items()}
-        self.results, self.statuses, self.camera_poses, self.object_poses = [], [], [], []
-        self.node.create_subscription(PushResult, '/push/result', self.results.append, RELIABLE)
-        self.node.create_subscription(PlannerStatus, '/push/status', self.statuses.append, RELIABLE)
+        self.camera_poses = []
         self.node.create_subscription(PoseStamped, '/push/camera_pose', self.camera_poses.append,
-                                      LATCHED)
-        self.node.create_subscription(PoseStamped, '/push/object_pose', self.object_poses.append,
                                       LATCHED)
         self.command_ids = set()
         self.clients = {}
         self.published = {topic: 0 for topic in TOPICS}
 
-    def spin_until(self, predicate, timeout: float) -> bool:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return True
-            self.executor.spin_once(timeout_sec=0.02)
-        return bool(predicate())
+    @property
+    def results(self) -> list:
+        return [e for e in self.client.events if isinstance(e, PushResult)]
 
     def alive(self) -> set:
         """The graph's nodes that are down or do not answer a parameter request within 30 s
@@ -114,15 +102,10 @@ class Fuzzer:
         return False
 
     def planner_statuses(self) -> list:
-        return [s for s in self.statuses if not s.reason.startswith(FUZZ_TAG)]
-
-    def true_pose(self):
-        return true_pose(self.node, spin=lambda _node, predicate, timeout: self.spin_until(predicate, timeout))
+        return [s for s in self.client.statuses if not s.reason.startswith(FUZZ_TAG)]
 
     def close(self):
-        self.node.destroy_node()
-        self.executor.shutdown()
-        self.context.try_shutdown()
+        self.client.close()
 
 
 @pytest.fixture(scope='module')
@@ -175,25 +158,16 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
     # below), the object moved by fuzzed pushes, a wrong latched camera pose.
     assert fuzzer.goals_taken(), 'the planner still takes fuzzed goals'
     fuzzer.pubs['/push/camera_pose'].publish(fuzzer.true_camera_pose)
-    client = fuzzer.node.create_client(ResetEpisode, '/sim/reset')
-    assert client.wait_for_service(timeout_sec=10.0)
-    future = client.call_async(ResetEpisode.Request(object_name='arrow', x=-0.08, y=-0.05, yaw=0.3,
-                                                    seed=3))
-    assert fuzzer.spin_until(future.done, 30.0) and future.result().success
+    client = fuzzer.client
+    client.reset(client.reset_request(object_name='arrow', x=-0.08, y=-0.05, yaw=0.3, seed=3))
     fuzzer.spin_until(lambda: False, 2.0)       # fresh masks with the true camera
 
-    start = fuzzer.true_pose()
+    start = client.ground_truth()
     # Goals are absolute in the planner's tracked frame (/push/object_pose): a turn of 90 deg from
     # here is the tracked yaw now + 90 deg, as a user would compose it from the echoed pose.
-    assert fuzzer.spin_until(lambda: fuzzer.object_poses, 10.0), 'no /push/object_pose'
-    q = fuzzer.object_poses[-1].pose.orientation
-    target_yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) + math.pi / 2
-    goal = PoseStamped()
-    goal.header.frame_id = 'table'
-    goal.pose.position.x, goal.pose.position.y = 0.06, 0.04
-    goal.pose.orientation.z, goal.pose.orientation.w = math.sin(target_yaw / 2), math.cos(target_yaw / 2)
+    target_yaw = client.tracked_pose()[2] + math.pi / 2
     last = fuzzer.newest_goal()
-    fuzzer.pubs['/push/goal'].publish(goal)
+    client.send_goal(0.06, 0.04, target_yaw)
 
     def mine():
         # by its position: fuzzed goals still queued, and the held one's repeated statuses, may
@@ -208,7 +182,7 @@ def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuz
         return next((s for s in fuzzer.planner_statuses() if s.goal_id == goal_id
                      and s.outcome != PlannerStatus.OUTCOME_NONE), None)
     assert fuzzer.spin_until(end, 120.0), 'the episode did not end'
-    final = fuzzer.true_pose()
+    final = client.ground_truth()
     miss = math.hypot(final[0] - 0.06, final[1] - 0.04)
     turn_error = abs(math.remainder(final[2] - start[2] - math.pi / 2, 2 * math.pi))
     assert miss <= 0.05 and turn_error <= math.radians(10), \
