@@ -3,7 +3,7 @@ SHELL := /bin/bash
 ENV := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup setup-ray test test-unit demo bench soak models model-card eval ablations outlines seeds results hardware clean
+.PHONY: setup setup-ray test test-unit fuzz demo bench soak models model-card eval precision ablations outlines seeds results hardware clean
 
 setup:
 	@bash scripts/setup.sh
@@ -14,6 +14,9 @@ setup-ray: setup
 
 test: setup
 	@$(ENV) bash scripts/run_tests.sh $(PYTEST_ARGS)
+
+fuzz: setup     # the fuzz tests alone, 2000 messages per topic (make test: 400)
+	@$(ENV) PUSH_FUZZ_MESSAGES=2000 bash scripts/run_tests.sh tests/fuzz -n 0 $(PYTEST_ARGS)
 
 test-unit: setup
 	@$(ENV) bash scripts/run_tests.sh -m "not ros" $(PYTEST_ARGS)
@@ -31,6 +34,10 @@ model-card: setup
 
 eval: setup
 	@$(ENV) bash scripts/eval_all.sh
+
+# docs/RESULTS.md's precision and tip-over section alone (about 25 min; no full eval needed)
+precision: setup
+	@$(ENV) bash scripts/precision.sh
 
 ablations: setup
 	@$(ENV) bash scripts/ablations.sh

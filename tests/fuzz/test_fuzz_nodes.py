@@ -1,12 +1,14 @@
 """Fuzzing every subscribed topic of the node graph (sim, perception, ppe, planner) over DDS.
 
 One in-process node publishes at least FUZZ_MESSAGES hypothesis-generated messages per topic
-(fuzz_messages.py) as fast as the graph takes them; after each topic every node must still be
+(fuzz_messages.py; $PUSH_FUZZ_MESSAGES, 400 in `make test`, 2000 in `make fuzz`) as fast as the
+graph takes them; after each topic every node must still be
 up. Then every refused command and goal seen must carry a reason, and a normal episode, after a
 reset, must reach its goal on ground truth. Each topic is fuzzed once per module, by the first test
 that needs it (run alone, the last test fuzzes them all).
 """
 import math
+import os
 import sys
 import time
 
@@ -23,12 +25,12 @@ from push_planner.nodes.graph_client import GraphClient
 from support.processes import Processes
 
 DOMAIN = 165
-FUZZ_MESSAGES = 1000
+FUZZ_MESSAGES = int(os.environ.get('PUSH_FUZZ_MESSAGES', '400'))
 NODES = {'sim', 'perception', 'ppe', 'planner'}
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(200)]
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(60 + FUZZ_MESSAGES // 8)]
 FUZZ = settings(max_examples=FUZZ_MESSAGES, deadline=None, database=None, derandomize=True,
                 phases=[Phase.generate], suppress_health_check=list(HealthCheck))
 
@@ -134,7 +136,7 @@ def test_every_node_survives_fuzzed_messages_on(fuzzer, topic):
     assert not missing, f'{sorted(missing)} died after {fuzzer.published[topic]} messages on {topic}'
 
 
-@pytest.mark.timeout(400)              # alone, it fuzzes every topic first
+@pytest.mark.timeout(150 + FUZZ_MESSAGES // 3)     # alone, it fuzzes every topic first
 def test_refusals_carry_reasons_and_a_normal_episode_succeeds_after_the_fuzz(fuzzer):
     for topic in TOPICS:
         fuzzer.fuzz(topic)

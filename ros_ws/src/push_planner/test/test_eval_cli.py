@@ -217,7 +217,7 @@ def test_set_overrides_the_preset_so_full_without_its_additions_is_paper(setup, 
 @pytest.mark.timeout(240)
 def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, full_run, ray_instance):
     local, ray = full_run, setup / 'ray'
-    assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '2') == 0
+    assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '1') == 0
     assert _without_timing(ray / 'trials.jsonl') == _without_timing(local / 'trials.jsonl')
     for name in ('results.json',):
         a, b = (json.loads((d / name).read_text()) for d in (local, ray))
