@@ -114,7 +114,7 @@ class Peer:
             self.executor.spin_once(timeout_sec=0.05)
         assert sec in self.masks or self.statuses(sec), f'nothing came for the frame stamped {sec}'
         self.spin_until(lambda: False, 0.3)            # the status of a mask with warnings
-        return '\n'.join(self.statuses(sec))
+        return '\n'.join(dict.fromkeys(self.statuses(sec)))   # a frame sent again is refused again
 
     def close(self):
         self.executor.shutdown()
