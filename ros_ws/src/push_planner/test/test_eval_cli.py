@@ -53,9 +53,9 @@ def _run(tmp_path, *extra, objects='box.yaml'):
 
 @pytest.fixture(scope='module')
 def full_run(setup):
-    """The folder of `--trials 2 --method full` (the default method)."""
+    """The folder of `--trials 2 --method full` (the default method; QUICK)."""
     out = setup / 'full'
-    assert _run(setup, '--trials', '2', '--out', str(out), '--method', 'full') == 0
+    assert _run(setup, '--trials', '2', '--out', str(out), '--method', 'full', *QUICK) == 0
     return out
 
 
@@ -105,7 +105,7 @@ def test_evaluate_writes_results_in_the_design_shape(setup, full_run):
     assert set(iv['removed']) == set(iv['path']) == {'rotation_effort', 'translation_effort'}
     # Reproducible: the same seed gives the same trials and outcomes.
     again = setup / 'again'
-    assert _run(setup, '--trials', '1', '--out', str(again), '--method', 'full') == 0
+    assert _run(setup, '--trials', '1', '--out', str(again), '--method', 'full', *QUICK) == 0
     first = json.loads((again / 'trials.jsonl').read_text().splitlines()[0])
     assert first['final'] == lines[0]['final'] and first['goal'] == lines[0]['goal']
 
@@ -164,10 +164,10 @@ def test_a_stopped_run_resumes_from_its_journal_with_the_same_trials(setup, full
     trials = make_trials(specs, 2, 0)
     assert json.loads(dumps(trial_json(trials[0], result_from_json(first)))) == first   # lossless
     resumed = setup / 'resumed'
-    args = parse_args(['--trials', '2', '--models-dir', str(setup / 'models'), '--candidates', '40'])
+    args = parse_args(['--trials', '2', '--models-dir', str(setup / 'models'), '--candidates', '40', *QUICK])
     TrialJournal(resumed, journal_settings('full', trials, args)).append(first)
     assert trial_key(first) == trial_key(trials[0])
-    assert _run(setup, '--trials', '2', '--out', str(resumed)) == 0
+    assert _run(setup, '--trials', '2', '--out', str(resumed), *QUICK) == 0
     lines = [json.loads(line) for line in (resumed / 'trials.jsonl').read_text().splitlines()]
     assert lines[0]['seconds'] == first['seconds']      # taken from the journal, not run again
     assert _without_timing(resumed / 'trials.jsonl') == _without_timing(full / 'trials.jsonl')
@@ -217,7 +217,7 @@ def test_set_overrides_the_preset_so_full_without_its_additions_is_paper(setup, 
 @pytest.mark.timeout(240)
 def test_ray_backend_gives_the_local_trials_bit_for_bit(setup, full_run, ray_instance):
     local, ray = full_run, setup / 'ray'
-    assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '1') == 0
+    assert _run(setup, '--trials', '2', '--out', str(ray), '--backend', 'ray', '--workers', '1', *QUICK) == 0
     assert _without_timing(ray / 'trials.jsonl') == _without_timing(local / 'trials.jsonl')
     for name in ('results.json',):
         a, b = (json.loads((d / name).read_text()) for d in (local, ray))
