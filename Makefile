@@ -35,7 +35,7 @@ model-card: setup
 eval: setup
 	@$(ENV) bash scripts/eval_all.sh
 
-# docs/RESULTS.md's precision and tip-over section alone (about 25 min; no full eval needed)
+# docs/RESULTS.md's precision and tip-over section alone (6-9 min on 2 cores; no full eval needed)
 precision: setup
 	@$(ENV) bash scripts/precision.sh
 

@@ -2,8 +2,8 @@
 # make eval: the paper's protocol (4 novel objects x TRIALS trials) for every method, both planners;
 # the oracle-model methods on the first ORACLE_TRIALS trials of the same seeded sequence (paired);
 # `full` and `paper` on the symmetric objects (scored modulo their symmetry); the check that the
-# node graph and the in-process fast path agree; `full` at the precision region (1 cm, 3 deg) on the
-# novel objects in out/eval/precision/full; then docs/RESULTS.md.
+# node graph and the in-process fast path agree; then docs/RESULTS.md (its precision section comes
+# from `make precision`, scripts/precision.sh).
 # The oracle-model methods simulate 16 (paper) or 48 (full) pushes per stage-2 decision: the
 # slowest part, paper-oracle-model most of it.
 # The three parts run side by side so that the cores stay busy (the node-graph check mostly waits
@@ -41,6 +41,4 @@ for pid in "${background[@]}"; do
   wait "$pid"
 done
 background=()
-evaluate --method full --trials "$TRIALS" --workers "$WORKERS" --position-tolerance 0.01 \
-  --orientation-tolerance 3 --out "$OUT/precision/full" --quiet
 python scripts/results_doc.py --eval-dir "$OUT"

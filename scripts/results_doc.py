@@ -27,6 +27,7 @@ from push_planner.evaluation.results_table import (CAUSE_HEADER, COMPARISON_HEAD
 
 sys.path.insert(0, str(REPO / 'scripts'))
 import hardware_doc  # noqa: E402  (make hardware's section, kept)
+import precision_doc  # noqa: E402  (make precision's section, kept)
 
 METHOD_ORDER = ('paper', 'full', 'paper-random', 'random', 'paper-no-ppe', 'no-ppe',
                 'paper-oracle-pcom', 'oracle-pcom', 'paper-oracle-model', 'oracle-model')
@@ -314,28 +315,6 @@ def symmetric_section(eval_dir: pathlib.Path) -> list[str]:
     return lines
 
 
-def precision_section(eval_dir: pathlib.Path) -> list[str]:
-    """The methods run at a tighter goal region (out/eval/precision/<method>), when they ran."""
-    results = load_results(eval_dir / 'precision')
-    if not results:
-        return []
-    proto = next(iter(results.values()))['protocol']
-    lines = [f"## Precision: {fmt(100 * proto['position_tolerance_m'], 0)} cm and "
-             f"{fmt(proto['orientation_tolerance_deg'], 0)} deg", '',
-             'The same seeded trials planned for and scored at the tighter goal region (`evaluate '
-             '--position-tolerance --orientation-tolerance`); the planner\'s stop margin and look-ahead '
-             'target scale with it (`planning.tolerances`). acc with its 95 % Wilson interval, pushes '
-             'and efforts with 95 % bootstrap intervals, then the causes of the failed trials.', '']
-    for method, res in results.items():
-        margins = ', '.join(f'`{k}` {v:g}' for k, v in sorted((res.get('planner_overrides') or {}).items()))
-        lines.append(f"`{method}`: seed {res['seed']}, {res['trials_per_object']} trials per object, "
-                     f"{res['library']} library; {margins or 'no overrides'}; the planner claimed success "
-                     f"in {res['planner_claimed_success']} trials.")
-    lines += ['', *interval_section(results)[4:]]
-    lines += cause_section(results, '### Causes of the failed trials (precision)', 'Causes as defined above.')
-    return lines
-
-
 def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
     trials = {m: load_trials(eval_dir, m) for m in results}
     reasoning = metrics.__doc__.split('\n\n', 1)[1].strip()
@@ -350,7 +329,6 @@ def document(results: dict, eval_dir: pathlib.Path, plot_name: str) -> str:
              statistics.__doc__.split('\n\n', 1)[1].strip(), '',
              *claims_section(trials), *full_vs_paper(trials), *oracle_section(results, trials),
              *interval_section(results), *cause_section(results), *symmetric_section(eval_dir),
-             *precision_section(eval_dir),
              '## Per method, beside the paper', '']
     for method, res in results.items():
         lines += method_section(method, res, eval_dir)
@@ -387,6 +365,8 @@ def main(argv=None) -> int:
     if hardware_doc.BEGIN in old:          # make hardware's section, kept until it regenerates it
         kept = old[old.index(hardware_doc.BEGIN):old.index(hardware_doc.END) + len(hardware_doc.END)]
         text = hardware_doc.splice(text, kept + '\n')
+    if precision_doc.kept(old):            # make precision's section, kept likewise
+        text = precision_doc.splice(text, precision_doc.kept(old))
     out.write_text(text)
     print(f'wrote {out} and {plot} from {len(results)} methods')
     return 0

@@ -26,8 +26,8 @@ planner:
     # seed: 0                         # candidate sampling seed (reset for every goal)
     # object_height: 0.0              # m: > 0 never chooses a push that would tip the object (/push/object_height replaces it); 0 = no check
     # tip_friction: 0.5               # tipping check: the table's friction coefficient
-    # tip_margin: 0.005               # m: tipping check: the lever must exceed friction x contact height by this
-    # tip_spread_deg: 25.0            # deg: tipping check: levers along the push and turned this far either way
+    # tip_margin: 0.003               # m: tipping check: the lever must exceed friction x contact height by this
+    # tip_spread_deg: 20.0            # deg: tipping check: levers along the push and turned this far either way
     # The full planner's fields (values of the `full` preset; `paper` has them off):
     # track_yaw: true                 # orientation from the tracked yaw and the shape's detected symmetry
     # stage1_lateral_offset: 0.01     # m: stage 1 also tries lines 1x, 2x, ... this beside the PCOM

@@ -9,8 +9,8 @@ from push_perception.geometry import mask_state
 from push_planner.planning.causes import CAUSE_NO_CANDIDATE
 from push_planner.planning.goal import Goal
 from push_planner.planning.two_stage import OUTCOME_FAILED, PlannerConfig, TwoStagePlanner
-from push_planner.planning.tipping import (PUSHER_LOWER_END, TipModel, footprint_views, height_problem,
-                                           levers, safe_pushes)
+from push_planner.planning.tipping import (CONTACT_SHARE, PUSHER_LOWER_END, TipModel, footprint_views,
+                                           height_problem, levers, safe_pushes, steady)
 
 from synthetic_masks import polygon_mask, top_camera  # noqa: E402
 
@@ -33,11 +33,32 @@ def test_lever_uses_the_convex_hull_and_is_zero_outside_it():
     assert levers(PLATE, (0.0, 0.02), np.array([[1.0, 0.0]])) == pytest.approx([0.0])
 
 
-def test_contact_height_is_the_middle_of_the_contact_line():
+def test_contact_height_is_a_share_of_the_contact_line():
     m = TipModel(0.10, friction=0.5, margin=0.005)
-    assert m.contact_height == pytest.approx((PUSHER_LOWER_END + 0.10) / 2)
-    assert m.required_lever == pytest.approx(0.5 * 0.0525 + 0.005)
+    assert m.contact_height == pytest.approx(PUSHER_LOWER_END + CONTACT_SHARE * (0.10 - PUSHER_LOWER_END))
+    assert m.required_lever == pytest.approx(0.5 * m.contact_height + 0.005)
+    assert TipModel(0.001).contact_height == pytest.approx(PUSHER_LOWER_END)   # below the pusher: its end
     assert not TipModel(0.0).known
+
+
+def test_the_defaults_keep_low_objects_pushable_and_refuse_thin_tall_ones():
+    """The calibrated rule (module docstring): a 4 cm tall object needs a lever of about 1.3 cm;
+    a 10 cm tall plate 1 cm thick is safe to push along, never across or at 20 deg from it."""
+    low = TipModel(0.04)
+    assert 0.012 < low.required_lever < 0.014
+    square = np.array([[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]])
+    starts, ends = np.array([[-0.05, 0.0], [0.0, -0.05]]), np.array([[0.0, 0.0], [0.0, 0.0]])
+    assert steady(square, low) and not steady(square, TipModel(0.15))
+    # steady: not checked, even with an estimate 1 cm from the leading edge (it cannot see that risk)
+    assert safe_pushes(square, (0.02, 0.0), starts, ends, low).tolist() == [True, True]
+    assert safe_pushes(square, (0.02, 0.0), starts, ends, TipModel(0.15)).tolist() == [False, False]
+    tall = TipModel(0.10)
+    plate = PLATE * [1, 3]                                       # 3 cm thick: along it is safe
+    along = (np.array([[-0.08, 0.0]]), np.array([[-0.02, 0.0]]))
+    across = (np.array([[0.0, -0.05]]), np.array([[0.0, 0.0]]))
+    assert safe_pushes(plate, (0.0, 0.0), *along, tall).tolist() == [True]
+    assert safe_pushes(plate, (0.0, 0.0), *across, tall).tolist() == [False]
+    assert safe_pushes(PLATE, (0.0, 0.0), *along, tall).tolist() == [False]   # 1 cm: 20 deg off meets the side
 
 
 def test_pushes_across_a_plate_on_edge_are_unsafe_and_along_it_safe():
@@ -49,13 +70,17 @@ def test_pushes_across_a_plate_on_edge_are_unsafe_and_along_it_safe():
     assert safe_pushes(PLATE, (0.03, 0.0), starts, ends, model).tolist() == [False, False, True, False]
 
 
-def test_unknown_height_keeps_every_push_and_a_wrong_com_falls_back():
+def test_unknown_height_or_a_steady_object_keeps_every_push_and_a_wrong_com_falls_back():
     starts, ends = np.array([[0.0, -0.03]]), np.array([[0.0, 0.02]])
     assert safe_pushes(PLATE, (0.0, 0.0), starts, ends, TipModel(0.0)).tolist() == [True]
-    low = TipModel(0.004, 0.5, 0.0)                 # flat: the 5 mm lever across suffices
-    assert safe_pushes(PLATE, (0.0, 0.0), starts, ends, low).tolist() == [True]
-    assert safe_pushes(PLATE, (0.0, 0.3), starts, ends, low).tolist() == [False]
-    assert safe_pushes(PLATE, (0.0, 0.3), starts, ends, low, fallback=(0.0, 0.0)).tolist() == [True]
+    flat = TipModel(0.004, 0.5, 0.0)                # the 5 mm lever across suffices: steady
+    assert steady(PLATE, flat) and safe_pushes(PLATE, (0.0, 0.3), starts, ends, flat).tolist() == [True]
+    low = TipModel(0.004, 0.5, 0.003, 0.0)          # needs 5.5 mm: only pushes along the plate are safe
+    along = (np.array([[-0.08, 0.0]]), np.array([[-0.02, 0.0]]))
+    assert not steady(PLATE, low) and safe_pushes(PLATE, (0.0, 0.0), starts, ends, low).tolist() == [False]
+    assert safe_pushes(PLATE, (0.0, 0.0), *along, low).tolist() == [True]
+    assert safe_pushes(PLATE, (0.0, 0.3), *along, low).tolist() == [False]                 # outside the hull
+    assert safe_pushes(PLATE, (0.0, 0.3), *along, low, fallback=(0.0, 0.0)).tolist() == [True]
 
 
 def test_height_problem():

@@ -69,9 +69,10 @@ def _run_in_worker(job) -> tuple[tuple[int, int], TrialResult]:
     position, method, trial, candidates, seed, oracle_candidates, record, overrides, heights = job
     w = _worker
     spec = w['specs'][trial.object_name]
-    return position, run_fast_trial(w['world'], w['models'], METHODS[method], trial, spec, candidates,
-                                    seed, oracle_candidates, record,
-                                    with_height(overrides, spec) if heights else overrides)
+    result = run_fast_trial(w['world'], w['models'], METHODS[method], trial, spec, candidates, seed,
+                            oracle_candidates, record, with_height(overrides, spec) if heights else overrides)
+    result.final_tilt_deg = math.degrees(w['world'].tilt())     # a tip-over, whoever noticed it
+    return position, result
 
 
 def with_height(overrides: dict, spec) -> dict:
@@ -234,6 +235,7 @@ def trial_json(trial: TrialSpec, result: TrialResult) -> dict:
             'stage2_steps': metrics.stage2_steps(r),
             'efforts': {k: list(metrics.efforts(r, k)) for k in metrics.READINGS},
             'pcom_error_mm': None if result.pcom_error is None else 1000 * result.pcom_error,
+            'final_tilt_deg': result.final_tilt_deg,
             'seconds': result.seconds,
             'steps': [dataclasses.asdict(s) for s in r.steps]}
 
@@ -276,10 +278,11 @@ def summarize(method: str, trials: list[TrialSpec], results: list, args, path: s
             'library': library if library in LIBRARIES else display_path(library),
             'trials_per_object': max(t.index for t in trials) + 1,
             'candidates': args.candidates, 'planner_overrides': args.overrides,
-            'object_heights': getattr(args, 'tipping', False),
+            'object_heights': getattr(args, 'tipping', False) and path == 'fast',   # the fast path's only
             'oracle_candidates': simulated_per_decision(method, args),
             'models_dir': display_path(args.models_dir), 'models_trained': models_trained(args.models_dir),
-            'protocol': {'stage2_max_steps': 26, 'position_tolerance_m': region[0],
+            'protocol': {'stage2_max_steps': args.overrides.get('stage2_max_steps', 26),
+                         'position_tolerance_m': region[0],
                          'orientation_tolerance_deg': region[1],
                          'judged_on': 'simulator ground truth, yaw modulo the object symmetry'},
             'objects': {name: {'symmetry': res[0].record.symmetry, **summary_of(res)}
@@ -415,10 +418,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                         'stop margin and look-ahead target that go with it, and scored at')
     p.add_argument('--orientation-tolerance', type=float, default=metrics.ORIENTATION_TOLERANCE_DEG,
                    metavar='DEG', help="goal region: orientation (deg; default the paper's 10), as above")
-    p.add_argument('--tipping', action='store_true',
+    p.add_argument('--tipping', action=argparse.BooleanOptionalAction, default=True,
                    help="fast path: give the planner each object's height (its object_height, what the "
                         'RGB-D camera measures), so that it never chooses a push that would tip the '
-                        'object over (planning/tipping.py)')
+                        'object over (planning/tipping.py; default); --no-tipping: heights unknown, no check')
     p.add_argument('--via-ros', action='store_true', help='run the trials through the node graph')
     p.add_argument('--robot', choices=('sim', 'ur'), default='sim',
                    help="--via-ros: sim (the sim executes the pushes) or ur (push_ur drives the sim "

@@ -44,7 +44,7 @@ def result_from_json(line: dict) -> TrialResult:
     pcom = line['pcom_error_mm']
     return TrialResult(record, Goal(**line['goal']), line['planner_succeeded'], line['reason'],
                        line['seconds'], None if pcom is None else pcom / 1000,
-                       cause=line.get('planner_cause', CAUSE_OTHER))
+                       cause=line.get('planner_cause', CAUSE_OTHER), final_tilt_deg=line.get('final_tilt_deg'))
 
 
 class TrialJournal:

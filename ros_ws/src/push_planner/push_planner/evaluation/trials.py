@@ -158,6 +158,7 @@ class TrialResult:
                                         # the PPE estimate, or full's PCOM fit of it
     messages: list | None = None        # the episode as serialized messages (evaluate --record)
     cause: int = CAUSE_NONE             # the planner's causes.CAUSE_* (PlannerStatus.cause)
+    final_tilt_deg: float | None = None  # fast path: the object's tilt from upright at the end
 
 
 class RosTrialRunner:

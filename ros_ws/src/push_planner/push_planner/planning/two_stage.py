@@ -98,8 +98,8 @@ class PlannerConfig:
     object_height: float = 0.0             # m: > 0: pushes that would tip the object over are never
                                            # chosen (planning/tipping.py); 0 = unknown, no check
     tip_friction: float = 0.5              # ... the table's friction coefficient it assumes
-    tip_margin: float = 0.005              # ... m the lever must exceed friction x contact height by
-    tip_spread_deg: float = 25.0           # ... along the push and directions turned this far either way
+    tip_margin: float = 0.003              # ... m the lever must exceed friction x contact height by
+    tip_spread_deg: float = 20.0           # ... along the push and directions turned this far either way
     seed: int = 0
 
     def check(self) -> None:

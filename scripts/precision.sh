@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# make precision: docs/RESULTS.md's section "Precise placement and tip-overs" without a full
+# `make eval`: `full` on the novel library at the paper's goal region (5 cm, 10 deg) and at 1 cm /
+# 3 deg on the same seeded trials, the novel library at 5 cm / 10 deg without the objects' heights
+# (`--no-tipping`), and the tall shapes (push_sim/objects/tall.yaml) with and without them; then
+# scripts/precision_doc.py splices the section into docs/RESULTS.md. 6-9 min on 2 cores (2000 trials).
+set -euo pipefail
+TRIALS=${TRIALS:-100}
+SEED=${SEED:-0}
+WORKERS=${WORKERS:-$(nproc)}
+OUT=${OUT:-out/precision}
+TALL=ros_ws/src/push_sim/objects/tall.yaml
+evaluate() {
+  ros2 run push_planner evaluate --method full --trials "$TRIALS" --seed "$SEED" --workers "$WORKERS" --quiet "$@"
+}
+evaluate --out "$OUT/region-5cm"
+evaluate --position-tolerance 0.01 --orientation-tolerance 3 --out "$OUT/region-1cm"
+evaluate --no-tipping --out "$OUT/novel-no-heights"
+evaluate --objects "$TALL" --out "$OUT/tall-heights"
+evaluate --objects "$TALL" --no-tipping --out "$OUT/tall-no-heights"
+python scripts/precision_doc.py --dir "$OUT"
