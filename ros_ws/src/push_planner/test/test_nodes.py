@@ -63,7 +63,9 @@ class Driver:
         self.mask_pub = n.create_publisher(Image, '/push/mask', 10)
         self.info_pub = n.create_publisher(CameraInfo, '/push/camera_info', 10)
         self.pose_pub = n.create_publisher(PoseStamped, '/push/camera_pose', LATCHED)
-        self.result_pub = n.create_publisher(PushResult, '/push/result', RELIABLE)
+        # on a node of its own, not spun: a test can remove it while the executor spins
+        self.result_node = rclpy.create_node('fake_driver_results', context=self.context)
+        self.result_pub = self.result_node.create_publisher(PushResult, '/push/result', RELIABLE)
         self.goal_pub = n.create_publisher(PoseStamped, '/push/goal', RELIABLE)
         n.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE)
         n.create_subscription(PlannerStatus, '/push/status', lambda m: self._keep(self.statuses, m), RELIABLE)
@@ -165,6 +167,7 @@ class Driver:
     def close(self):
         self.executor.shutdown()
         self.node.destroy_node()
+        self.result_node.destroy_node()
         self.context.try_shutdown()
         self.world.close()
 
@@ -261,8 +264,8 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
         assert end6.cause == PlannerStatus.CAUSE_TIMEOUT
 
-        driver.node.destroy_publisher(driver.result_pub)                  # no driver is up
-        time.sleep(2.0)                  # the executor lets go of it, the planner's graph loses it
+        driver.result_node.destroy_publisher(driver.result_pub)           # no driver is up
+        time.sleep(2.0)                  # the planner's graph loses it
         sent = len(driver.commands)
         driver.send_goal(0.1, 0.05, 0.5)
         end7 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
