@@ -212,9 +212,9 @@ def test_markers_and_a_live_parameter(graph, watch):
     assert watch.until(lambda: watch.ended(watch.goal_id_of(p.position.x, p.position.y)), 240)
     stage2 = [s.reason for s in watch.statuses if s.stage == PS.STAGE_ORIENT]
     assert stage2 and all('/100 candidates valid' in r for r in stage2), stage2
-    pushes = [m for m in watch.markers if len(m.markers) == 7 and len(m.markers[3].points) == 2]   # with a push
+    pushes = [m for m in watch.markers if len(m.markers) == 8 and len(m.markers[3].points) == 2]   # with a push
     assert pushes, 'no /push/markers with a push'
-    goal, contour, _subgoal, push, _pcom, _others, _spread = pushes[0].markers
+    goal, contour, _subgoal, push, _pcom, _others, _spread, _predicted = pushes[0].markers
     assert any(len(m.markers[5].points) >= 2 for m in watch.markers), 'no faded candidates'
     assert goal.header.frame_id == 'table' and len(goal.points) > 10 and len(contour.points) > 10
     assert push.type == push.ARROW and len(push.points) == 2

@@ -63,14 +63,15 @@ def test_waiting_for_names_what_is_missing():
 
 def test_markers_of_a_decision():
     d = Decision(2, 1, np.array([-0.05, 0.0]), np.array([-0.01, 0.0]), 0.03, 0.2, False, False, 0, '',
-                 subgoal=np.array([0.01, 0.0, math.pi / 2]),
+                 subgoal=np.array([0.01, 0.0, math.pi / 2]), predicted=np.array([0.02, 0.0, 0.0]),
                  alternatives=np.array([[-0.05, 0.01, -0.01, 0.01], [0.0, -0.05, 0.0, -0.01]]))
     vcom = SQUARE.mean(axis=0)
     markers = decision_markers(Time(),
                                SQUARE + 0.1, SQUARE, vcom, d, np.array([0.02, 0.02])).markers
-    goal, contour, subgoal, push, pcom, others, spread = markers
+    goal, contour, subgoal, push, pcom, others, spread, predicted = markers
     assert all(m.header.frame_id == 'table' and m.ns == 'push' for m in markers)
-    assert [m.id for m in markers] == [0, 1, 2, 3, 4, 5, 6]
+    assert [m.id for m in markers] == [0, 1, 2, 3, 4, 5, 6, 7]
+    assert predicted.type == predicted.LINE_STRIP and predicted.points[0].x == pytest.approx(SQUARE[0, 0] + 0.02)
     assert spread.action == spread.DELETE                  # no PCOM fit: no spread to show
     assert others.type == others.LINE_LIST and len(others.points) == 4 and others.color.a < push.color.a
     assert (others.points[2].y, others.points[3].y) == (-0.05, -0.01)     # the second alternative
@@ -80,11 +81,11 @@ def test_markers_of_a_decision():
     np.testing.assert_allclose(moved_contour(SQUARE, vcom, d.subgoal)[0], [0.05, 0.0], atol=1e-12)
     assert subgoal.action == subgoal.ADD
     fitted = dataclasses.replace(d, pcom=np.array([0.03, 0.01]), pcom_std=0.004)
-    _, _, _, _, pcom, _, spread = decision_markers(Time(), SQUARE + 0.1, SQUARE, vcom, fitted,
+    _, _, _, _, pcom, _, spread, _ = decision_markers(Time(), SQUARE + 0.1, SQUARE, vcom, fitted,
                                                    np.array([0.02, 0.02])).markers
     assert (pcom.pose.position.x, pcom.pose.position.y) == (0.03, 0.01)    # the PCOM planned with
     assert spread.type == spread.CYLINDER and spread.scale.x == pytest.approx(0.008)
     assert (spread.pose.position.x, spread.pose.position.y) == (0.03, 0.01)
     done = Decision(3, 1, None, None, 0.01, 0.01, False, True, 1, 'done')
     ended = decision_markers(goal.header.stamp, SQUARE, SQUARE, vcom, done, None).markers
-    assert [m.action for m in ended[2:]] == [ended[2].DELETE] * 5
+    assert [m.action for m in ended[2:]] == [ended[2].DELETE] * 6

@@ -3,8 +3,9 @@
 One array per decision, every marker in namespace `push` with a fixed id (each replaces its
 predecessor in RViz or Foxglove): the goal outline, the current contour, the sub-goal outline,
 the chosen push as an arrow, the PCOM the planner planned with (its PCOM fit's, else the given
-estimate), the next-best stage-2 pushes as faded lines, and the fit's one-sigma disc about the
-PCOM. A marker with nothing to show is a DELETE.
+estimate), the next-best stage-2 pushes as faded lines, the fit's one-sigma disc about the PCOM,
+and the outline where the forward model predicts the chosen push leaves the object (the next
+array's contour is where it went). A marker with nothing to show is a DELETE.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from push_perception.contract import TABLE_FRAME
 
-GOAL, CONTOUR, SUBGOAL, PUSH, PCOM, CANDIDATES, PCOM_SPREAD = range(7)
+GOAL, CONTOUR, SUBGOAL, PUSH, PCOM, CANDIDATES, PCOM_SPREAD, PREDICTED = range(8)
 Z = 0.001                                        # m above the table, so the lines are not hidden
 
 
@@ -85,4 +86,5 @@ def decision_markers(stamp, goal_contour, contour, vcom, decision, pcom) -> Mark
         spread.pose.position = estimate.pose.position
         spread.scale.x = spread.scale.y = 2.0 * float(std)
         spread.scale.z = 0.001
-    return MarkerArray(markers=[goal, current, subgoal, push, estimate, others, spread])
+    predicted = _outline(PREDICTED, stamp, moved_contour(contour, vcom, decision.predicted), (0.0, 0.8, 0.9, 0.8))
+    return MarkerArray(markers=[goal, current, subgoal, push, estimate, others, spread, predicted])

@@ -51,7 +51,7 @@ STAGES = {0: 'idle', 1: 'stage 1 (translate)', 2: 'stage 2 (orient)', 3: 'done'}
 OUTCOMES = {0: 'running', 1: 'SUCCEEDED', 2: 'FAILED', 3: 'REJECTED', 4: 'PREEMPTED', 5: 'CANCELED'}
 RESULTS = {0: 'EXECUTED', 1: 'REJECTED', 2: 'FAILED'}
 PLANNER_MARKERS = {0: 'goal', 1: 'contour', 2: 'subgoal', 3: 'push', 4: 'pcom', 5: 'candidates',
-                   6: 'pcom_fit_disc'}           # push_planner.nodes.markers' ids in namespace `push`
+                   6: 'pcom_fit_disc', 7: 'predicted'}   # push_planner.nodes.markers' ids in namespace `push`
 ARROW, SPHERE, CYLINDER, LINE_STRIP, LINE_LIST = 0, 2, 3, 4, 5      # visualization_msgs/Marker
 DELETE, DELETEALL = 2, 3
 PUSH_HISTORY = 50                    # pushes kept as arrows
