@@ -1,14 +1,13 @@
 """Timing of push_ur's kinematics and push planning (UR10, the sim's base pose, one core).
 
-Prints one JSON line {"name", "value", "unit"} per figure (the format of scripts/run_bench.py)
-and writes them all to --out: one IK solve (median over random reachable poses, us), the nearest
+Prints one JSON line {"name", "value", "unit"} per figure, which scripts/run_bench.py (make bench)
+collects into bench/results.json: one IK solve (median over random reachable poses, us), the nearest
 solution, batched IK per pose, and planning one push (median and worst, ms) from the parked pose
 for random 5-10 cm pushes with start and end inside |x|, |y| <= 0.25 m.
 """
 import argparse
 import json
 import math
-import pathlib
 import time
 
 import numpy as np
@@ -41,18 +40,14 @@ def _pushes(rng, n: int, half: float = 0.25) -> list[tuple[np.ndarray, np.ndarra
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--out', default='bench/push_ur.json', help='JSON file of the results')
     parser.add_argument('--poses', type=int, default=5000, help='random poses for the IK timing')
     parser.add_argument('--pushes', type=int, default=200, help='random pushes for the planning timing')
     parser.add_argument('--seed', type=int, default=0)
     args = parse_strict(parser, argv)
     rng = np.random.default_rng(args.seed)
-    rows = []
 
     def emit(name: str, value: float, unit: str) -> None:
-        row = {'name': name, 'value': round(float(value), 4), 'unit': unit}
-        rows.append(row)
-        print(json.dumps(row), flush=True)
+        print(json.dumps({'name': name, 'value': round(float(value), 4), 'unit': unit}), flush=True)
 
     t0 = time.perf_counter()
     warm()
@@ -85,9 +80,6 @@ def main(argv=None) -> None:
     emit('push_plan_median', np.median(seconds) * 1e3, 'ms')
     emit('push_plan_max', seconds.max() * 1e3, 'ms')
     emit('push_plan_rejected', len(rejected), 'count')
-    out = pathlib.Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'benchmark': 'push_ur.bench', 'results': rows}, indent=2) + '\n')
 
 
 if __name__ == '__main__':
