@@ -12,18 +12,19 @@ when it regenerates the rest).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import pathlib
 import sys
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'ros_ws' / 'src' / 'push_planner'))
+sys.path.insert(0, str(REPO / 'scripts'))
+from doc_sections import markers, write_section  # noqa: E402
 from push_planner.evaluation import failures, statistics  # noqa: E402
 from push_planner.evaluation.journal import read_trials  # noqa: E402
 from push_planner.evaluation.results_table import interval, signed_interval  # noqa: E402
 
-BEGIN, END = '<!-- hardware:begin -->', '<!-- hardware:end -->'
+BEGIN, END = markers('hardware')
 RUNS = {'fast': 'in-process fast path (gantry pusher)',
         'ros-arm': 'node graph, the sim executing /push/command itself (arm mode)',
         'ros-ur': 'node graph, push_ur driving the sim as ur_robot_driver (arm)',
@@ -142,23 +143,8 @@ def section(folder: pathlib.Path) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def splice(doc: str, new: str) -> str:
-    """`doc` with its hardware section replaced by `new` (appended when it has none)."""
-    if BEGIN in doc and END in doc:
-        head, rest = doc.split(BEGIN, 1)
-        return head + new.rstrip('\n') + rest.split(END, 1)[1]
-    return doc.rstrip('\n') + '\n\n' + new
-
-
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--dir', default='out/hardware')
-    parser.add_argument('--doc', default=str(REPO / 'docs' / 'RESULTS.md'))
-    args = parser.parse_args()
-    doc = pathlib.Path(args.doc)
-    doc.write_text(splice(doc.read_text(), section(pathlib.Path(args.dir))))
-    print(f'wrote the hardware section of {doc}')
-    return 0
+    return write_section('hardware', section, __doc__.split('\n\n')[0])
 
 
 if __name__ == '__main__':

@@ -11,18 +11,19 @@ there is none); results_doc.py keeps it when it regenerates the rest.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import pathlib
 import sys
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'ros_ws' / 'src' / 'push_planner'))
+sys.path.insert(0, str(REPO / 'scripts'))
+from doc_sections import markers, write_section  # noqa: E402
 from push_planner.evaluation import failures, statistics  # noqa: E402
 from push_planner.evaluation.journal import read_trials  # noqa: E402
 from push_planner.evaluation.results_table import interval, signed_interval  # noqa: E402
 
-BEGIN, END = '<!-- precision:begin -->', '<!-- precision:end -->'
+BEGIN, END = markers('precision')
 RUNS = ('region-5cm', 'region-1cm', 'novel-no-heights', 'tall-heights', 'tall-no-heights')
 UNSAFE = 'safe from tipping'            # in the reason of an episode the tipping check ended
 TIPPED_DEG = 15.0                       # tilted more: tipped over (push_sim.world.MAX_TILT)
@@ -160,30 +161,8 @@ def section(folder: pathlib.Path) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def splice(doc: str, new: str) -> str:
-    """`doc` with its precision section replaced by `new` (appended when it has none)."""
-    if BEGIN in doc and END in doc:
-        head, rest = doc.split(BEGIN, 1)
-        return head + new.rstrip('\n') + rest.split(END, 1)[1]
-    return doc.rstrip('\n') + '\n\n' + new
-
-
-def kept(old: str) -> str | None:
-    """The precision section of an old document (markers included), None when it has none."""
-    if BEGIN not in old or END not in old:
-        return None
-    return old[old.index(BEGIN):old.index(END) + len(END)] + '\n'
-
-
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--dir', default='out/precision')
-    parser.add_argument('--doc', default=str(REPO / 'docs' / 'RESULTS.md'))
-    args = parser.parse_args()
-    doc = pathlib.Path(args.doc)
-    doc.write_text(splice(doc.read_text(), section(pathlib.Path(args.dir))))
-    print(f'wrote the precision section of {doc}')
-    return 0
+    return write_section('precision', section, __doc__.split('\n\n')[0])
 
 
 if __name__ == '__main__':

@@ -26,8 +26,7 @@ from push_planner.evaluation.results_table import (CAUSE_HEADER, COMPARISON_HEAD
                                                    object_row, paper_rows)
 
 sys.path.insert(0, str(REPO / 'scripts'))
-import hardware_doc  # noqa: E402  (make hardware's section, kept)
-import precision_doc  # noqa: E402  (make precision's section, kept)
+import doc_sections  # noqa: E402  (the sections that make hardware and make precision write, kept)
 
 METHOD_ORDER = ('paper', 'full', 'paper-random', 'random', 'paper-no-ppe', 'no-ppe',
                 'paper-oracle-pcom', 'oracle-pcom', 'paper-oracle-model', 'oracle-model')
@@ -362,11 +361,10 @@ def main(argv=None) -> int:
     plot_success(results, plot)
     text = document(results, eval_dir, plot.name)
     old = out.read_text() if out.exists() else ''
-    if hardware_doc.BEGIN in old:          # make hardware's section, kept until it regenerates it
-        kept = old[old.index(hardware_doc.BEGIN):old.index(hardware_doc.END) + len(hardware_doc.END)]
-        text = hardware_doc.splice(text, kept + '\n')
-    if precision_doc.kept(old):            # make precision's section, kept likewise
-        text = precision_doc.splice(text, precision_doc.kept(old))
+    for name in ('hardware', 'precision'):     # the sections of make hardware and make precision
+        section = doc_sections.kept(old, name)
+        if section:
+            text = doc_sections.splice(text, section, name)
     out.write_text(text)
     print(f'wrote {out} and {plot} from {len(results)} methods')
     return 0

@@ -1,5 +1,5 @@
-"""scripts/precision_doc.py: the precision section from synthetic runs, spliced into RESULTS.md and
-kept there by scripts/results_doc.py."""
+"""scripts/precision_doc.py: the precision section from synthetic runs, spliced into RESULTS.md
+(scripts/doc_sections.py) and kept there by scripts/results_doc.py."""
 import argparse
 import importlib.util
 import math
@@ -58,11 +58,13 @@ def test_the_section_pairs_the_regions_and_is_spliced_between_its_markers(tmp_pa
     assert '1 cm / 3 deg' in section and '`tall-heights`' not in section   # runs that are absent: no row
 
     old = '# Results\n\nabove\n\n' + doc.BEGIN + '\nstale\n' + doc.END + '\n\n## below\n\ntext\n'
-    new = doc.splice(old, section)
+    sections = _script('doc_sections')
+    new = sections.splice(old, section, 'precision')
     assert 'stale' not in new and new.count(doc.BEGIN) == 1
     assert new.startswith('# Results\n\nabove\n\n' + doc.BEGIN) and new.endswith(doc.END + '\n\n## below\n\ntext\n')
-    assert doc.splice('# Results\n', section) == '# Results\n\n' + section   # appended where it was missing
-    assert doc.kept(new) == section
+    assert sections.splice('# Results\n', section, 'precision') == '# Results\n\n' + section   # appended where it was missing
+    assert sections.kept(new, 'precision') == section
+    assert sections.kept(new, 'hardware') is None and sections.splice(new, 'x', 'hardware').endswith('\n\nx')
 
 
 def test_results_doc_keeps_the_precision_section(tmp_path):
