@@ -326,7 +326,7 @@ def test_planned_trajectory_and_tip_path_published(robot):
 
 
 @pytest.mark.parametrize('kind, fields, words', [
-    ('stale', {'age': 4.0}, 'stale: stamped 4.0'),
+    ('stale', {'age': 4.0}, 'stale: stamped 4.'),          # 4.0 s + the time it took to arrive
     ('future', {'age': -5.0}, 'in the future'),
     ('unstamped', {'stamp': 'zero'}, 'unstamped command'),
     ('frame', {'frame': 'map'}, "frame 'map' is not 'table'")])
