@@ -1,8 +1,8 @@
 """The `sim` node: PushWorld behind the driver contract of docs/INTERFACES.md, plus the /sim/ services.
 
 Commands wait in a bounded queue (`queue_depth`; a full queue refuses the command) and are executed
-in order by one worker thread (the only thread that steps the physics, under a lock shared with
-the services); `command_gate` refuses stale ones (before the last reset, older than
+in order by one worker thread (`push_perception.command_queue`, as in push_ur; the only thread
+that steps the physics, under a lock shared with the services); `command_gate` refuses stale ones (before the last reset, older than
 `max_command_age`) on arrival and again just before execution. A reset has priority over the next
 queued command. Timers republish the last mask, the joint states and the true object pose from a
 cache that the world's observer refreshes while it moves. /sim/ground_truth answers with the state
@@ -16,7 +16,6 @@ The mask is then rendered afresh at `mask_rate` (of wall time, also while the ar
 camera would see it) and right after every trajectory once the object has settled.
 """
 import math
-import queue
 import threading
 import time
 
@@ -30,13 +29,13 @@ from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import GetGroundTruth, ResetEpisode
+from push_perception.command_queue import CommandQueue, result_for
 from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
-from push_perception.command_gate import check_command
 from push_sim import trajectory_follower
 from push_sim.rgbd_publisher import RGBD_PARAMETERS, make_rgbd_publisher
 from push_sim.ur_driver_interface import URDriverInterface
@@ -88,10 +87,9 @@ class SimNode(Node):
         super().__init__('sim')
         p = self._declare_parameters()
         self._specs = objects.load_objects(p['object_file'] or objects.library_path('novel'))
-        self._lock = threading.Lock()
-        self._reset_first = threading.Lock()   # held by a reset while it waits for self._lock
-        self._max_age = p['max_command_age']
-        self._last_reset_ns = 0
+        self._lock = threading.Lock()          # the world: pushes, renders, resets, services
+        self._commands = CommandQueue(self, p['queue_depth'], p['max_command_age'], self._execute,
+                                      self._publish_result, lock=self._lock)
         self._cache_lock = threading.Lock()
         self._truth_after: dict = {}           # push id -> _truth() right after it (under self._lock)
         self._truth_at_frame: dict = {}        # camera frame stamp (ns) -> _truth() when rendered
@@ -127,9 +125,8 @@ class SimNode(Node):
 
         services = MutuallyExclusiveCallbackGroup()
         timers = ReentrantCallbackGroup()
-        self._commands: queue.Queue = queue.Queue(maxsize=max(1, p['queue_depth']))
         if not ur:
-            self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
+            self.create_subscription(PushCommand, '/push/command', self._commands.on_command, RELIABLE,
                                      callback_group=timers)
         self.create_service(ResetEpisode, '/sim/reset', self._on_reset, callback_group=services)
         self.create_service(GetGroundTruth, '/sim/ground_truth', self._on_ground_truth,
@@ -141,7 +138,7 @@ class SimNode(Node):
         self._publish_camera_pose()
         self._ur = (URDriverInterface(self, self._world, self._lock, tf_prefix=self._tf_prefix,
                                       real_time=p['real_time'],
-                                      episode=lambda: self._last_reset_ns,
+                                      episode=lambda: self._commands.last_reset_ns,
                                       on_motion_end=self._after_motion) if ur else None)
         self.create_timer(self._mask_period, self._render_mask_when_idle if ur or self._rgbd
                           else self._republish_mask, callback_group=timers)
@@ -150,8 +147,7 @@ class SimNode(Node):
                           callback_group=timers)
         self.create_timer(1.0 / p['object_pose_rate'], self._publish_truth,
                           callback_group=timers)
-        self._running = True
-        self._worker = None if ur else threading.Thread(target=self._work, daemon=True)
+        self._worker = None if ur else threading.Thread(target=self._commands.run, daemon=True)
         if self._worker is not None:
             self._worker.start()
         self.get_logger().info(
@@ -205,7 +201,7 @@ class SimNode(Node):
         self._world.reset(spec, pose, offset)
         if self._rgbd is not None:
             self._rgbd.on_reset()
-        self._last_reset_ns = self.get_clock().now().nanoseconds
+        self._commands.mark_reset()
         self._episode_name = spec.name
         self._observe()
         self._publish_mask()
@@ -243,54 +239,9 @@ class SimNode(Node):
         self._publish_mask()
 
     # ---- commands ------------------------------------------------------------------------
-    def _on_command(self, msg: PushCommand) -> None:
-        refusal = self._refusal(msg)
-        if refusal is None:
-            try:
-                self._commands.put_nowait(msg)
-                return
-            except queue.Full:
-                refusal = self._result(msg, PushResult.REJECTED,
-                                       f'command queue full ({self._commands.maxsize} waiting)')
-        self._publish_result(msg, refusal)
-
-    def _refusal(self, msg: PushCommand) -> PushResult | None:
-        """A REJECTED result if the command is stale or malformed by command_gate, else None."""
-        verdict = check_command(msg.header.frame_id, msg.header.stamp.sec * 1_000_000_000
-                                + msg.header.stamp.nanosec, self.get_clock().now().nanoseconds,
-                                self._last_reset_ns, self._max_age)
-        if not verdict.reason:
-            return None
-        result = self._result(msg, PushResult.REJECTED, verdict.reason)
-        result.world_reset = verdict.world_reset
-        return result
-
-    def _result(self, msg: PushCommand, status: int, reason: str = '') -> PushResult:
-        """A result echoing the command's id, goal, stamp and segment."""
-        result = PushResult(id=msg.id, goal_id=msg.goal_id, command_stamp=msg.header.stamp,
-                            start=msg.start, end=msg.end, status=status, reason=reason)
-        result.header.frame_id = TABLE_FRAME
-        return result
-
-    def _work(self) -> None:
-        while self._running:
-            try:
-                msg = self._commands.get(timeout=0.2)
-            except queue.Empty:
-                continue
-            t0 = time.monotonic()
-            with self._reset_first:
-                self._lock.acquire()
-            try:
-                result = self._refusal(msg) or self._execute(msg)
-            finally:
-                self._lock.release()
-            result.duration = time.monotonic() - t0
-            self._publish_result(msg, result)
-
     def _execute(self, msg: PushCommand) -> PushResult:
         """Run the push (under self._lock)."""
-        result = self._result(msg, PushResult.EXECUTED)
+        result = result_for(msg, PushResult.EXECUTED)
         start, end = (msg.start.x, msg.start.y), (msg.end.x, msg.end.y)
         speed = None if msg.speed == 0.0 else msg.speed
         try:
@@ -334,7 +285,7 @@ class SimNode(Node):
             if self._ur is not None:                  # the running trajectory ends first
                 self._ur.stop_motion(trajectory_follower.Outcome(
                     trajectory_follower.PATH_TOLERANCE_VIOLATED, 'the world was reset (/sim/reset)'))
-            with self._reset_first, self._lock:
+            with self._commands.exclusive():
                 self._reset_world(spec, pose, offset)
                 x, y, yaw = self._world.object_pose()
                 pcom = self._world.true_pcom()
@@ -450,7 +401,7 @@ class SimNode(Node):
 
     def shutdown(self) -> None:
         """Stop the worker and close the physics."""
-        self._running = False
+        self._commands.stop()
         if self._worker is not None:
             self._worker.join(timeout=5.0)
         if self._ur is not None:

@@ -2,7 +2,7 @@
 
 Reusable against a real-robot driver: start it with `start_driver(cmd, domain_id)`, make a
 `DriverProbe`, and call the `check_*` functions (each raises AssertionError with what is
-wrong). The checks need an object on the table in view; they only push it along +x by a few
+wrong), or subclass `DriverConformance` in a test module to run them all as tests. The checks need an object on the table in view; they only push it along +x by a few
 centimetres from where the mask shows it, and push through free space in the workspace corner
 farthest from it, at 1 cm/s (a driver must take pushes at that speed as long as they last in wall
 time: the sim runs with real_time). `check_reset_rules` needs a way to reset the world (the sim's
@@ -349,3 +349,44 @@ def check_reset_rules(probe: DriverProbe, reset, timeout: float = 60.0) -> None:
     start, end = probe.free_segment(0.04)
     fresh = probe.result_for(probe.send(start, end), timeout)
     assert fresh.status == PushResult.EXECUTED and not fresh.world_reset, fresh.reason
+
+
+class DriverConformance:
+    """Every check as a pytest test: subclass it as `TestConformance` in a test module with a
+    module-scoped `driver` fixture ((probe, driver process)), and set QUEUE_DEPTH, MAX_AGE and
+    `reset(probe)` (a future of a ResetEpisode call) for the driver under test."""
+    QUEUE_DEPTH: int
+    MAX_AGE: float
+
+    def reset(self, probe):
+        raise NotImplementedError
+
+    def test_qos(self, driver):
+        check_qos(driver[0])
+
+    def test_latched_camera_pose(self, driver):
+        check_latched_camera_pose(driver[0])
+
+    def test_mask_and_camera(self, driver):
+        check_mask_and_camera(driver[0])
+
+    def test_joint_states(self, driver):
+        check_joint_states(driver[0])
+
+    def test_push_moves_object(self, driver):
+        check_push_moves_object(driver[0])
+
+    def test_rejections(self, driver):
+        check_rejections(*driver)
+
+    def test_stale_commands(self, driver):
+        check_stale_commands(driver[0], self.MAX_AGE)
+
+    def test_queue_overflow(self, driver):
+        check_queue_overflow(driver[0], self.QUEUE_DEPTH)
+
+    def test_reset_rules(self, driver):
+        check_reset_rules(driver[0], self.reset)
+
+    def test_no_truth_under_push(self, driver):
+        check_no_truth_under_push(driver[0])

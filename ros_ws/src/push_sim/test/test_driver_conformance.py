@@ -27,47 +27,10 @@ def driver():
         yield probe_and_proc
 
 
-def reset(probe):
-    client = probe.create_client(ResetEpisode, os.environ.get('DRIVER_RESET', '/sim/reset'))
-    assert client.wait_for_service(timeout_sec=10.0), 'no reset service'
-    return client.call_async(ResetEpisode.Request(object_name='' if CUSTOM else 'j_hook'))
+class TestConformance(dc.DriverConformance):
+    QUEUE_DEPTH, MAX_AGE = QUEUE_DEPTH, MAX_AGE
 
-
-def test_qos(driver):
-    dc.check_qos(driver[0])
-
-
-def test_latched_camera_pose(driver):
-    dc.check_latched_camera_pose(driver[0])
-
-
-def test_mask_and_camera(driver):
-    dc.check_mask_and_camera(driver[0])
-
-
-def test_joint_states(driver):
-    dc.check_joint_states(driver[0])
-
-
-def test_push_moves_object(driver):
-    dc.check_push_moves_object(driver[0])
-
-
-def test_rejections(driver):
-    dc.check_rejections(*driver)
-
-
-def test_stale_commands(driver):
-    dc.check_stale_commands(driver[0], MAX_AGE)
-
-
-def test_queue_overflow(driver):
-    dc.check_queue_overflow(driver[0], QUEUE_DEPTH)
-
-
-def test_reset_rules(driver):
-    dc.check_reset_rules(driver[0], reset)
-
-
-def test_no_truth_under_push(driver):
-    dc.check_no_truth_under_push(driver[0])
+    def reset(self, probe):
+        client = probe.create_client(ResetEpisode, os.environ.get('DRIVER_RESET', '/sim/reset'))
+        assert client.wait_for_service(timeout_sec=10.0), 'no reset service'
+        return client.call_async(ResetEpisode.Request(object_name='' if CUSTOM else 'j_hook'))

@@ -1,8 +1,8 @@
 """The `driver` node of push_ur: the push driver contract (docs/INTERFACES.md) on a real UR arm
 under Universal Robots' ROS 2 driver (`ur_robot_driver`), or the sim in `interface:=ur`.
 
-Commands wait in a bounded queue (`queue_depth`) and run in order on one worker thread. Each
-gets exactly one /push/result. At start the worker compiles the kinematics (numba, seconds)
+Commands wait in a bounded queue (`queue_depth`) and run in order on one worker thread
+(`push_perception.command_queue`, as in the sim). Each gets exactly one /push/result. At start the worker compiles the kinematics (numba, seconds)
 and only then publishes /push/result and subscribes to /push/command: a planner waits for a
 /push/result publisher (a driver that takes commands) before it sends a command. Before anything moves a command is REJECTED when
 `command_gate` refuses it (on arrival and again just before it runs; the driver's start counts as a reset), when
@@ -25,7 +25,6 @@ for the push in flight, goes before the next queued command, forwards the reques
 `reset_service` if one is set and marks the world reset when it succeeded.
 """
 import math
-import queue
 import threading
 import time
 
@@ -45,8 +44,8 @@ from visualization_msgs.msg import MarkerArray
 
 from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import ResetEpisode
-from push_perception.command_gate import check_command
-from push_perception.contract import PLANE_HEIGHT, PUSHER_RADIUS, TABLE_FRAME
+from push_perception.command_queue import CommandQueue, result_for
+from push_perception.contract import PLANE_HEIGHT, PUSHER_RADIUS
 from push_perception.geometry import mask_state
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
@@ -150,10 +149,8 @@ class UrDriver(Node):
         self._in_flight = None                   # its goal handle
         self._cameras = CameraTracker(p['plane_height'])
 
-        self._exec_lock = threading.Lock()       # held while a command runs and while resetting
-        self._reset_first = threading.Lock()     # held by a reset while it waits for _exec_lock
-        self._last_reset_ns = self.get_clock().now().nanoseconds   # the driver's start is a reset
-        self._commands: queue.Queue = queue.Queue(maxsize=max(1, p['queue_depth']))
+        self._commands = CommandQueue(self, p['queue_depth'], p['max_command_age'], self._execute,
+                                      self._publish_result, check=self._segment_problem)
 
         # Mutually exclusive groups keep each topic's messages in their order (a reentrant group
         # could run two commands' callbacks at once and queue them swapped); the action and
@@ -187,7 +184,6 @@ class UrDriver(Node):
                               if p['reset_service'] else None)
         self.create_service(ResetEpisode, '/push_ur/reset', self._on_reset, callback_group=services)
 
-        self._running = True
         self._ready = threading.Event()          # set once the kinematics are compiled
         self._worker = threading.Thread(target=self._work, daemon=True)
         self._worker.start()
@@ -272,42 +268,8 @@ class UrDriver(Node):
             self.get_logger().warning(problem, throttle_duration_sec=5.0)
 
     # ---- commands ---------------------------------------------------------------------------
-    def _on_command(self, msg: PushCommand) -> None:
-        try:
-            refusal = self._refusal(msg) or self._segment_refusal(msg)
-            if refusal is None:
-                try:
-                    self._commands.put_nowait(msg)
-                    return
-                except queue.Full:
-                    refusal = self._result(msg, PushResult.REJECTED,
-                                           f'command queue full ({self._commands.maxsize} waiting)')
-        except Exception as err:       # a malformed message must not take the driver down
-            refusal = self._result(msg, PushResult.REJECTED, f'{type(err).__name__}: {err}')
-        self._publish_result(msg, refusal)
-
-    def _refusal(self, msg: PushCommand) -> PushResult | None:
-        """A REJECTED result if command_gate refuses the command, else None."""
-        verdict = check_command(msg.header.frame_id, stamp_ns(msg.header.stamp),
-                                self.get_clock().now().nanoseconds, self._last_reset_ns,
-                                self._params['max_command_age'])
-        if not verdict.reason:
-            return None
-        result = self._result(msg, PushResult.REJECTED, verdict.reason)
-        result.world_reset = verdict.world_reset
-        return result
-
-    def _segment_refusal(self, msg: PushCommand) -> PushResult | None:
-        reason, _ = check_segment((msg.start.x, msg.start.y), (msg.end.x, msg.end.y), msg.speed,
-                                  self._speeds)
-        return self._result(msg, PushResult.REJECTED, reason) if reason else None
-
-    def _result(self, msg: PushCommand, status: int, reason: str = '') -> PushResult:
-        """A result echoing the command's id, goal, stamp and segment."""
-        result = PushResult(id=msg.id, goal_id=msg.goal_id, command_stamp=msg.header.stamp,
-                            start=msg.start, end=msg.end, status=status, reason=reason)
-        result.header.frame_id = TABLE_FRAME
-        return result
+    def _segment_problem(self, msg: PushCommand) -> str:
+        return check_segment((msg.start.x, msg.start.y), (msg.end.x, msg.end.y), msg.speed, self._speeds)[0]
 
     def _work(self) -> None:
         t0 = time.monotonic()
@@ -317,48 +279,33 @@ class UrDriver(Node):
             self.get_logger().error(f'compiling the kinematics failed: {type(err).__name__}: {err}')
         self._result_pub = self.create_publisher(PushResult, '/push/result', RELIABLE)
         self._ready.set()
-        self.create_subscription(PushCommand, '/push/command', self._on_command, RELIABLE,
+        self.create_subscription(PushCommand, '/push/command', self._commands.on_command, RELIABLE,
                                  callback_group=self._commands_group)
         self.get_logger().info(f'kinematics compiled in {time.monotonic() - t0:.1f} s: taking commands')
-        while self._running:
-            try:
-                msg = self._commands.get(timeout=0.2)
-            except queue.Empty:
-                continue
-            t0 = time.monotonic()
-            with self._reset_first:
-                self._exec_lock.acquire()
-            try:
-                result = self._refusal(msg) or self._execute(msg)
-            except Exception as err:      # a broken command must not take the driver down
-                result = self._result(msg, PushResult.FAILED, f'{type(err).__name__}: {err}')
-            finally:
-                self._exec_lock.release()
-            result.duration = time.monotonic() - t0
-            self._publish_result(msg, result)
+        self._commands.run()
 
     def _execute(self, msg: PushCommand) -> PushResult:
-        """Check, plan and run one command (worker thread, under _exec_lock)."""
+        """Check, plan and run one command (worker thread, under the command queue's lock)."""
         start, end = (msg.start.x, msg.start.y), (msg.end.x, msg.end.y)
         _, speed = check_segment(start, end, msg.speed, self._speeds)
         with self._state_lock:
             running, q0, height = self._program_running, self._joints, self._object_height
         reason = (self._not_ready(running, q0) or self._object_problem(start))
         if reason:
-            return self._result(msg, PushResult.REJECTED, reason)
+            return result_for(msg, PushResult.REJECTED, reason)
         try:
             motion = plan_push(self._kin, q0, start, end, speed, height, self._base, self._limits)
         except MotionError as err:
-            return self._result(msg, PushResult.REJECTED, f'cannot plan the push: {err.reason}')
+            return result_for(msg, PushResult.REJECTED, f'cannot plan the push: {err.reason}')
         except Exception as err:     # a planner bug: still nothing moved
-            return self._result(msg, PushResult.REJECTED,
+            return result_for(msg, PushResult.REJECTED,
                                 f'cannot plan the push: {type(err).__name__}: {err}')
         trajectory = joint_trajectory(motion, self._params['tf_prefix'])
         self._trajectory_pub.publish(trajectory)
         self._markers_pub.publish(tip_path_markers(motion, self.get_clock().now().to_msg()))
         plan = f'{len(motion.times)} points over {motion.duration:.2f} s at {speed:.3f} m/s'
         if self.get_parameter('dry_run').value:
-            return self._result(msg, PushResult.REJECTED,
+            return result_for(msg, PushResult.REJECTED,
                                 f'dry run: planned {plan} on /push_ur/planned_trajectory; '
                                 'nothing moved')
         self.get_logger().info(f'push {msg.id}: sending {plan} to {self._action_name}')
@@ -397,18 +344,18 @@ class UrDriver(Node):
         """Send the trajectory and wait for the controller's answer, cancelling on a fault."""
         timeout = self._params['server_timeout']
         if not self._client.wait_for_server(timeout_sec=timeout):
-            return self._result(msg, PushResult.REJECTED,
+            return result_for(msg, PushResult.REJECTED,
                                 f'no action server {self._action_name} within {timeout:.1f} s '
                                 f"(is {self._params['controller']} active?)")
         goal = FollowJointTrajectory.Goal(trajectory=trajectory)
         sent = self._client.send_goal_async(goal)
         if not _wait(sent, timeout):
             sent.add_done_callback(_cancel_late)
-            return self._result(msg, PushResult.FAILED,
+            return result_for(msg, PushResult.FAILED,
                                 f'controller did not answer the goal request within {timeout:.1f} s')
         handle = sent.result()
         if not handle.accepted:
-            return self._result(msg, PushResult.REJECTED,
+            return result_for(msg, PushResult.REJECTED,
                                 f'{self._action_name} rejected the goal (nothing moved)')
         answer = handle.get_result_async()
         answered = _done_event(answer)
@@ -425,7 +372,7 @@ class UrDriver(Node):
                     reason = watch.check(time.monotonic())
                 if reason:
                     self._cancel(handle, answer)
-                    return self._result(msg, PushResult.FAILED, f'cancelled: {reason}')
+                    return result_for(msg, PushResult.FAILED, f'cancelled: {reason}')
         finally:
             with self._state_lock:
                 self._watch = self._in_flight = None
@@ -434,10 +381,10 @@ class UrDriver(Node):
         code, text = response.result.error_code, response.result.error_string
         if response.status != GoalStatus.STATUS_SUCCEEDED or code != FollowJointTrajectory.Result.SUCCESSFUL:
             status = STATUS_NAMES.get(response.status, f'status {response.status}')
-            return self._result(msg, PushResult.FAILED,
+            return result_for(msg, PushResult.FAILED,
                                 f'controller {status} the trajectory: {error_code_name(code)} '
                                 f'({code})' + (f': {text}' if text else ''))
-        result = self._result(msg, PushResult.EXECUTED)
+        result = result_for(msg, PushResult.EXECUTED)
         result.mask_stamp = self._mask_after(ended_ns + int(self._params['settle_time'] * 1e9), msg.id)
         return result
 
@@ -482,9 +429,7 @@ class UrDriver(Node):
         """Wait for the kinematics and the push in flight, forward the request, mark the world
         reset (a caller that resets before its first command finds the driver taking commands)."""
         self._ready.wait(READY_TIMEOUT)
-        with self._reset_first:
-            self._exec_lock.acquire()
-        try:
+        with self._commands.exclusive():
             if self._reset_client is not None:
                 response = self._forward_reset(request, response)
                 if not response.success:
@@ -495,9 +440,7 @@ class UrDriver(Node):
                 response.success = True
                 response.message = ('world marked reset: commands stamped before now are refused '
                                     '(place the object by hand)')
-            self._last_reset_ns = self.get_clock().now().nanoseconds
-        finally:
-            self._exec_lock.release()
+            self._commands.mark_reset()
         by = f" by {self._params['reset_service']}" if self._reset_client else ' (no reset_service)'
         self.get_logger().info(f'reset: world marked reset{by}: commands stamped before it are refused')
         return response
@@ -515,7 +458,7 @@ class UrDriver(Node):
 
     def shutdown(self) -> None:
         """Cancel the trajectory in flight (the arm stops where it is) and stop the worker."""
-        self._running = False
+        self._commands.stop()
         with self._state_lock:
             handle = self._in_flight
         if handle is not None:

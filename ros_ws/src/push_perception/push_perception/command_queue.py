@@ -1,0 +1,112 @@
+"""The command side of the driver contract (docs/INTERFACES.md), shared by every driver here (the
+sim and push_ur): commands wait in a bounded queue and run in order on one worker thread, and
+each gets exactly one PushResult.
+
+A command is REJECTED on arrival when `command_gate` refuses it, when the driver's own `check`
+gives a reason, when the queue is full, or when checking it raised; just before it runs the gate
+is asked again, so a command that waited through a reset is refused too; a command whose
+`execute` raises ends FAILED with the exception. A reset takes `exclusive()`: it waits for the
+push in flight and goes before the next queued command, then `mark_reset()` moves the time before
+which commands are refused (a driver's start counts as a reset).
+"""
+from __future__ import annotations
+
+import contextlib
+import queue
+import threading
+import time
+
+from push_msgs.msg import PushCommand, PushResult
+
+from push_perception.command_gate import check_command
+from push_perception.contract import TABLE_FRAME
+
+
+def result_for(msg: PushCommand, status: int, reason: str = '') -> PushResult:
+    """A result echoing the command's id, goal, stamp and segment."""
+    result = PushResult(id=msg.id, goal_id=msg.goal_id, command_stamp=msg.header.stamp,
+                        start=msg.start, end=msg.end, status=status, reason=reason)
+    result.header.frame_id = TABLE_FRAME
+    return result
+
+
+class CommandQueue:
+    """`on_command` from the /push/command callback, `run()` on the worker thread.
+
+    execute(msg) -> PushResult runs one command under `lock` (the driver's world or execution
+    lock); publish(msg, result) sends a result; check(msg) -> str is the driver's own refusal
+    reason on arrival ('' to accept).
+    """
+
+    def __init__(self, node, depth: int, max_age: float, execute, publish, check=None,
+                 lock: threading.Lock | None = None):
+        self._node, self._max_age = node, max_age
+        self._execute, self._publish, self._check = execute, publish, check
+        self._queue: queue.Queue = queue.Queue(maxsize=max(1, depth))
+        self.lock = lock or threading.Lock()
+        self._reset_first = threading.Lock()       # held by a reset while it waits for `lock`
+        self._running = True
+        self.last_reset_ns = self._now()
+
+    def _now(self) -> int:
+        return self._node.get_clock().now().nanoseconds
+
+    def on_command(self, msg: PushCommand) -> None:
+        try:
+            refusal = self.refusal(msg)
+            reason = '' if refusal or self._check is None else self._check(msg)
+            if reason:
+                refusal = result_for(msg, PushResult.REJECTED, reason)
+            if refusal is None:
+                try:
+                    self._queue.put_nowait(msg)
+                    return
+                except queue.Full:
+                    refusal = result_for(msg, PushResult.REJECTED,
+                                         f'command queue full ({self._queue.maxsize} waiting)')
+        except Exception as err:       # a malformed message must not take the driver down
+            refusal = result_for(msg, PushResult.REJECTED, f'{type(err).__name__}: {err}')
+        self._publish(msg, refusal)
+
+    def refusal(self, msg: PushCommand) -> PushResult | None:
+        """A REJECTED result if command_gate refuses the command now, else None."""
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        verdict = check_command(msg.header.frame_id, stamp, self._now(), self.last_reset_ns, self._max_age)
+        if not verdict.reason:
+            return None
+        result = result_for(msg, PushResult.REJECTED, verdict.reason)
+        result.world_reset = verdict.world_reset
+        return result
+
+    @contextlib.contextmanager
+    def exclusive(self):
+        """`lock`, taken before the next queued command (a reset waits for the push in flight)."""
+        with self._reset_first:
+            self.lock.acquire()
+        try:
+            yield
+        finally:
+            self.lock.release()
+
+    def mark_reset(self) -> None:
+        """The world was reset now: commands stamped before it are refused."""
+        self.last_reset_ns = self._now()
+
+    def run(self) -> None:
+        """The worker loop, until stop()."""
+        while self._running:
+            try:
+                msg = self._queue.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            t0 = time.monotonic()
+            with self.exclusive():
+                try:
+                    result = self.refusal(msg) or self._execute(msg)
+                except Exception as err:      # a broken command must not take the driver down
+                    result = result_for(msg, PushResult.FAILED, f'{type(err).__name__}: {err}')
+            result.duration = time.monotonic() - t0
+            self._publish(msg, result)
+
+    def stop(self) -> None:
+        self._running = False
