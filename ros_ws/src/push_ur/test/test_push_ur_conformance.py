@@ -1,34 +1,22 @@
 """The driver conformance checks (push_sim/test/driver_conformance.py) against push_ur driving the
 sim in `interface:=ur`: the sim publishes the camera side and /joint_states, push_ur answers
 /push/command; the reset checks go through push_ur's /push_ur/reset, forwarded to /sim/reset."""
-import os
-import pathlib
 import subprocess
 import sys
-import time
 
 import pytest
 
 from push_msgs.srv import ResetEpisode
 
-SRC = pathlib.Path(__file__).resolve().parents[2]
-REPO = SRC.parents[1]
-sys.path.insert(0, str(SRC / 'push_sim' / 'test'))
-sys.path.insert(0, str(REPO / 'tests'))
-import driver_conformance as dc  # noqa: E402
-from ros_helpers import sim_command, sim_env  # noqa: E402
-from support.processes import ros_env, stop  # noqa: E402
+from ur_rig import dc, env, wait_ready  # noqa: E402 (ur_rig puts push_sim/test and tests on the path)
+from ros_helpers import sim_command  # noqa: E402
+from support.processes import stop  # noqa: E402
 
 DOMAIN_ID = 206
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 QUEUE_DEPTH = 2
 MAX_AGE = 60.0          # s: a command may wait for the two pushes ahead of it (10 s of trajectory each)
 DRIVER_RESET = '/push_ur/reset'
-
-
-def env() -> dict:
-    paths = [str(SRC / 'push_ur'), sim_env()['PYTHONPATH']]
-    return {**ros_env(DOMAIN_ID), 'PYTHONPATH': os.pathsep.join(paths)}
 
 
 def driver_cmd() -> str:
@@ -39,33 +27,16 @@ def driver_cmd() -> str:
                      *[a for p in params for a in ('-p', p)]])
 
 
-def wait_ready(probe, timeout: float = 150.0) -> None:
-    """Until push_ur has compiled its kinematics and heard the robot and the camera: a command
-    starting at the object's centroid is then REJECTED as on or too close to it (nothing moves)."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if probe.masks and probe.info and probe.camera_pose:
-            xy = probe.object_xy(probe.masks[-1])
-            msg = probe.command(xy, (xy[0] + 0.05, xy[1]))
-            probe.command_pub.publish(msg)
-            if probe.spin_until(lambda: any(r.id == msg.id and 'the pusher needs' in r.reason
-                                            for r in probe.results), 2.0):
-                return
-        else:
-            probe.spin_until(lambda: False, 0.5)
-    raise AssertionError('push_ur never got ready')
-
-
 @pytest.fixture(scope='module')
 def driver(tmp_path_factory):
     log = tmp_path_factory.mktemp('push_ur_conformance') / 'sim.log'
     with open(log, 'w') as out:
         sim = subprocess.Popen(sim_command('interface:=ur', 'mode:=arm',
                                            'object:=j_hook', 'initial_x:=0').split(),
-                               env=env(), stdout=out, stderr=subprocess.STDOUT,
+                               env=env(DOMAIN_ID), stdout=out, stderr=subprocess.STDOUT,
                                start_new_session=True)
     try:
-        with dc.probed_driver(driver_cmd(), DOMAIN_ID, env=env()) as (probe, proc):
+        with dc.probed_driver(driver_cmd(), DOMAIN_ID, env=env(DOMAIN_ID)) as (probe, proc):
             wait_ready(probe)
             yield probe, proc
     finally:

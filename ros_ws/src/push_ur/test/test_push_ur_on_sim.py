@@ -6,11 +6,9 @@ joint_trajectory_controller and passthrough_trajectory_controller whose command 
 topics are remapped (/push/command_<tag>, /push/result_<tag>), so that they never take the main
 one's commands. Faults come from the sim's /sim/ services.
 """
-import os
 import pathlib
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -23,24 +21,15 @@ from trajectory_msgs.msg import JointTrajectory
 from push_msgs.msg import PushCommand, PushResult
 from push_msgs.srv import ResetEpisode, SetSpeedScaling
 
-SRC = pathlib.Path(__file__).resolve().parents[2]
-REPO = SRC.parents[1]
-sys.path.insert(0, str(SRC / 'push_sim' / 'test'))
-sys.path.insert(0, str(REPO / 'tests'))
-import driver_conformance as dc  # noqa: E402
-from ros_helpers import sim_command, sim_env  # noqa: E402
-from support.processes import ros_env, stop  # noqa: E402
+from ur_rig import dc, env, wait_ready  # noqa: E402 (ur_rig puts push_sim/test and tests on the path)
+from ros_helpers import sim_command  # noqa: E402
+from support.processes import stop  # noqa: E402
 
 DOMAIN_ID = 205
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 EXTRA = {'jtc': 'joint_trajectory_controller', 'passthrough': 'passthrough_trajectory_controller'}
 # result_margin: the sim steps as fast as it can, which on a loaded machine is slower than real time
 DRIVER = ['reset_service:=/sim/reset', 'speed_scaling_timeout:=2.0', 'result_margin:=60.0']
-
-
-def env() -> dict:
-    paths = [str(SRC / 'push_ur'), sim_env()['PYTHONPATH']]
-    return {**ros_env(DOMAIN_ID), 'PYTHONPATH': os.pathsep.join(paths)}
 
 
 def driver_command(*params, remaps=()) -> list:
@@ -50,30 +39,8 @@ def driver_command(*params, remaps=()) -> list:
 
 def start(args, log: pathlib.Path) -> subprocess.Popen:
     with open(log, 'w') as out:
-        return subprocess.Popen(args, env=env(), stdout=out, stderr=subprocess.STDOUT,
+        return subprocess.Popen(args, env=env(DOMAIN_ID), stdout=out, stderr=subprocess.STDOUT,
                                 start_new_session=True)
-
-
-def wait_ready(probe, topic: str, timeout: float = 150.0) -> None:
-    """Until the driver on `topic` has compiled its kinematics and heard the robot and the
-    camera: a command starting at the object's centroid is then REJECTED as on
-    or too close to the object (nothing moves)."""
-    pub = probe.create_publisher(PushCommand, topic, dc.RELIABLE)
-    end = time.monotonic() + timeout
-    try:
-        while time.monotonic() < end:
-            if probe.masks and probe.info and probe.camera_pose:
-                xy = probe.object_xy(probe.masks[-1])
-                msg = probe.command(xy, (xy[0] + 0.05, xy[1]))
-                pub.publish(msg)
-                if probe.spin_until(lambda: any(r.id == msg.id and 'the pusher needs' in r.reason
-                                                for r in probe.results), 2.0):
-                    return
-            else:
-                probe.spin_until(lambda: False, 0.5)
-        raise AssertionError(f'the driver on {topic} never got ready')
-    finally:
-        probe.destroy_publisher(pub)
 
 
 def subscribe(probe) -> None:
@@ -98,7 +65,7 @@ def rig(tmp_path_factory):
                                                 f'__node:=push_ur_driver_{tag}']),
                          logs / f'driver_{tag}.log') for tag, name in EXTRA.items()}
     try:
-        with dc.probed_driver(' '.join(driver_command(*DRIVER)), DOMAIN_ID, env=env(),
+        with dc.probed_driver(' '.join(driver_command(*DRIVER)), DOMAIN_ID, env=env(DOMAIN_ID),
                               setup=subscribe) as (probe, proc):
             for topic in ['/push/command'] + [f'/push/command_{tag}' for tag in EXTRA]:
                 wait_ready(probe, topic)
