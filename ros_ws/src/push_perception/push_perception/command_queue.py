@@ -34,14 +34,15 @@ class CommandQueue:
     """`on_command` from the /push/command callback, `run()` on the worker thread.
 
     execute(msg) -> PushResult runs one command under `lock` (the driver's world or execution
-    lock); publish(msg, result) sends a result; check(msg) -> str is the driver's own refusal
-    reason on arrival ('' to accept).
+    lock); publish(result) sends a result, which the queue stamps and logs first; check(msg) ->
+    str is the driver's own refusal reason on arrival ('' to accept); speed_of(msg), when given,
+    the speed the log line names.
     """
 
     def __init__(self, node, depth: int, max_age: float, execute, publish, check=None,
-                 lock: threading.Lock | None = None):
+                 lock: threading.Lock | None = None, speed_of=None):
         self._node, self._max_age = node, max_age
-        self._execute, self._publish, self._check = execute, publish, check
+        self._execute, self._send, self._check, self._speed_of = execute, publish, check, speed_of
         self._queue: queue.Queue = queue.Queue(maxsize=max(1, depth))
         self.lock = lock or threading.Lock()
         self._reset_first = threading.Lock()       # held by a reset while it waits for `lock`
@@ -50,6 +51,17 @@ class CommandQueue:
 
     def _now(self) -> int:
         return self._node.get_clock().now().nanoseconds
+
+    def _publish(self, msg: PushCommand, result: PushResult) -> None:
+        result.header.stamp = self._node.get_clock().now().to_msg()
+        self._send(result)
+        verdict = {PushResult.EXECUTED: 'executed', PushResult.REJECTED: 'rejected',
+                   PushResult.FAILED: 'failed'}[result.status]
+        s, e = msg.start, msg.end
+        speed = f' at {self._speed_of(msg):.3f} m/s' if self._speed_of else ''
+        self._node.get_logger().info(
+            f'push {msg.id} (goal {msg.goal_id}) ({s.x:.3f}, {s.y:.3f}) -> ({e.x:.3f}, {e.y:.3f}){speed} '
+            f'{verdict} in {result.duration:.2f} s' + (f': {result.reason}' if result.reason else ''))
 
     def on_command(self, msg: PushCommand) -> None:
         try:

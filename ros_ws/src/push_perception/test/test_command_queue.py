@@ -18,13 +18,28 @@ class Clock:
     def nanoseconds(self):
         return self.ns
 
+    def to_msg(self):
+        from builtin_interfaces.msg import Time
+        return Time(sec=self.ns // 10**9, nanosec=self.ns % 10**9)
+
+
+class Log:
+    def __init__(self):
+        self.lines = []
+
+    def info(self, line):
+        self.lines.append(line)
+
 
 class FakeNode:
     def __init__(self):
-        self.clock = Clock()
+        self.clock, self.log = Clock(), Log()
 
     def get_clock(self):
         return self.clock
+
+    def get_logger(self):
+        return self.log
 
 
 def command(node, cid, age=0.0, frame='table'):
@@ -42,7 +57,7 @@ def test_refusals_failures_and_one_result_each():
         if msg.id == 4:
             raise RuntimeError('broken')
         return result_for(msg, PushResult.EXECUTED)
-    q = CommandQueue(node, 1, 10.0, execute, lambda m, r: results.setdefault(m.id, []).append(r),
+    q = CommandQueue(node, 1, 10.0, execute, lambda r: results.setdefault(r.id, []).append(r),
                      check=lambda m: 'too fast' if m.id == 3 else '')
     node.clock.ns += 60 * 10**9                   # the queue's start (a reset) lies a minute back
     worker = threading.Thread(target=q.run, daemon=True)
@@ -70,6 +85,7 @@ def test_refusals_failures_and_one_result_each():
                       7: PushResult.REJECTED}
     assert 'command queue full (1 waiting)' in results[5][0].reason and results[3][0].reason == 'too fast'
     assert 'stale' in results[6][0].reason and 'RuntimeError: broken' in results[4][0].reason
+    assert len(node.log.lines) == 7 and all(r[0].header.stamp.sec > 0 for r in results.values())
 
 
 def test_a_reset_refuses_the_commands_waiting_behind_it():
@@ -78,7 +94,7 @@ def test_a_reset_refuses_the_commands_waiting_behind_it():
     def execute(msg):
         gate.wait(5.0)
         return result_for(msg, PushResult.EXECUTED)
-    q = CommandQueue(node, 4, 10.0, execute, lambda m, r: results.setdefault(m.id, r))
+    q = CommandQueue(node, 4, 10.0, execute, lambda r: results.setdefault(r.id, r))
     worker = threading.Thread(target=q.run, daemon=True)
     worker.start()
     q.on_command(command(node, 1))

@@ -89,7 +89,7 @@ class SimNode(Node):
         self._specs = objects.load_objects(p['object_file'] or objects.library_path('novel'))
         self._lock = threading.Lock()          # the world: pushes, renders, resets, services
         self._commands = CommandQueue(self, p['queue_depth'], p['max_command_age'], self._execute,
-                                      self._publish_result, lock=self._lock)
+                                      lambda result: self._result_pub.publish(result), lock=self._lock)
         self._cache_lock = threading.Lock()
         self._truth_after: dict = {}           # push id -> _truth() right after it (under self._lock)
         self._truth_at_frame: dict = {}        # camera frame stamp (ns) -> _truth() when rendered
@@ -259,16 +259,6 @@ class SimNode(Node):
                          PushResult.FAILED if outcome.executed else PushResult.REJECTED)
         result.reason = outcome.reason
         return result
-
-    def _publish_result(self, msg: PushCommand, result: PushResult) -> None:
-        result.header.stamp = self.get_clock().now().to_msg()
-        self._result_pub.publish(result)
-        verdict = {PushResult.EXECUTED: 'executed', PushResult.REJECTED: 'rejected',
-                   PushResult.FAILED: 'failed'}[result.status]
-        s, e = msg.start, msg.end
-        self.get_logger().info(
-            f'push {msg.id} (goal {msg.goal_id}) ({s.x:.3f}, {s.y:.3f}) -> ({e.x:.3f}, {e.y:.3f}) '
-            f'{verdict} in {result.duration:.2f} s' + (f': {result.reason}' if result.reason else ''))
 
     # ---- services ------------------------------------------------------------------------
     def _on_reset(self, request, response):

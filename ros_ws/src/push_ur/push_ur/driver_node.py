@@ -150,7 +150,9 @@ class UrDriver(Node):
         self._cameras = CameraTracker(p['plane_height'])
 
         self._commands = CommandQueue(self, p['queue_depth'], p['max_command_age'], self._execute,
-                                      self._publish_result, check=self._segment_problem)
+                                      lambda result: self._result_pub.publish(result),
+                                      check=self._segment_problem,
+                                      speed_of=lambda msg: msg.speed or self._speeds.default)
 
         # Mutually exclusive groups keep each topic's messages in their order (a reentrant group
         # could run two commands' callbacks at once and queue them swapped); the action and
@@ -412,17 +414,6 @@ class UrDriver(Node):
                                   f"{self._params['mask_timeout']:.1f} s after the motion: "
                                   'mask_stamp 0 (the first mask after the result counts)')
         return PushResult().mask_stamp
-
-    def _publish_result(self, msg: PushCommand, result: PushResult) -> None:
-        result.header.stamp = self.get_clock().now().to_msg()
-        self._result_pub.publish(result)
-        verdict = {PushResult.EXECUTED: 'executed', PushResult.REJECTED: 'rejected',
-                   PushResult.FAILED: 'failed'}[result.status]
-        s, e = msg.start, msg.end
-        self.get_logger().info(
-            f'push {msg.id} (goal {msg.goal_id}) ({s.x:.3f}, {s.y:.3f}) -> ({e.x:.3f}, {e.y:.3f}) '
-            f'at {msg.speed or self._speeds.default:.3f} m/s {verdict} in {result.duration:.2f} s'
-            + (f': {result.reason}' if result.reason else ''))
 
     # ---- reset ------------------------------------------------------------------------------
     def _on_reset(self, request, response):
