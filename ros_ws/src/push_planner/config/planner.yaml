@@ -46,6 +46,7 @@ planner:
     # lookahead_beam: 6               # nodes expanded per depth
     # lookahead_branch: 48            # uniform pushes per expanded node
     # lookahead_uniform_roots: 100    # uniform root pushes beside the sampled candidates
+    # stage2_short_pushes: 0         # also first pushes stopped at 1/2 .. 1/2^this of the travel (a tighter region than 5 cm / 10 deg: 2)
     # lookahead_target_position: 0.025       # m: the look-ahead aims this far inside the goal region ...
     # lookahead_target_orientation_deg: 5.0  # ... and this (deg)
     # lookahead_push_rotation_deg: 8.0       # deg of yaw error the cost-to-go counts as one push (as 1.5 cm)

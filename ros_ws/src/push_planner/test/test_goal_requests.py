@@ -12,6 +12,7 @@ from push_planner.planning.causes import CAUSE_NONE, CAUSE_STEP_LIMIT
 from push_planner.planning.goal import Goal
 from push_planner.planning.goal_requests import (FAILED, SUCCEEDED, GoalRequest, episode_config, is_repeat,
                                                  relative_goal, same_goal, waiting_for)
+from push_planner.planning.tolerances import with_tolerances
 from push_planner.planning.two_stage import Decision, PlannerConfig
 
 SQUARE = np.array([[0.0, 0.0], [0.04, 0.0], [0.04, 0.04], [0.0, 0.04]])
@@ -50,8 +51,12 @@ def test_tolerances_of_a_request_override_the_config_or_are_refused():
     assert same.position_tolerance == config.position_tolerance
     tight = episode_config(config, GoalRequest(Goal(0, 0, 0), position_tolerance=0.03, yaw_tolerance=math.radians(5)))
     assert tight.position_tolerance == 0.03 and tight.orientation_tolerance_deg == pytest.approx(5.0)
-    with pytest.raises(ValueError, match='stop margins'):
-        episode_config(config, GoalRequest(Goal(0, 0, 0), position_tolerance=0.005))
+    assert tight == with_tolerances(config, 0.03, 5.0)          # margins and short pushes as evaluate's
+    assert tight.stop_margin_deg == pytest.approx(2.0) and tight.stage2_short_pushes == 2
+    fine = episode_config(config, GoalRequest(Goal(0, 0, 0), position_tolerance=0.005))
+    assert fine.stop_margin == pytest.approx(0.0015) and fine.orientation_tolerance_deg == config.orientation_tolerance_deg
+    with pytest.raises(ValueError, match='tolerance'):
+        episode_config(config, GoalRequest(Goal(0, 0, 0), position_tolerance=math.inf))
 
 
 def test_waiting_for_names_what_is_missing():

@@ -16,7 +16,7 @@ def test_the_paper_region_keeps_the_presets_margins():
 def test_a_tight_region_scales_the_margins_and_the_look_ahead_target():
     tight = with_tolerances(preset_config('full'), 0.01, 3.0)
     assert (tight.position_tolerance, tight.orientation_tolerance_deg) == (0.01, 3.0)
-    assert tight.stop_margin == pytest.approx(0.003) and tight.stop_margin_deg == pytest.approx(1.5)
+    assert tight.stop_margin == pytest.approx(0.003) and tight.stop_margin_deg == pytest.approx(1.2)
     assert tight.lookahead_target_position == pytest.approx(0.005)
     assert tight.lookahead_target_orientation_deg == pytest.approx(1.5)
     assert tight.stage2_max_steps == 39                       # 26 x 5 ** (1/4)

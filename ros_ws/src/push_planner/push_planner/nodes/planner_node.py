@@ -114,6 +114,8 @@ CONFIG_DOCS = {
     'lookahead_beam': 'look-ahead: predicted states expanded per depth',
     'lookahead_branch': 'look-ahead: uniform pushes tried from each expanded state',
     'lookahead_uniform_roots': 'look-ahead: uniform first pushes added to the sampled candidates',
+    'stage2_short_pushes': 'look-ahead: also tries each first push stopped at 1/2 .. 1/2^this of its travel '
+                           'beyond the first contact (a goal region tighter than 5 cm / 10 deg sets 2); 0 = off',
     'lookahead_target_position': 'look-ahead: position error it aims for (m, inside the goal region)',
     'lookahead_target_orientation_deg': 'look-ahead: orientation error it aims for (deg)',
     'lookahead_push_rotation_deg': 'cost-to-go (look-ahead and stage 1): yaw error counted as one push, '

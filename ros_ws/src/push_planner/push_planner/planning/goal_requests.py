@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from push_perception.transforms import wrap_angle
 from push_planner.planning.causes import CAUSE_NONE
 from push_planner.planning.goal import Goal
+from push_planner.planning.tolerances import with_tolerances
 from push_planner.planning.two_stage import STAGE_ORIENT, STAGE_TRANSLATE, PlannerConfig
 
 SAME_POSITION = 0.001               # m: a goal this close to another one is the same goal ...
@@ -67,15 +68,15 @@ def relative_goal(goal: Goal, tracked_yaw: float) -> Goal:
 
 
 def episode_config(config: PlannerConfig, request: GoalRequest) -> PlannerConfig:
-    """The planner config with the request's tolerances (0 = keep); ValueError if inconsistent."""
-    changes = {}
-    if request.position_tolerance > 0:
-        changes['position_tolerance'] = request.position_tolerance
-    if request.yaw_tolerance > 0:
-        changes['orientation_tolerance_deg'] = math.degrees(request.yaw_tolerance)
-    episode = replace(config, **changes)
-    episode.check()
-    return episode
+    """The planner config at the request's goal region (a tolerance not above 0 keeps the config's),
+    with the stop margins, look-ahead target, stage-2 step limit and short pushes that go with it
+    (planning.tolerances, as `evaluate --position-tolerance` plans); ValueError if it cannot be."""
+    if not (request.position_tolerance > 0 or request.yaw_tolerance > 0):
+        return config
+    return with_tolerances(config,
+                           request.position_tolerance if request.position_tolerance > 0 else config.position_tolerance,
+                           math.degrees(request.yaw_tolerance) if request.yaw_tolerance > 0
+                           else config.orientation_tolerance_deg)
 
 
 def waiting_for(has_camera: bool, frame_state, has_ppe: bool) -> list[str]:

@@ -56,9 +56,10 @@ class PcomFit:
     def __len__(self) -> int:
         return len(self._loglik)
 
-    def add(self, end, contact, normal, vcom, yaw: float, area: float, observed) -> None:
+    def add(self, end, contact, normal, vcom, yaw: float, area: float, observed, weight: float = 1.0) -> None:
         """One push (table frame, made on the object at (vcom, tracked yaw)) and its observed
-        change: its log-likelihood at every candidate, computed once."""
+        change: its log-likelihood at every candidate, computed once, times `weight` (a short
+        push scaled up to the full length by 1/s has weight s^2: planning/short_pushes.py)."""
         observed = np.asarray(observed, float)
         if not len(self.grid) or not np.all(np.isfinite(observed)):
             return
@@ -67,7 +68,7 @@ class PcomFit:
         err = pred - observed
         loglik = -((err[:, :2] ** 2).sum(1) / (2 * cfg.translation_noise ** 2)
                    + err[:, 2] ** 2 / (2 * math.radians(cfg.rotation_noise_deg) ** 2))
-        self._loglik = (self._loglik + [loglik])[-cfg.size:]
+        self._loglik = (self._loglik + [loglik if weight == 1.0 else weight * loglik])[-cfg.size:]
 
     def estimate(self, prior, vcom, yaw: float) -> tuple[np.ndarray, float]:
         """(PCOM in the table frame at the object's current (vcom, yaw), its spread in m: the

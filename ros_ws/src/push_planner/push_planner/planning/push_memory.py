@@ -48,13 +48,16 @@ class PushMemory:
         self._contacts = np.zeros((0, 2))
         self._directions = np.zeros((0, 2))
         self._residuals = np.zeros((0, 3))
+        self._weights = np.zeros(0)
 
     def __len__(self) -> int:
         return len(self._contacts)
 
-    def add(self, contact, direction, vcom, yaw: float, predicted, observed) -> None:
+    def add(self, contact, direction, vcom, yaw: float, predicted, observed, weight: float = 1.0) -> None:
         """One push made at `contact` along `direction` (table frame) on the object at (vcom, yaw):
-        the model had `predicted` (dx, dy, dyaw), the masks showed `observed`."""
+        the model had `predicted` (dx, dy, dyaw), the masks showed `observed`; its kernel weights
+        are multiplied by `weight` (a short push's residual, scaled up to the full length, is
+        that much noisier: planning/short_pushes.py)."""
         predicted, observed = np.asarray(predicted, float), np.asarray(observed, float)
         if not (np.all(np.isfinite(predicted)) and np.all(np.isfinite(observed))):
             return
@@ -71,6 +74,7 @@ class PushMemory:
         self._contacts = np.vstack([self._contacts[-keep:], c])
         self._directions = np.vstack([self._directions[-keep:], d])
         self._residuals = np.vstack([self._residuals[-keep:], r])
+        self._weights = np.append(self._weights[-keep:], float(weight))
 
     def correct(self, predicted, contacts, directions, vcom, yaw: float) -> np.ndarray:
         """(N,3) predictions of the pushes (contacts (N,2), directions (N,2), table frame) corrected
@@ -85,7 +89,7 @@ class PushMemory:
         dist2 = ((c[:, None, :] - self._contacts[None]) ** 2).sum(-1) / cfg.contact_scale ** 2
         cos = np.clip((u[:, None, :] * self._directions[None]).sum(-1), -1.0, 1.0)
         angle2 = np.arccos(cos) ** 2 / math.radians(cfg.angle_scale_deg) ** 2
-        w = np.exp(-0.5 * (dist2 + angle2))                       # (N, M)
+        w = np.exp(-0.5 * (dist2 + angle2)) * self._weights[None]  # (N, M)
         mean = (w @ self._residuals) / (cfg.prior + w.sum(1, keepdims=True))
         out = predicted.copy()
         out[:, :2] += _rotate(mean[:, :2], yaw)

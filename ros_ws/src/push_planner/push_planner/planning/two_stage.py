@@ -33,6 +33,7 @@ from push_planner.planning.pcom_fit import PcomFit
 from push_planner.planning.push_memory import MemoryConfig, PushMemory
 from push_planner.planning.stage2 import (MIN_INCIDENCE, SOURCES, candidate_pushes, check_fde, choose_push,
                                           predict_changes)
+from push_planner.planning.short_pushes import full_length, scaled, shortened, travel_share
 from push_planner.planning.subgoal import make_subgoal
 from push_planner.planning.tipping import TipModel, safe_pushes
 
@@ -90,6 +91,8 @@ class PlannerConfig:
     lookahead_beam: int = 6                # nodes expanded per depth
     lookahead_branch: int = 48             # uniform pushes per expanded node
     lookahead_uniform_roots: int = 0       # uniform root pushes added to the sampled candidates
+    stage2_short_pushes: int = 0           # > 0: the look-ahead also tries each root push stopped at
+                                           # 1/2 .. 1/2^this of its travel (planning/short_pushes.py)
     lookahead_target_position: float = 0.025     # m: the look-ahead aims this far inside ...
     lookahead_target_orientation_deg: float = 5.0  # ... and this (deg)
     lookahead_push_rotation_deg: float = SearchConfig.per_push_rotation_deg  # the cost-to-go counts this
@@ -114,7 +117,7 @@ class PlannerConfig:
                      'lookahead_beam', 'lookahead_branch'):
             if int(getattr(self, name)) < (0 if name.endswith('max_steps') else 1):
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)}')
-        for name in ('lookahead_uniform_roots', 'stage1_lateral_lines', 'stage1_side_directions',
+        for name in ('lookahead_uniform_roots', 'stage2_short_pushes', 'stage1_lateral_lines', 'stage1_side_directions',
                      'stage1_lookahead_after'):
             if int(getattr(self, name)) < 0:
                 raise ValueError(f'{name} must be non-negative, got {getattr(self, name)}')
@@ -397,6 +400,8 @@ class TwoStagePlanner:
         if not safe.all():
             roots = tuple(a[safe] for a in roots)
             note += f'{int((~safe).sum())} candidates dropped as unsafe from tipping; '
+        if cfg.stage2_short_pushes > 0:
+            roots = shortened(roots, cfg.stage2_short_pushes, cfg.push_forward)
         result, predicted = self._stage2_search(state, pcom, err, roots)
         if result.index < 0:
             return self._end(err, OUTCOME_FAILED, CAUSE_NO_CANDIDATE,
@@ -446,9 +451,19 @@ class TwoStagePlanner:
         return self.root_changes(starts, ends, contacts, normals, vcom, pcom, area)
 
     def root_changes(self, starts, ends, contacts, normals, vcom, pcom, area) -> np.ndarray:
-        """The forward model of the look-ahead's first push: the FDE, corrected by the push memory."""
-        return self._corrected(predict_changes(self.fde, ends, contacts, normals, vcom, pcom, area),
-                               contacts, np.asarray(ends) - np.asarray(starts), vcom)
+        """The forward model of the look-ahead's first push: the FDE, corrected by the push memory, of
+        the full-length push along its line, scaled to its travel (planning/short_pushes.py)."""
+        share = self._shares(starts, ends)
+        full = full_length(starts, ends, share, self.config.push_forward)
+        return scaled(self._corrected(predict_changes(self.fde, full, contacts, normals, vcom, pcom, area),
+                                      contacts, full - np.asarray(starts), vcom), share)
+
+    def _shares(self, starts, ends) -> np.ndarray:
+        """(N,) the pushes' travel shares (planning/short_pushes.py): 1 unless short pushes are on."""
+        if self.config.stage2_short_pushes == 0:
+            return np.ones(len(np.atleast_2d(starts)))
+        s = self._state
+        return travel_share(s.contour, s.normals, starts, ends, self.config.push_forward)
 
     def _corrected(self, predicted, contacts, directions, vcom) -> np.ndarray:
         if self._memory is None:
@@ -458,12 +473,13 @@ class TwoStagePlanner:
     def _remember(self, state: MaskState) -> None:
         """The last push's residual into the memory, now that the mask shows what it did."""
         if self._last_push is not None and state.valid:
-            contact, direction, vcom, yaw, predicted, end, normal, area = self._last_push
-            observed = (*(np.asarray(state.vcom, float) - vcom), self._yaw.yaw - yaw)
+            contact, direction, vcom, yaw, predicted, end, normal, area, share = self._last_push
+            observed = np.array([*(np.asarray(state.vcom, float) - vcom), self._yaw.yaw - yaw]) / share
+            weight = share ** 2        # the scaled-up residual of a short push is 1 / share as noisy
             if self._memory is not None:
-                self._memory.add(contact, direction, vcom, yaw, predicted, observed)
+                self._memory.add(contact, direction, vcom, yaw, predicted, observed, weight)
             if self._fit is not None:
-                self._fit.add(end, contact, normal, vcom, yaw, area, observed)
+                self._fit.add(end, contact, normal, vcom, yaw, area, observed, weight)
         self._last_push = None
 
     def _push(self, stage, start, end, err: GoalErrors, reason, t0, subgoal=None, predicted=None,
@@ -483,8 +499,12 @@ class TwoStagePlanner:
                                                  (end - start)[None], s.vcom)[0] if c.touch[0] else np.zeros(3))
             self._expected_turn = float(predicted[2])
             if (self._memory is not None or self._fit is not None) and contact is not None:
+                share = self._shares(start[None], end[None])
+                full = full_length(start[None], end[None], share, self.config.push_forward)[0]
+                share = float(share[0]) if share[0] > 0 else 1.0    # as the full push (memory, fit)
                 self._last_push = (np.asarray(contact, float), end - start, np.asarray(s.vcom, float),
-                                   self._yaw.yaw, np.asarray(predicted, float), end, normal, s.area)
+                                   self._yaw.yaw, np.asarray(predicted, float) / share, full, normal,
+                                   s.area, share)
         return Decision(stage, self.steps[stage], start, end, err.position, err.orientation,
                         err.ambiguous, False, OUTCOME_NONE, reason, err.dyaw, subgoal, predicted, time.perf_counter() - t0, alternatives,
                         self._pcom, self._pcom_std)
