@@ -32,6 +32,12 @@ which knows the centre of mass only as its PCOM estimate, share 0.45, margin 3 m
 26; unchecked: 83 tipped or lost their outline), while checking the low shapes too cost
 them 0.07 [0.02, 0.13] success (4 flat-sided validation shapes, 100 paired trials) and left 5 of
 their 6 tip-overs.
+
+What it cannot do: tell where in the footprint the centre of mass really is. On tall.yaml's
+upright blocks (2.5-3 cm thick) a random PCOM may lie a few mm from a long side, and pushes the
+check finds safe at the estimate still tip them, while the pushes it refuses leave few that turn
+the object (docs/RESULTS.md, "Precise placement and tip-overs": `tall-heights` against
+`tall-no-heights`).
 """
 from __future__ import annotations
 
