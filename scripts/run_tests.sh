@@ -6,6 +6,9 @@
 # failure, and so is any process a test left running (found by a marker in its environment,
 # which the workers and their children inherit).
 set -uo pipefail
+# Bytecode is cached (__pycache__, git-ignored) even where the environment turns that off: else
+# every worker and every node process compiles the sources (and pytest rewrites the tests) again.
+unset PYTHONDONTWRITEBYTECODE
 marker="push-tests-$$-$RANDOM"
 export PUSH_TEST_RUN=$marker
 python -m pytest -n "${PUSH_TEST_WORKERS:-4}" --dist loadgroup --no-loadscope-reorder --durations=20 "$@"

@@ -5,7 +5,13 @@ driver answers /push/command per its `mode`: 'execute' pushes and publishes the 
 then the PushResult; 'slow' does the same 1.5 s later; 'reject' refuses; 'hold' never answers.
 `before_result(msg)`, when set, runs just before a result is published (a stale result, a
 teleported object).
+
+A graph (perception, PPE, planner, each a process that takes seconds of CPU to start) serves
+several tests: those with the same planner parameters share it, the driver reset between them
+(`Graph.reset`); a test that needs a graph that has seen nothing yet asks for a fresh one, which
+then replaces the used one. Each kind of graph is an xdist group of its own.
 """
+import contextlib
 import math
 import os
 import pathlib
@@ -39,7 +45,7 @@ SRC = REPO / 'ros_ws' / 'src'
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 L_BLOCK = ((0.0, 0.0), (0.08, 0.0), (0.08, 0.03), (0.03, 0.03), (0.03, 0.07), (0.0, 0.07))
-pytestmark = pytest.mark.spread      # each test starts its own graph on a domain of its own
+START = (-0.05, -0.04, 0.2)          # the object's pose in a new (or reset) driver's world
 
 
 class Driver:
@@ -47,12 +53,13 @@ class Driver:
 
     def __init__(self, domain_id: int):
         self.goals_sent = 0
+        self.goals_ended = 0             # the newest goal that reset() saw end (0: none)
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('fake_driver', context=self.context)
         self.world = PushWorld('fast')
         spec = ObjectSpec('l_block', 'polygon', 0.04, 0.3, 0.5, L_BLOCK, pcom=(0.008, 0.0))
-        self.world.reset(spec, (-0.05, -0.04, 0.2))
+        self.world.reset(spec, START)
         self.mode, self.publishing = 'execute', False
         self.republish = None            # a mask message that _tick sends again (the same stamp)
         self.commands, self.results, self.statuses, self.pcoms = [], [], [], []
@@ -164,6 +171,37 @@ class Driver:
         return next((s for s in self.statuses if s.goal_id == goal_id and
                      (outcome is None or s.outcome == outcome)), None)
 
+    def drop_result_publisher(self):
+        """No driver is up any more, as far as the planner can tell (reset() brings it back)."""
+        self.result_node.destroy_publisher(self.result_pub)
+        self.result_pub = None
+
+    def reset(self, timeout: float = 30.0) -> None:
+        """For the next test on the same graph: the newest goal ended (pending pushes refused),
+        the object back at START, the driver's settings and what it heard as when it was made."""
+        if self.result_pub is None:
+            self.result_pub = self.result_node.create_publisher(PushResult, '/push/result', RELIABLE)
+        self.before_result, self.republish, self.mode = None, None, 'reject'
+        self.wait(lambda: all(('result', c.id) in self.times for c in self.commands), 3.0)  # 'slow'
+        with self.lock:
+            pending = [c for c in self.commands if ('result', c.id) not in self.times]   # 'hold'
+        for command in pending:
+            self._answer(command)
+        newest = self.goals_sent
+
+        def ended():
+            return newest == self.goals_ended or any(
+                s.goal_id == newest and s.outcome != PlannerStatus.OUTCOME_NONE for s in self.statuses)
+        assert self.wait(ended, timeout), f'goal {newest} did not end'
+        self.goals_ended = newest
+        with self.lock:
+            self.world.reset(self.world.spec, START)
+            for box in (self.commands, self.results, self.statuses, self.pcoms, self.pcom_covariances):
+                box.clear()
+            self.times.clear()
+            self.valid_states = self.invalid_states = 0
+            self.mode, self.publishing = 'execute', False
+
     def close(self):
         self.executor.shutdown()
         self.node.destroy_node()
@@ -172,41 +210,125 @@ class Driver:
         self.world.close()
 
 
-@pytest.fixture
-def models(tmp_path):
+# the graph of the tests of bad goals and timeouts (the other tests': no parameters)
+BAD_GOAL_PARAMS = ('-p', 'result_timeout:=2.0', '-p', 'mask_timeout:=4.0')
+BAD_GOALS = 'test_nodes_bad_goals'      # the xdist groups of the two kinds of graph
+EPISODES = 'test_nodes_episodes'
+
+
+@pytest.fixture(scope='module')
+def models(tmp_path_factory):
     import torch
+    folder = tmp_path_factory.mktemp('models')
     torch.manual_seed(0)
     for name, model in (('cap', CAP()), ('fde', FDE()), ('ppe', PPE())):
-        save_model(model, tmp_path / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
-    return tmp_path
+        save_model(model, folder / f'{name}.pt', {}, {'note': 'untrained, for tests'}, {})
+    return folder
 
 
-def _graph(domain_id, models, monkeypatch, planner_params=()):
-    path = os.pathsep.join([str(SRC / p) for p in ('push_perception', 'push_planner', 'push_sim')]
-                           + [os.environ.get('PYTHONPATH', '')])
-    monkeypatch.setenv('PYTHONPATH', path)
-    monkeypatch.setenv('PUSH_MODELS_DIR', str(models))
-    procs = Processes(domain_id)
-    nodes = {'perception': procs.start([sys.executable, '-m', 'push_perception.perception_node']),
-             'ppe': procs.start([sys.executable, '-m', 'push_planner.nodes.ppe_node']),
-             'planner': procs.start([sys.executable, '-m', 'push_planner.nodes.planner_node', '--ros-args',
-                                     '-p', 'candidates:=100', *planner_params])}
-    return procs, nodes
+class GraphProcesses(Processes):
+    """Processes that find the nodes in this checkout and the test's untrained models."""
+
+    def __init__(self, domain_id: int, models: pathlib.Path):
+        super().__init__(domain_id)
+        self.models = models
+
+    @property
+    def env(self) -> dict:
+        env = super().env
+        path = os.pathsep.join([str(SRC / p) for p in ('push_perception', 'push_planner', 'push_sim')]
+                               + [env.get('PYTHONPATH', '')])
+        return {**env, 'PYTHONPATH': path, 'PUSH_MODELS_DIR': str(self.models)}
 
 
-def _up(driver, nodes, timeout=60.0):
+class Graph:
+    """Perception, the PPE and the planner (their output in log files) and a Driver, on one domain."""
+
+    def __init__(self, domain_id: int, models: pathlib.Path, folder: pathlib.Path, planner_params: tuple):
+        self.planner_params, self.used, self.broken = planner_params, False, False
+        self.driver = Driver(domain_id)
+        self.procs = GraphProcesses(domain_id, models)
+        self.logs = {name: folder / f'{name}_{domain_id}.log' for name in ('perception', 'ppe', 'planner')}
+        commands = {'perception': ['push_perception.perception_node'], 'ppe': ['push_planner.nodes.ppe_node'],
+                    'planner': ['push_planner.nodes.planner_node', '--ros-args', '-p', 'candidates:=100',
+                                *planner_params]}
+        self.nodes = {name: self.procs.start([sys.executable, '-m', *command], log=str(self.logs[name]))
+                      for name, command in commands.items()}
+
+    def log(self, name: str) -> str:
+        return self.logs[name].read_text()
+
+    def dump(self) -> str:
+        return '\n'.join(f'--- {k} (rc {p.poll()})\n{self.log(k)[-3000:]}' for k, p in self.nodes.items())
+
+    @contextlib.contextmanager
+    def checked(self):
+        """A test's use of the graph: a failed assert gets the nodes' output, and a test that fails
+        leaves a graph that the next test does not take."""
+        try:
+            yield self.driver
+            assert all(p.poll() is None for p in self.nodes.values()), 'a node died'
+        except AssertionError as err:
+            self.broken = True
+            raise AssertionError(f'{err}\n{self.dump()}') from None
+        except BaseException:
+            self.broken = True
+            raise
+
+    def close(self):
+        self.procs.__exit__(None, None, None)
+        self.driver.close()
+
+
+class Graphs:
+    """The module's graphs, one up at a time. A kind of graph (its planner parameters) has domains
+    of its own, so that kinds in different xdist workers never meet."""
+    DOMAINS = {(): (167, 169, 171), BAD_GOAL_PARAMS: (166, 168, 170)}
+
+    def __init__(self, models: pathlib.Path, folder: pathlib.Path):
+        self.models, self.folder = models, folder
+        self.current: Graph | None = None
+        self.started = {kind: 0 for kind in self.DOMAINS}
+
+    def get(self, planner_params: tuple = (), fresh: bool = False) -> Graph:
+        """A graph with these planner parameters, up: the current one, reset, unless it has other
+        parameters, a test failed on it, or `fresh` asks for one that no test has used yet."""
+        graph = self.current
+        if graph is not None and (graph.planner_params != planner_params or graph.broken
+                                  or (fresh and graph.used)):
+            self.close()
+            graph = None
+        if graph is None:
+            domains = self.DOMAINS[planner_params]        # (again after tests that failed)
+            domain = domains[self.started[planner_params] % len(domains)]
+            self.started[planner_params] += 1
+            graph = self.current = Graph(domain, self.models, self.folder, planner_params)
+            with graph.checked() as driver:
+                _up(driver)
+        elif graph.used:
+            with graph.checked() as driver:
+                driver.reset()
+        graph.used = True
+        return graph
+
+    def close(self):
+        if self.current is not None:
+            self.current.close()
+            self.current = None
+
+
+@pytest.fixture(scope='module')
+def graphs(models, tmp_path_factory):
+    graphs = Graphs(models, tmp_path_factory.mktemp('graphs'))
+    yield graphs
+    graphs.close()
+
+
+def _up(driver, timeout=60.0):
     n = driver.node
-    ok = driver.wait(lambda: n.count_subscribers('/push/goal') >= 1 and n.count_publishers('/push/status') >= 1
-                     and n.count_publishers('/push/pcom') >= 1 and n.count_publishers('/push/object_state') >= 1,
-                     timeout)
-    if not ok:
-        raise AssertionError('nodes did not come up:\n' + '\n'.join(
-            f'--- {k} (rc {p.poll()})' for k, p in nodes.items()))
-
-
-def _dump(procs, nodes):
-    procs.__exit__(None, None, None)
-    return '\n'.join(f'--- {k}\n{output_of(p)[-3000:]}' for k, p in nodes.items())
+    assert driver.wait(lambda: n.count_subscribers('/push/goal') >= 1 and n.count_publishers('/push/status') >= 1
+                       and n.count_publishers('/push/pcom') >= 1 and n.count_publishers('/push/object_state') >= 1,
+                       timeout), 'nodes did not come up'
 
 
 def _accepted_goal(driver, x, y, yaw, timeout=20.0) -> int:
@@ -222,13 +344,26 @@ def _accepted_goal(driver, x, y, yaw, timeout=20.0) -> int:
         time.sleep(0.5)
 
 
+def _episode_graph(graphs, planner_params=()) -> Graph:
+    """A graph whose driver publishes masks, and the planner has had a frame."""
+    graph = graphs.get(planner_params)
+    with graph.checked() as driver:
+        driver.publishing = True
+        assert driver.wait(lambda: driver.valid_states > 0, 20.0)
+        # The planner's object pose: it has had a frame (on a loaded machine discovery can take
+        # longer than the pause below; the PPE, which publishes nothing before a goal, subscribes to
+        # the same topics as early in its start-up)
+        assert driver.wait(lambda: driver.poses, 30.0), 'the planner never had a frame'
+        time.sleep(1.0)
+    return graph
+
+
 @pytest.mark.ros
+@pytest.mark.xdist_group(BAD_GOALS)
 @pytest.mark.timeout(150)
-def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
-    driver = Driver(166)
-    procs, nodes = _graph(166, models, monkeypatch, ['-p', 'result_timeout:=2.0'])
-    try:
-        _up(driver, nodes)
+def test_bad_goals_rejected_and_failures_reported(graphs):
+    graph = graphs.get(BAD_GOAL_PARAMS, fresh=True)
+    with graph.checked() as driver:
         driver.send_goal(0.1, 0.0, 0.0)                                   # 1: nothing seen yet: held
         first = driver.wait(lambda: driver.status_of(1), 10.0)
         assert first and first.stage == PlannerStatus.STAGE_IDLE and first.outcome == PlannerStatus.OUTCOME_NONE
@@ -264,29 +399,61 @@ def test_bad_goals_rejected_and_failures_reported(models, monkeypatch):
         assert end6 and 'no PushResult for push' in end6.reason and 'within 2.0 s' in end6.reason
         assert end6.cause == PlannerStatus.CAUSE_TIMEOUT
 
-        driver.result_node.destroy_publisher(driver.result_pub)           # no driver is up
+        driver.drop_result_publisher()                                    # no driver is up
         time.sleep(2.0)                  # the planner's graph loses it
         sent = len(driver.commands)
         driver.send_goal(0.1, 0.05, 0.5)
         end7 = driver.wait(lambda: driver.status_of(driver.goals_sent, PlannerStatus.OUTCOME_FAILED), 20.0)
         assert end7 and 'no driver (no /push/result publisher) within 2.0 s' in end7.reason, end7
         assert end7.cause == PlannerStatus.CAUSE_TIMEOUT and len(driver.commands) == sent
-        assert all(p.poll() is None for p in nodes.values()), 'a node died'
-    except AssertionError as err:
-        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
-    finally:
-        procs.__exit__(None, None, None)
-        driver.close()
 
 
 @pytest.mark.ros
+@pytest.mark.xdist_group(BAD_GOALS)
 @pytest.mark.timeout(150)
-def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
-    driver = Driver(167)
-    driver.publishing = True
-    procs, nodes = _graph(167, models, monkeypatch)
-    try:
-        _up(driver, nodes)
+def test_masks_that_stop_coming_end_the_episode(graphs):
+    graph = _episode_graph(graphs, BAD_GOAL_PARAMS)                    # mask_timeout 4.0 s
+    with graph.checked() as driver:
+        driver.publishing = False                      # the driver stops publishing masks
+        time.sleep(4.5)
+        g = _accepted_goal(driver, 0.1, 0.05, 0.5)     # the last frame is still a valid one
+        end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 20.0)
+        assert end and 'no mask for' in end.reason and 'mask_timeout 4.0 s' in end.reason, end
+        assert end.cause == PlannerStatus.CAUSE_TIMEOUT
+        assert not driver.commands, 'the planner pushed without a fresh mask'
+
+
+@pytest.mark.ros
+@pytest.mark.xdist_group(EPISODES)
+@pytest.mark.timeout(150)
+def test_a_mask_measured_again_once_the_camera_is_known_starts_the_episode(graphs):
+    """The first mask comes before camera_info (perception rejects it); the driver republishes the
+    same mask, same stamp, with the camera model (as the sim does), and perception now measures it:
+    a goal must start pushing from that frame, not fail with 'not tracked'."""
+    graph = graphs.get(fresh=True)
+    with graph.checked() as driver:
+        assert driver.wait(lambda: driver.node.count_subscribers('/push/mask') >= 2, 30.0)
+        time.sleep(1.0)
+        first = mask_to_image(driver.world.render_mask(), driver.node.get_clock().now().to_msg())
+        driver.mask_pub.publish(first)
+        assert driver.wait(lambda: driver.invalid_states > 0, 20.0), 'perception did not reject the mask'
+        time.sleep(1.0)                                # the planner has tracked the rejected state
+        driver.mode, driver.republish, driver.publishing = 'hold', first, True
+        assert driver.wait(lambda: driver.valid_states > 0, 20.0), 'perception never measured the mask'
+        time.sleep(0.5)
+        g = _accepted_goal(driver, 0.1, 0.05, 0.5)
+        assert driver.wait(lambda: driver.commands, 30.0), driver.status_of(g)
+        assert driver.commands[0].goal_id == g
+        assert driver.status_of(g, PlannerStatus.OUTCOME_FAILED) is None
+
+
+@pytest.mark.ros
+@pytest.mark.xdist_group(EPISODES)
+@pytest.mark.timeout(150)
+def test_new_goal_preempts_and_pushes_update_the_pcom(graphs):
+    graph = graphs.get()
+    with graph.checked() as driver:
+        driver.publishing = True
         assert driver.wait(lambda: driver.valid_states > 0, 20.0)
         time.sleep(1.0)
         driver.mode = 'slow'
@@ -330,36 +497,16 @@ def test_new_goal_preempts_and_pushes_update_the_pcom(models, monkeypatch):
         assert all(s.goal.x == pytest.approx(-0.1) for s in progress)
         assert driver.commands[1].id > driver.commands[0].id
         assert np.isfinite(driver.pcoms[-1].point.x) and driver.pcoms[-1].header.frame_id == 'table'
-        assert all(p.poll() is None for p in nodes.values()), 'a node died'
-    except AssertionError as err:
-        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
-    finally:
-        procs.__exit__(None, None, None)
-        driver.close()
-
-
-def _episode_test(domain_id, models, monkeypatch, planner_params=()):
-    """A driver publishing masks and the graph, both up; the caller closes them (see _closing)."""
-    driver = Driver(domain_id)
-    driver.publishing = True
-    procs, nodes = _graph(domain_id, models, monkeypatch, planner_params)
-    _up(driver, nodes)
-    assert driver.wait(lambda: driver.valid_states > 0, 20.0)
-    # The planner's object pose: it has had a frame (on a loaded machine discovery can take
-    # longer than the pause below; the PPE, which publishes nothing before a goal, subscribes to
-    # the same topics as early in its start-up)
-    assert driver.wait(lambda: driver.poses, 30.0), 'the planner never had a frame'
-    time.sleep(1.0)
-    return driver, procs, nodes
 
 
 @pytest.mark.ros
+@pytest.mark.xdist_group(EPISODES)
 @pytest.mark.timeout(150)
-def test_a_result_with_an_id_the_planner_did_not_issue_is_ignored(models, monkeypatch):
+def test_a_result_with_an_id_the_planner_did_not_issue_is_ignored(graphs):
     """A REJECTED result for id 1 (left over from an earlier run, whose ids also began at 1) comes
     just before the real result of the first push: the episode must not take it as its own."""
-    driver, procs, nodes = _episode_test(168, models, monkeypatch)
-    try:
+    graph = _episode_graph(graphs)
+    with graph.checked() as driver:
         def stale(msg):
             old = PushResult(id=1, status=PushResult.REJECTED, reason='left over from an earlier run')
             old.header.frame_id = 'table'
@@ -369,20 +516,16 @@ def test_a_result_with_an_id_the_planner_did_not_issue_is_ignored(models, monkey
         assert driver.wait(lambda: len(driver.results) >= 2, 30.0), 'the episode stopped pushing'
         assert driver.commands[0].id != 1 and driver.commands[0].goal_id == g
         assert not any('left over' in s.reason for s in driver.statuses), 'the stale result was taken'
-    except AssertionError as err:
-        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
-    finally:
-        procs.__exit__(None, None, None)
-        driver.close()
 
 
 @pytest.mark.ros
+@pytest.mark.xdist_group(EPISODES)
 @pytest.mark.timeout(150)
-def test_an_object_moved_between_pushes_ends_the_episode_and_resets_the_ppe(models, monkeypatch):
+def test_an_object_moved_between_pushes_ends_the_episode_and_resets_the_ppe(graphs):
     """Right after the first push the world is reset with the object 15 cm away (a /sim/reset, a
     hand): the planner must end the episode FAILED saying so, and the PPE reset."""
-    driver, procs, nodes = _episode_test(169, models, monkeypatch)
-    try:
+    graph = _episode_graph(graphs)
+    with graph.checked() as driver:
         def teleport(msg):
             with driver.lock:
                 x, y, yaw = driver.world.object_pose()
@@ -394,63 +537,9 @@ def test_an_object_moved_between_pushes_ends_the_episode_and_resets_the_ppe(mode
         assert end and 'moved by something else' in end.reason, end
         assert end.cause == PlannerStatus.CAUSE_DISTURBED
         assert len(driver.commands) == 1, 'the planner pushed on toward the old goal mask'
-        procs.__exit__(None, None, None)
-        ppe_log = output_of(nodes['ppe'])
-        assert f'goal {g} failed (the object moved' in ppe_log and 'PPE reset' in ppe_log
-    except AssertionError as err:
-        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
-    finally:
-        procs.__exit__(None, None, None)
-        driver.close()
-
-
-@pytest.mark.ros
-@pytest.mark.timeout(150)
-def test_masks_that_stop_coming_end_the_episode(models, monkeypatch):
-    driver, procs, nodes = _episode_test(170, models, monkeypatch, ['-p', 'mask_timeout:=0.5'])
-    try:
-        driver.publishing = False                      # the driver stops publishing masks
-        time.sleep(1.5)
-        g = _accepted_goal(driver, 0.1, 0.05, 0.5)     # the last frame is still a valid one
-        end = driver.wait(lambda: driver.status_of(g, PlannerStatus.OUTCOME_FAILED), 20.0)
-        assert end and 'no mask for' in end.reason and 'mask_timeout 0.5 s' in end.reason, end
-        assert end.cause == PlannerStatus.CAUSE_TIMEOUT
-        assert not driver.commands, 'the planner pushed without a fresh mask'
-    except AssertionError as err:
-        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
-    finally:
-        procs.__exit__(None, None, None)
-        driver.close()
-
-
-@pytest.mark.ros
-@pytest.mark.timeout(150)
-def test_a_mask_measured_again_once_the_camera_is_known_starts_the_episode(models, monkeypatch):
-    """The first mask comes before camera_info (perception rejects it); the driver republishes the
-    same mask, same stamp, with the camera model (as the sim does), and perception now measures it:
-    a goal must start pushing from that frame, not fail with 'not tracked'."""
-    driver = Driver(171)
-    procs, nodes = _graph(171, models, monkeypatch)
-    try:
-        _up(driver, nodes)
-        assert driver.wait(lambda: driver.node.count_subscribers('/push/mask') >= 2, 30.0)
-        time.sleep(1.0)
-        first = mask_to_image(driver.world.render_mask(), driver.node.get_clock().now().to_msg())
-        driver.mask_pub.publish(first)
-        assert driver.wait(lambda: driver.invalid_states > 0, 20.0), 'perception did not reject the mask'
-        time.sleep(1.0)                                # the planner has tracked the rejected state
-        driver.mode, driver.republish, driver.publishing = 'hold', first, True
-        assert driver.wait(lambda: driver.valid_states > 0, 20.0), 'perception never measured the mask'
-        time.sleep(0.5)
-        g = _accepted_goal(driver, 0.1, 0.05, 0.5)
-        assert driver.wait(lambda: driver.commands, 30.0), driver.status_of(g)
-        assert driver.commands[0].goal_id == g
-        assert driver.status_of(g, PlannerStatus.OUTCOME_FAILED) is None
-    except AssertionError as err:
-        raise AssertionError(f'{err}\n{_dump(procs, nodes)}') from None
-    finally:
-        procs.__exit__(None, None, None)
-        driver.close()
+        ppe_line = driver.wait(lambda: next((line for line in graph.log('ppe').splitlines()
+                                             if f'goal {g} failed (the object moved' in line), None), 10.0)
+        assert ppe_line and 'PPE reset' in ppe_line, ppe_line
 
 
 def test_every_planner_config_field_is_a_documented_parameter():
