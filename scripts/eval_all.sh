@@ -2,8 +2,9 @@
 # make eval: the paper's protocol (4 novel objects x TRIALS trials) for every method, both planners;
 # the oracle-model methods on the first ORACLE_TRIALS trials of the same seeded sequence (paired);
 # `full` and `paper` on the symmetric objects (scored modulo their symmetry); the check that the
-# node graph and the in-process fast path agree; then docs/RESULTS.md (its precision section comes
-# from `make precision`, scripts/precision.sh).
+# node graph and the in-process fast path agree; then docs/RESULTS.md; then its precision section
+# (`make precision`, scripts/precision.sh: `full` at 1 cm / 3 deg on the same novel trials, the
+# tipping check, the PCOM given; PRECISION=0 leaves it as it is).
 # The oracle-model methods simulate 16 (paper) or 48 (full) pushes per stage-2 decision: the
 # slowest part, paper-oracle-model most of it.
 # The three parts run side by side so that the cores stay busy (the node-graph check mostly waits
@@ -42,3 +43,6 @@ for pid in "${background[@]}"; do
 done
 background=()
 python scripts/results_doc.py --eval-dir "$OUT"
+if [ "${PRECISION:-1}" != 0 ]; then
+  TRIALS="$TRIALS" SEED="$SEED" WORKERS="$WORKERS" bash scripts/precision.sh
+fi
