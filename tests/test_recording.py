@@ -110,7 +110,7 @@ def test_replay_into_perception_gives_the_recorded_object_states(tmp_path, ros_n
         assert spin_until(ros_node, lambda: ros_node.count_publishers('/push/object_state') > 0, 30)
         spin_until(ros_node, lambda: False, 2.0)            # its writer matches our reader (slow when loaded)
         replay = procs.start(['ros2', 'run', 'push_planner', 'replay', str(bag), '--rate', '4',
-                              '--topics', *INPUTS, '--wait', '10'])
+                              '--topics', *INPUTS, '--wait', '10', '--delay', '3'])
         assert spin_until(ros_node, lambda: replay.poll() is not None, 60), output_of(replay)
         spin_until(ros_node, lambda: False, 1.0)
         assert replay.returncode == 0, output_of(replay)

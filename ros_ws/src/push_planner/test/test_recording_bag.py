@@ -147,3 +147,12 @@ def test_replay_leaves_out_topics_of_unknown_types_and_sends_the_rest(tmp_path, 
         node.destroy_node()
         context.try_shutdown()
     assert 'nopkg/msg/Nope' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('argv, message', [(['--rate', '0'], '--rate must be positive'),
+                                           (['--delay', '-1'], '--delay must not be negative')])
+def test_replay_refuses_a_bad_rate_or_delay(tmp_path, argv, message, capsys):
+    from push_planner.recording.replay import main
+    with pytest.raises(SystemExit):
+        main([str(tmp_path / 'missing'), *argv])
+    assert message in capsys.readouterr().err

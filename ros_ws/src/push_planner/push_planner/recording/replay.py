@@ -3,10 +3,13 @@
     ros2 run push_planner replay bags/episode                     # as recorded
     ros2 run push_planner replay bags/episode --rate 4            # four times faster
     ros2 run push_planner replay bags/episode --topics /push/mask /push/camera_info /push/camera_pose
+    ros2 run push_planner replay bags/episode --delay 2           # 2 s more before the first message
 
 Each message goes out as it was recorded (serialized bytes, so its header stamp is the recorded
 one), on a publisher with the QoS the recorded publishers offered, after waiting `--wait` s for
-subscribers. Run perception, the PPE or the planner against it to replay an episode offline.
+subscribers and then `--delay` s (as rosbag2's `play --delay`: a subscriber this process sees may
+not see this process yet, and drops what comes before it does). Run perception, the PPE or the
+planner against it to replay an episode offline.
 """
 from __future__ import annotations
 
@@ -44,8 +47,9 @@ def schedule(log_times_ns: list[int], rate: float) -> list[float]:
     return [(t - t0) / 1e9 / rate for t in log_times_ns]
 
 
-def replay(node, bag, rate: float = 1.0, topics=None, wait: float = 1.0) -> dict[str, int]:
-    """Publishes the bag's messages (or those of `topics`) in time; returns the counts sent."""
+def replay(node, bag, rate: float = 1.0, topics=None, wait: float = 1.0, delay: float = 0.0) -> dict[str, int]:
+    """Publishes the bag's messages (or those of `topics`) in time, `delay` s after every topic has
+    a subscriber (or `wait` s passed); returns the counts sent."""
     publishers = {}
     for t in bag_topics(bag):
         if topics is not None and t.name not in topics:
@@ -60,6 +64,7 @@ def replay(node, bag, rate: float = 1.0, topics=None, wait: float = 1.0) -> dict
     while time.monotonic() < deadline and any(p.get_subscription_count() == 0
                                               for p in publishers.values()):
         time.sleep(0.05)
+    time.sleep(delay)
     messages = list(read_messages(bag, topics=list(publishers)))
     sent = dict.fromkeys(publishers, 0)
     start = time.monotonic()
@@ -80,14 +85,18 @@ def main(argv=None) -> int:
     parser.add_argument('--topics', nargs='+', default=None, help='only these topics')
     parser.add_argument('--wait', type=float, default=2.0,
                         help='seconds to wait for subscribers before the first message')
+    parser.add_argument('--delay', type=float, default=0.0,
+                        help='seconds more before the first message, once the subscribers are there')
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_strict(parser, argv)
     if args.rate <= 0:
         parser.error('--rate must be positive')
+    if not args.delay >= 0:
+        parser.error('--delay must not be negative')
     rclpy.init(args=['replay', *argv])
     node = rclpy.create_node('replay')
     try:
-        sent = replay(node, args.bag, args.rate, args.topics, args.wait)
+        sent = replay(node, args.bag, args.rate, args.topics, args.wait, args.delay)
         time.sleep(0.5)                  # reliable writers deliver before the process ends
         print('replay: sent ' + (', '.join(f'{t} {n}' for t, n in sorted(sent.items()))
                                  or 'nothing'), flush=True)
