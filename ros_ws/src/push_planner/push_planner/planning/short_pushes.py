@@ -1,8 +1,8 @@
 """Stage-2 pushes shorter than the FDE's convention: gentle final corrections for a tight goal region.
 
 The FDE predicts a push that ends `forward` (2.5 cm) beyond its first contact, and such a push
-turns an object by 5-10 deg: near a 3 deg goal the look-ahead could only overshoot, back and
-forth. A push along the same line that stops at a share s of that travel is predicted as s times
+turns an object by 17-18 deg RMS (`bench_fde_shapes`): near a 3 deg goal the look-ahead could
+only overshoot, back and forth. A push along the same line that stops at a share s of that travel is predicted as s times
 the full push's change (the object's motion under a steady contact is a constant twist, so its
 change grows with the pusher's travel; the push memory and the closed loop take up what that
 misses). `shortened` adds, to the look-ahead's root pushes, copies that stop at 1/2, 1/4, ... of

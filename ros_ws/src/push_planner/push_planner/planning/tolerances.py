@@ -8,8 +8,8 @@ scales those with the region: each is the configured value, or the given share o
 tolerance where that is smaller. At 5 cm / 10 deg nothing changes; at 1 cm / 3 deg the planner
 stops 3 mm and 1.2 deg inside and aims for 5 mm and 1.5 deg. The shares were chosen on the
 validation and training shapes (docs/ARCHITECTURE.md, "Stop margins, limits, tipping"): at 1 cm / 3 deg
-the planner's false successes are nearly all in orientation (the tracked yaw, registered on 3 mm
-mask pixels, is off by 1.2 deg on average and 2.3 deg at the 95th percentile). With the short
+the planner's false successes are nearly all in orientation (the tracked yaw is registered on
+3 mm mask pixels, whose rasterisation a finer search does not undo). With the short
 pushes below, an orientation margin of 0.4 of the region instead of half of it took 4 % fewer
 pushes (0.96 [0.94, 0.97] of them on 400 validation and on 270 training trials) for one more false
 success in each set (-0.003 [-0.007, 0.000] and -0.004 [-0.011, 0.000] success).
@@ -21,7 +21,7 @@ shapes at 1 cm / 3 deg, 40 instead of 26 turned the 2 step-limit failures of 100
 successes for 1 % more pushes; the limit is no cap on the other trials.
 
 And a tighter region turns on the short stage-2 pushes (planning/short_pushes.py, halvings
-`SHORT_PUSHES`): a full push turns the object 5-10 deg, more than a 3 deg region holds. On the
+`SHORT_PUSHES`): a full push turns the object 17-18 deg RMS, far more than a 3 deg region holds. On the
 validation shapes at 1 cm / 3 deg (400 paired trials) they took 12 % fewer pushes (0.88 [0.84,
 0.91] of them) at the same success (-0.005 [-0.022, +0.013]); stopping at 1/8 too changed nothing.
 """

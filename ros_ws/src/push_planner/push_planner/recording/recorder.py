@@ -13,18 +13,16 @@ from __future__ import annotations
 import argparse
 import datetime
 import fnmatch
-import signal
 import sys
-import threading
 from functools import partial
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
 from push_perception.cli import parse_strict
+from push_perception.spin import spin_until_stopped, stop_on_signals
 from push_planner.recording.bag import BagWriter, Topic
 from push_planner.recording.msgdefs import message_class
 
@@ -116,26 +114,13 @@ def main(argv=None) -> int:
     except FileExistsError as error:
         print(f'record: {error}', file=sys.stderr)
         return 1
-    # Its own handlers, not rclpy's: `ros2 run` forwards the Ctrl-C its process group already got,
-    # and a second SIGINT (or a SIGTERM) at any point after the first, while the last chunk is
-    # compressed, say, must not leave a bag without its summary. The first one stops the spin,
-    # every later one is ignored.
-    stop = threading.Event()
-
-    def on_signal(_signum, _frame):
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, signal.SIG_IGN)
-        stop.set()
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, on_signal)
+    # Its own handlers, not rclpy's: a second SIGINT (or a SIGTERM) while the last chunk is
+    # compressed, say, must not leave a bag without its summary.
+    stop = stop_on_signals()
     rclpy.init(args=['record', *argv], signal_handler_options=SignalHandlerOptions.NO)
     node = Recorder(bag, args.topics)
     try:
-        while not stop.is_set() and rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except ExternalShutdownException:
-        pass
+        spin_until_stopped(node, stop)
     finally:
         bag.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(bag.counts.items())) or 'no messages'

@@ -15,12 +15,12 @@ estimate (the PCOM error series); without it, nothing is missing but that. Ctrl-
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import threading
 import time
 
 from push_perception.cli import parse_strict
+from push_perception.spin import spin_until_stopped, stop_on_signals
 from push_planner.view import model
 from push_planner.view.mailbox import Mailbox
 from push_planner.view.model import ViewModel
@@ -155,15 +155,7 @@ def main(argv=None) -> int:
     if args.no_server and not args.save:
         print('view: --no-server needs --save FILE (else it shows nothing)', file=sys.stderr)
         return 2
-    stop = threading.Event()
-
-    def on_signal(_signum, _frame):                 # the first one stops; the file still closes
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, signal.SIG_IGN)
-        stop.set()
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, on_signal)
+    stop = stop_on_signals()                        # the first one stops; the file still closes
     try:
         sink = ViewSink(None if args.no_server else args.port, args.host, args.save, args.overwrite)
     except Exception as error:                      # noqa: BLE001 - port taken, file exists, ...
@@ -190,7 +182,6 @@ def main(argv=None) -> int:
 
 def run_live(args, view: ViewModel, sink: ViewSink, stop: threading.Event) -> None:
     import rclpy
-    from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
     rclpy.init(args=['view', *sys.argv[1:]], signal_handler_options=SignalHandlerOptions.NO)
     mailbox = Mailbox()
@@ -198,10 +189,7 @@ def run_live(args, view: ViewModel, sink: ViewSink, stop: threading.Event) -> No
     worker = Worker(mailbox, view, sink, node, stop)
     worker.start()
     try:
-        while not stop.is_set() and rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except ExternalShutdownException:
-        pass
+        spin_until_stopped(node, stop)
     finally:
         stop.set()
         worker.join(5.0)
