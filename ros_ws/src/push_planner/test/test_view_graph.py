@@ -51,10 +51,14 @@ def test_the_saved_view_shows_the_pushes_the_pcom_disc_and_the_errors(ros_node, 
     from push_planner.view.readback import counts, final_scene, read_view
     saved = tmp_path / 'view.mcap'
     with Processes(DOMAIN) as procs:
+        # the view first: the graph's nodes find its subscriptions as they come up, not once the
+        # episode's per-decision messages (volatile, best effort) have gone by
+        view = procs.start([sys.executable, '-m', 'push_planner.view.node', '--port', '0', '--save', str(saved)])
+        assert spin_until(ros_node, lambda: view.poll() is not None or ros_node.count_subscribers(
+            '/push/status') >= 1, 30), 'the view did not come up'
         graph = procs.start([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', 'mode:=fast',
                              'object:=arrow', 'initial_x:=-0.08', 'initial_y:=-0.05', 'seed:=3'],
                             log=tmp_path / 'graph.log')
-        view = procs.start([sys.executable, '-m', 'push_planner.view.node', '--port', '0', '--save', str(saved)])
         commands, results, statuses, poses, covariances = [], [], [], [], []
         ros_node.create_subscription(PushCommand, '/push/command', commands.append, RELIABLE)
         ros_node.create_subscription(PushResult, '/push/result', results.append, RELIABLE)

@@ -84,12 +84,7 @@ class Worker(threading.Thread):
     def run(self) -> None:
         next_tick = next_refresh = time.monotonic()
         while not self.stop.wait(BATCH_PERIOD):
-            for topic, (msg, t_ns) in self.mailbox.take(0.2):
-                records = self.view.on(topic, msg, t_ns, now_s=time.monotonic())
-                self.sink.write(records)
-                warn_in_log(self.node.get_logger(), records)
-                if topic == '/push/pcom':
-                    self.node.ask_truth(msg)
+            self._drain(0.2)
             now = time.monotonic()
             if now >= next_tick:
                 records = self.view.tick(now, time.time_ns())
@@ -99,6 +94,15 @@ class Worker(threading.Thread):
             if now >= next_refresh:
                 self.sink.refresh(self.view.snapshot(time.time_ns()))
                 next_refresh = now + REFRESH_PERIOD
+        self._drain(0.0)                 # what came before the stop still reaches the file
+
+    def _drain(self, timeout: float) -> None:
+        for topic, (msg, t_ns) in self.mailbox.take(timeout):
+            records = self.view.on(topic, msg, t_ns, now_s=time.monotonic())
+            self.sink.write(records)
+            warn_in_log(self.node.get_logger(), records)
+            if topic == '/push/pcom':
+                self.node.ask_truth(msg)
 
 
 def warn_in_log(logger, records) -> None:
