@@ -133,6 +133,29 @@ def test_mailbox_keeps_only_the_latest_message_of_a_topic():
     assert box.take(0.01) == []
 
 
+def test_what_the_mailbox_holds_at_a_stop_still_reaches_the_file(tmp_path):
+    import threading
+
+    from push_planner.view.node import Worker
+
+    class Node:                                  # the worker's view of the ROS node
+        warnings = []
+
+        def get_logger(self):
+            return type('Logger', (), {'warning': lambda _self, text: self.warnings.append(text)})()
+
+        def ask_truth(self, _msg):
+            pass
+
+    box, stop, path = Mailbox(), threading.Event(), tmp_path / 'view.mcap'
+    box.put('/push/status', (status(0.03, 0.5), T0))
+    stop.set()                                   # the stop came before the worker took anything
+    sink = ViewSink(port=None, save=str(path))
+    Worker(box, ViewModel(), sink, Node(), stop).run()
+    sink.close()
+    assert 'planner/status' in final_scene(read_view(path))
+
+
 def test_bad_input_becomes_a_warning_and_leaves_the_scene_alone():
     view = ViewModel()
     info = camera_info_msg(np.diag([500.0, 500.0, 1.0]), 64, 48, STAMP)
