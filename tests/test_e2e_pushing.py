@@ -184,12 +184,15 @@ def test_readme_user_flow_with_ros2_commands(idle, tmp_path):
         # the latched last estimate reaches it all the same. If the object already was at the goal
         # (no push), then, as a user would, send another goal (elsewhere).
         for x in (0.05, -0.05, 0.05):
-            sent = client.node.get_clock().now().nanoseconds
+            sent, last = client.node.get_clock().now().nanoseconds, client.newest_goal()
             pub = procs.run([ros2, 'topic', 'pub', '--once', '/push/goal', 'geometry_msgs/msg/PoseStamped',
                              goal.replace('x: 0.05', f'x: {x}')], timeout=90)
             assert pub.returncode == 0, pub.stderr
             assert 'publishing #1: geometry_msgs.msg.PoseStamped(' in pub.stdout
-            if client.spin_until(lambda: printed_after(sent), 50):
+
+            def ended_without_a_push():
+                return any(s.goal_id > last and s.outcome != 0 and s.total_steps == 0 for s in client.statuses)
+            if client.spin_until(lambda: printed_after(sent) or ended_without_a_push(), 50) and printed_after(sent):
                 break
         assert printed_after(sent), f'ros2 topic echo printed no estimate after the goal:\n{log.read_text()}'
         assert echo.poll() is None, 'ros2 topic echo stopped'
