@@ -13,6 +13,7 @@ there is none); results_doc.py keeps it when it regenerates the rest.
 from __future__ import annotations
 
 import json
+import math
 import pathlib
 import sys
 
@@ -141,12 +142,15 @@ PAIRS = (('region-1cm', 'region-5cm', 'the tighter region against the paper\'s')
 
 
 def pcom_errors(runs: dict) -> list[str]:
-    """A sentence: the mean error (mm) of the PCOM each far-PCOM run planned with."""
-    got = [(n, [r['pcom_error_mm'] for r in runs[n][1] if r.get('pcom_error_mm') is not None])
+    """A sentence: the mean error (mm) of the PCOM each far-PCOM run planned with (the VCOM's is the
+    true PCOM's offset from the outline's centroid)."""
+    got = [(n, [r['pcom_error_mm'] for r in runs[n][1] if r.get('pcom_error_mm') is not None]
+            if n != 'far-1cm-vcom' else [1000 * math.hypot(*r['pcom_offset']) for r in runs[n][1]])
            for n in FAR if n in runs]
     cells = [f'`{n}` {sum(e) / len(e):.1f} mm' for n, e in got if e]
     return ([f"The PCOM the planner planned with was off the true one by, on average over the trials: "
-             f"{', '.join(cells)} ({runs[got[0][0]][0]['library']}: every novel object with its PCOM placed "
+             f"{', '.join(cells)} (the VCOM's error: the PCOM's offset from the centroid; "
+             f"{runs[got[0][0]][0]['library']}: every novel object with its PCOM placed "
              'far toward its outline, scripts/far_pcom_objects.py).', ''] if cells else [])
 
 

@@ -20,6 +20,7 @@ from push_msgs.msg import PushCommand, PushResult
 
 from push_perception.command_gate import check_command
 from push_perception.contract import TABLE_FRAME
+from push_perception.ros_io import stamp_ns
 
 
 def result_for(msg: PushCommand, status: int, reason: str = '') -> PushResult:
@@ -82,8 +83,8 @@ class CommandQueue:
 
     def refusal(self, msg: PushCommand) -> PushResult | None:
         """A REJECTED result if command_gate refuses the command now, else None."""
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        verdict = check_command(msg.header.frame_id, stamp, self._now(), self.last_reset_ns, self._max_age)
+        verdict = check_command(msg.header.frame_id, stamp_ns(msg.header.stamp), self._now(),
+                                self.last_reset_ns, self._max_age)
         if not verdict.reason:
             return None
         result = result_for(msg, PushResult.REJECTED, verdict.reason)

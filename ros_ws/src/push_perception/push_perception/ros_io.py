@@ -9,6 +9,11 @@ from sensor_msgs.msg import CameraInfo, Image
 from push_perception.contract import PLANE_HEIGHT
 
 
+def stamp_ns(stamp) -> int:
+    """A builtin_interfaces/Time as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
 def _image(pixels: np.ndarray, encoding: str, stamp, frame_id: str) -> Image:
     """An Image of a contiguous uint8 (h, w) or (h, w, c) array, rows packed (step = w * c)."""
     msg = Image()

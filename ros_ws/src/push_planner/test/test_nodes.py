@@ -28,12 +28,11 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
-from push_perception.ros_io import camera_info_msg, mask_to_image
+from push_perception.ros_io import camera_info_msg, mask_to_image, stamp_ns
 from push_planner.models.cap import CAP
 from push_planner.models.fde import FDE
 from push_planner.models.ppe import PPE
 from push_planner.models.weights import save_model
-from push_planner.nodes.ros_common import stamp_ns
 from push_sim.objects import ObjectSpec
 from push_sim.world import PushWorld
 

@@ -77,3 +77,13 @@ def test_results_doc_keeps_the_precision_section(tmp_path):
     assert _script('results_doc').main(['--eval-dir', str(eval_dir), '--out', str(out)]) == 0
     text = out.read_text()
     assert 'old text' not in text and text.count(section) == 1
+
+
+def test_the_pcom_error_sentence_gives_the_ppe_error_and_the_vcom_offset():
+    doc = _script('precision_doc')
+    runs = {'far-1cm-ppe': ({'library': 'far.yaml'}, [{'pcom_error_mm': 10.0}, {'pcom_error_mm': 20.0}]),
+            'far-1cm-vcom': ({'library': 'far.yaml'}, [{'pcom_error_mm': None, 'pcom_offset': [0.03, 0.04]}]),
+            'far-1cm-true': ({'library': 'far.yaml'}, [{'pcom_error_mm': None, 'pcom_offset': [0.03, 0.04]}])}
+    sentence = doc.pcom_errors(runs)[0]
+    assert '`far-1cm-ppe` 15.0 mm, `far-1cm-vcom` 50.0 mm (' in sentence and 'far-1cm-true' not in sentence
+    assert doc.pcom_errors({}) == []

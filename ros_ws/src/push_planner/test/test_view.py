@@ -9,7 +9,7 @@ from push_msgs.msg import ObjectState, PlannerStatus, PushCommand, PushResult
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from push_perception.ros_io import camera_info_msg, mask_to_image
+from push_perception.ros_io import camera_info_msg, mask_to_image, stamp_ns
 from push_planner.view import model, scene
 from push_planner.view.health import Throttle, TopicWatch
 from push_planner.view.mailbox import Mailbox
@@ -256,7 +256,7 @@ def test_a_new_goal_clears_the_old_push_arrows_and_a_ground_truth_gives_the_pcom
 
     class Truth:
         success, message, pcom = True, '', Point(x=0.013, y=0.004)
-    records = view.on(model.TRUTH, (model.stamp_ns(STAMP), Truth()), T0)
+    records = view.on(model.TRUTH, (stamp_ns(STAMP), Truth()), T0)
     error = next(r.message for r in records if r.channel == model.PCOM_ERROR)
     assert error['pcom_error_mm'] == pytest.approx(5.0)
     assert 'pcom/truth' in view.entities

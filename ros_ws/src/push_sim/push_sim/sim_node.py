@@ -33,7 +33,7 @@ from push_perception.command_queue import CommandQueue, result_for
 from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE
-from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image
+from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image, stamp_ns
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
 from push_sim import trajectory_follower
@@ -296,12 +296,12 @@ class SimNode(Node):
 
     def _keep_frame_truth(self, stamp) -> None:
         """Remember the state at a camera frame stamped `stamp` (under self._lock)."""
-        self._truth_at_frame[stamp.sec * 1_000_000_000 + stamp.nanosec] = self._truth()
+        self._truth_at_frame[stamp_ns(stamp)] = self._truth()
         while len(self._truth_at_frame) > FRAMES_KEPT:
             self._truth_at_frame.pop(next(iter(self._truth_at_frame)))
 
     def _on_ground_truth(self, request, response):
-        frame_ns = request.mask_stamp.sec * 1_000_000_000 + request.mask_stamp.nanosec
+        frame_ns = stamp_ns(request.mask_stamp)
         with self._lock:
             if request.after_push:
                 truth = self._truth_after.get(request.after_push)

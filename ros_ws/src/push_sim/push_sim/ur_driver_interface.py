@@ -34,6 +34,7 @@ from std_srvs.srv import Trigger
 
 from push_msgs.srv import SetSpeedScaling
 from push_perception.qos import LATCHED
+from push_perception.ros_io import stamp_ns
 from push_sim import trajectory_follower as tf
 from push_sim.arm import JOINT_NAMES
 
@@ -152,7 +153,7 @@ class URDriverInterface:
         tolerances = tf.Tolerances.from_goal(
             self._names, {t.name: t.position for t in goal.path_tolerance},
             {t.name: t.position for t in goal.goal_tolerance}, _seconds(goal.goal_time_tolerance))
-        stamp = traj.header.stamp.sec * 1_000_000_000 + traj.header.stamp.nanosec
+        stamp = stamp_ns(traj.header.stamp)
         delay = tf.start_delay(stamp, self._node.get_clock().now().nanoseconds)
         with self._lock:
             _, q, _ = self._world.joint_state()

@@ -49,7 +49,7 @@ from push_perception.contract import PLANE_HEIGHT, PUSHER_RADIUS
 from push_perception.geometry import mask_state
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
-from push_perception.ros_io import CameraTracker, image_to_mask
+from push_perception.ros_io import CameraTracker, image_to_mask, stamp_ns
 from push_ur.action_client import LockedActionClient
 from push_ur.command_checks import ExecutionWatch, SpeedRange, check_segment, check_start_clear
 from push_ur.kinematics import JOINT_NAMES, warm
@@ -115,10 +115,6 @@ def base_pose(xyz, rpy) -> np.ndarray:
                  [-sp, cp * sr, cp * cr]]
     T[:3, 3] = [float(v) for v in xyz]
     return T
-
-
-def stamp_ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 class UrDriver(Node):

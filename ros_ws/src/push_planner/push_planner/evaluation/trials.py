@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 
 from push_perception.contract import OBJECT_WORKSPACE
+from push_perception.ros_io import stamp_ns
 from push_perception.transforms import wrap_angle
 from push_planner.evaluation.metrics import (ORIENTATION_TOLERANCE_DEG, POSITION_TOLERANCE, StepRecord,
                                              TrialRecord, pose_errors)
@@ -337,8 +338,7 @@ class RosTrialRunner:
             raise RuntimeError(f'trial {trial.index} of {trial.object_name}: {err}') from None
         # The planner takes the latest mask + object state when the goal arrives: wait for the
         # state of a mask published after the reset, then a little for the planner to have it.
-        if not self._spin_until(lambda: any(s.sec * 10**9 + s.nanosec > requested
-                                            for s in self._state_stamps), 10.0):
+        if not self._spin_until(lambda: any(stamp_ns(s) > requested for s in self._state_stamps), 10.0):
             raise RuntimeError('no object state after /sim/reset within 10 s')
         self._spin_until(lambda: False, 0.5)
         self._state_stamps.clear()

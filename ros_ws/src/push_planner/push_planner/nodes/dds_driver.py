@@ -12,7 +12,7 @@ import time
 import numpy as np
 from push_msgs.msg import PushResult
 
-from push_planner.nodes.ros_common import stamp_ns
+from push_perception.ros_io import stamp_ns
 from push_planner.planning.causes import CAUSE_DISTURBED, CAUSE_NONE, CAUSE_REJECTED_PUSH, CAUSE_TIMEOUT
 from push_planner.planning.episode_loop import PushReport
 from push_planner.planning.frames import Frame

@@ -16,8 +16,8 @@ import sys
 import time
 
 from push_perception.contract import TABLE_FRAME
+from push_perception.ros_io import stamp_ns
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
-from push_planner.nodes.ros_common import stamp_ns
 from push_planner.nodes.stop_with_parent import guarded
 
 

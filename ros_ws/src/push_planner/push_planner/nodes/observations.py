@@ -15,10 +15,9 @@ from push_msgs.msg import ObjectState
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
-from push_perception.ros_io import CameraTracker, image_to_mask, state_from_msg
+from push_perception.ros_io import CameraTracker, image_to_mask, stamp_ns, state_from_msg
 from push_planner.planning.frames import FrameBuffer
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
-from push_planner.nodes.ros_common import stamp_ns
 
 
 class Observations:

@@ -49,6 +49,7 @@ from push_perception.contact_kernels import warm as warm_contact_kernels
 from push_perception.contract import PLANE_HEIGHT, TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE, REQUESTS
+from push_perception.ros_io import stamp_ns
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.models.cap import load_cap
 from push_planner.models.fde import load_fde
@@ -57,7 +58,7 @@ from push_planner.nodes.dds_driver import DdsDriver, Preempted, RemotePpe
 from push_planner.nodes.markers import decision_markers
 from push_planner.nodes.observations import Observations
 from push_planner.nodes.push_action import PushToPoseServer
-from push_planner.nodes.ros_common import param, run_node, stamp_ns
+from push_planner.nodes.ros_common import param, run_node
 from push_planner.planning.causes import (CAUSE_CANCELED, CAUSE_GOAL_REFUSED, CAUSE_INTERNAL_ERROR, CAUSE_NONE,
                                           CAUSE_OUT_OF_VIEW, CAUSE_PREEMPTED, CAUSE_TIMEOUT)
 from push_planner.planning.episode_loop import EpisodeListener, run_episode

@@ -32,10 +32,11 @@ from push_planner.planning.frames import update_tracker
 from push_perception.contact_kernels import warm as warm_contact_kernels
 from push_perception.contract import PLANE_HEIGHT, TABLE_FRAME
 from push_perception.qos import LATCHED, RELIABLE
+from push_perception.ros_io import stamp_ns
 from push_planner.nodes.observations import Observations
 from push_planner.models.ppe import PpeTracker, load_ppe
 from push_planner.models.weights import default_model_path
-from push_planner.nodes.ros_common import param, run_node, stamp_ns
+from push_planner.nodes.ros_common import param, run_node
 
 
 class PcomEstimator(Node):

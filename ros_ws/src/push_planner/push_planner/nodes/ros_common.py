@@ -1,4 +1,4 @@
-"""What the planner package's nodes share: parameters, stamps and the node main()."""
+"""What the planner package's nodes share: parameters and the node main()."""
 from __future__ import annotations
 
 import sys
@@ -6,10 +6,6 @@ import sys
 from rclpy.node import Node
 
 from push_perception.params import declare
-
-
-def stamp_ns(stamp) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def param(node: Node, name: str, default, description: str, read_only: bool = False):

@@ -68,7 +68,7 @@ class PcomFit:
         err = pred - observed
         loglik = -((err[:, :2] ** 2).sum(1) / (2 * cfg.translation_noise ** 2)
                    + err[:, 2] ** 2 / (2 * math.radians(cfg.rotation_noise_deg) ** 2))
-        self._loglik = (self._loglik + [loglik if weight == 1.0 else weight * loglik])[-cfg.size:]
+        self._loglik = (self._loglik + [weight * loglik])[-cfg.size:]
 
     def estimate(self, prior, vcom, yaw: float) -> tuple[np.ndarray, float]:
         """(PCOM in the table frame at the object's current (vcom, yaw), its spread in m: the

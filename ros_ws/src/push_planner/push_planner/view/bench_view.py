@@ -28,7 +28,7 @@ def decision_times(arrivals) -> list[float]:
     """ms from each executed push's mask to the next command, from ('r', PushResult) and
     ('c', PushCommand) in arrival order."""
     from push_msgs.msg import PushResult
-    from push_planner.nodes.ros_common import stamp_ns
+    from push_perception.ros_io import stamp_ns
     times, last = [], None
     for kind, msg in arrivals:
         if kind == 'r':

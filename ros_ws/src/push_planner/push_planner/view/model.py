@@ -17,7 +17,7 @@ from foxglove.messages import (CameraCalibration, FrameTransform, JointState, Jo
                                LogLevel, Quaternion, RawImage, Vector3)
 
 from push_perception.contract import TABLE_FRAME
-from push_perception.ros_io import image_to_mask
+from push_perception.ros_io import image_to_mask, stamp_ns
 from push_perception.transforms import yaw_from_quaternion
 from push_planner.view import scene
 from push_planner.view.health import Throttle, TopicWatch
@@ -65,10 +65,6 @@ class Record:
     message: object                  # a foxglove.messages object, or a dict for a JSON channel
     log_time_ns: int
     text: str = ''                   # a /view/log line's words (the SDK's messages have no getters)
-
-
-def stamp_ns(stamp) -> int:
-    return int(stamp.sec) * 10**9 + int(stamp.nanosec)
 
 
 def _xy(point) -> tuple[float, float]:

@@ -20,6 +20,7 @@ import threading
 import time
 
 from push_perception.cli import parse_strict
+from push_perception.ros_io import stamp_ns
 from push_perception.spin import spin_until_stopped, stop_on_signals
 from push_planner.view import model
 from push_planner.view.mailbox import Mailbox
@@ -69,7 +70,7 @@ def make_node(mailbox: Mailbox, truth: bool):
             future = self._truth.call_async(GetGroundTruth.Request(mask_stamp=stamp))
             clock = self.get_clock()
             future.add_done_callback(lambda f: f.result() is not None and mailbox.put(
-                model.TRUTH, ((model.stamp_ns(stamp), f.result()), clock.now().nanoseconds)))
+                model.TRUTH, ((stamp_ns(stamp), f.result()), clock.now().nanoseconds)))
 
     return ViewNode()
 
