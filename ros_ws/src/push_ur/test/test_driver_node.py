@@ -235,6 +235,7 @@ class Session:
 
     def close(self) -> str:
         self.executor.shutdown()
+        self._spin.join(timeout=5.0)        # its last spin_once must not meet a shut-down context
         self.robot.destroy_node()
         rclpy.shutdown(context=self.context)
         self.procs.__exit__(None, None, None)
