@@ -28,6 +28,7 @@ BENCHMARKS = [
     'push_planner.bench.bench_vcom',
     'push_planner.bench.bench_fde_shapes',
     'push_planner.view.bench_view',
+    'push_planner.bench.bench_idle_graph',
 ]
 
 

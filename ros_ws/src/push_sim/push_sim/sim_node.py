@@ -24,7 +24,6 @@ import rclpy
 from geometry_msgs.msg import Point, Pose, PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
-from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from push_msgs.msg import PushCommand, PushResult
@@ -34,6 +33,7 @@ from push_perception.contract import OBJECT_WORKSPACE, TABLE_FRAME
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE
 from push_perception.ros_io import camera_info_msg, mask_to_image, rgb_to_image, stamp_ns
+from push_perception.threaded_node import ThreadedNode
 from push_perception.transforms import quaternion_from_yaw
 from push_sim import objects
 from push_sim import trajectory_follower
@@ -80,7 +80,7 @@ def resolve_episode(specs: list, name: str, yaml_text: str, randomize: bool, see
     return spec, (objects.sample_pcom(spec, rng) if offset is None else offset)
 
 
-class SimNode(Node):
+class SimNode(ThreadedNode):
     """Simulated UR10 pushing driver."""
 
     def __init__(self):

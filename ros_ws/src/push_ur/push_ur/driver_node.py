@@ -35,7 +35,6 @@ from control_msgs.action import FollowJointTrajectory
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
-from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import Bool, Float64
@@ -50,6 +49,7 @@ from push_perception.geometry import mask_state
 from push_perception.params import declare
 from push_perception.qos import LATCHED, RELIABLE, SENSOR_DATA
 from push_perception.ros_io import CameraTracker, image_to_mask, stamp_ns
+from push_perception.threaded_node import ThreadedNode
 from push_ur.action_client import LockedActionClient
 from push_ur.command_checks import ExecutionWatch, SpeedRange, check_segment, check_start_clear
 from push_ur.kinematics import JOINT_NAMES, warm
@@ -117,7 +117,7 @@ def base_pose(xyz, rpy) -> np.ndarray:
     return T
 
 
-class UrDriver(Node):
+class UrDriver(ThreadedNode):
     """Push driver for a UR arm behind ur_robot_driver's FollowJointTrajectory controllers."""
 
     def __init__(self):

@@ -41,7 +41,6 @@ from rcl_interfaces.msg import SetParametersResult
 from std_msgs.msg import Float64
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
 from push_perception.command_id import CommandIds
@@ -50,6 +49,7 @@ from push_perception.contract import PLANE_HEIGHT, TABLE_FRAME
 from push_perception.geometry import mask_state
 from push_perception.qos import LATCHED, RELIABLE, REQUESTS
 from push_perception.ros_io import stamp_ns
+from push_perception.threaded_node import ThreadedNode
 from push_perception.transforms import quaternion_from_yaw, yaw_from_quaternion
 from push_planner.models.cap import load_cap
 from push_planner.models.fde import load_fde
@@ -141,7 +141,7 @@ STATUS_OUTCOMES = {SUCCEEDED: PlannerStatus.OUTCOME_SUCCEEDED, FAILED: PlannerSt
                    CANCELED: PlannerStatus.OUTCOME_CANCELED}
 
 
-class Planner(Node):
+class Planner(ThreadedNode):
     def __init__(self):
         super().__init__('planner')
         planner = str(param(self, 'planner', DEFAULT_PLANNER,
