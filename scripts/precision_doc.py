@@ -26,7 +26,7 @@ from push_planner.evaluation.journal import read_trials  # noqa: E402
 from push_planner.evaluation.results_table import interval, signed_interval  # noqa: E402
 
 BEGIN, END = markers('precision')
-RUNS = ('region-5cm', 'region-1cm', 'novel-no-heights', 'tall-heights', 'tall-no-heights',
+RUNS = ('region-5cm', 'region-1cm', 'novel-no-heights', 'tall-heights', 'tall-no-heights', 'tall-cautious',
         'far-1cm-ppe', 'far-1cm-vcom', 'far-1cm-true')
 FAR = ('far-1cm-ppe', 'far-1cm-vcom', 'far-1cm-true')
 UNSAFE = 'safe from tipping'            # in the reason of an episode the tipping check ended
@@ -137,6 +137,7 @@ def tall_table(known: tuple, unknown: tuple) -> list[str]:
 PAIRS = (('region-1cm', 'region-5cm', 'the tighter region against the paper\'s'),
          ('region-5cm', 'novel-no-heights', 'heights known against unknown, novel library'),
          ('tall-heights', 'tall-no-heights', 'heights known against unknown, tall shapes'),
+         ('tall-cautious', 'tall-heights', 'safe for every PCOM near the estimate against the estimate alone, tall shapes'),
          ('far-1cm-ppe', 'far-1cm-vcom', 'far PCOMs at 1 cm / 3 deg: the PPE\'s PCOM against the VCOM'),
          ('far-1cm-true', 'far-1cm-ppe', 'far PCOMs at 1 cm / 3 deg: the true PCOM against the PPE\'s'))
 
@@ -177,6 +178,10 @@ def section(folder: pathlib.Path) -> str:
         lines += [f"Seed {first['seed']}, {' or '.join(map(str, counts))} trials per object; acc with its 95 % "
                   'Wilson interval, pushes (both stages) with 95 % bootstrap intervals:', '',
                   *runs_table(runs), '']
+    if 'tall-cautious' in runs:
+        fields = ', '.join(f'`{k}` {v:g}' for k, v in sorted((runs['tall-cautious'][0]['planner_overrides'] or {}).items()))
+        lines += [f"`tall-cautious` plans with {fields}: its tipping check asks a push to be safe for every "
+                  'centre of mass that close to the PCOM estimate, not for the estimate alone.', '']
     if 'region-1cm' in runs:
         res = runs['region-1cm'][0]
         fields = ', '.join(f'`{k}` {v:g}' for k, v in sorted((res['planner_overrides'] or {}).items()))

@@ -28,6 +28,7 @@ planner:
     # tip_friction: 0.5               # tipping check: the table's friction coefficient
     # tip_margin: 0.003               # m: tipping check: the lever must exceed friction x contact height by this
     # tip_spread_deg: 20.0            # deg: tipping check: levers along the push and turned this far either way
+    # tip_pcom_radius: 0.0            # m: tipping check: safe for every centre of mass this close to the estimate
     # The full planner's fields (values of the `full` preset; `paper` has them off):
     # track_yaw: true                 # orientation from the tracked yaw and the shape's detected symmetry
     # stage1_lateral_offset: 0.01     # m: stage 1 also tries lines 1x, 2x, ... this beside the PCOM

@@ -10,7 +10,7 @@ from push_planner.planning.causes import CAUSE_NO_CANDIDATE
 from push_planner.planning.goal import Goal
 from push_planner.planning.two_stage import OUTCOME_FAILED, PlannerConfig, TwoStagePlanner
 from push_planner.planning.tipping import (CONTACT_SHARE, PUSHER_LOWER_END, TipModel, footprint_views,
-                                           height_problem, levers, safe_pushes, steady)
+                                           height_problem, levers, pcom_disc, safe_pushes, steady)
 
 from synthetic_masks import polygon_mask, top_camera  # noqa: E402
 
@@ -59,6 +59,20 @@ def test_the_defaults_keep_low_objects_pushable_and_refuse_thin_tall_ones():
     assert safe_pushes(plate, (0.0, 0.0), *along, tall).tolist() == [True]
     assert safe_pushes(plate, (0.0, 0.0), *across, tall).tolist() == [False]
     assert safe_pushes(PLATE, (0.0, 0.0), *along, tall).tolist() == [False]   # 1 cm: 20 deg off meets the side
+
+
+def test_a_pcom_radius_asks_the_lever_of_every_centre_of_mass_near_the_estimate():
+    """An upright block 3 cm thick, 9 cm tall (tall.yaml's): pushed along its length it is safe
+    with the centre of mass on its midline, not with one 3 mm from a long side, which a disc of
+    1 cm about the midline holds; the disc's points stay inside the footprint."""
+    block = np.array([[-0.04, -0.015], [0.04, -0.015], [0.04, 0.015], [-0.04, 0.015]])
+    along = (np.array([[-0.07, 0.0]]), np.array([[-0.02, 0.0]]))
+    assert safe_pushes(block, (0.0, 0.0), *along, TipModel(0.09)).tolist() == [True]
+    assert safe_pushes(block, (0.0, -0.012), *along, TipModel(0.09)).tolist() == [False]
+    assert safe_pushes(block, (0.0, 0.0), *along, TipModel(0.09, pcom_radius=0.01)).tolist() == [False]
+    disc = pcom_disc(block, (0.0, 0.0), 0.02)
+    assert np.abs(disc[:, 1]).max() < 0.015 and np.linalg.norm(disc, axis=1).max() == pytest.approx(0.02)
+    assert len(pcom_disc(block, (0.0, 0.0), 0.0)) == 0
 
 
 def test_pushes_across_a_plate_on_edge_are_unsafe_and_along_it_safe():

@@ -129,6 +129,9 @@ CONFIG_DOCS = {
                   'the push) exceeds tip_friction x the contact height by this (m)',
     'tip_spread_deg': 'tipping check: levers along the push and along directions turned this far either way '
                       "(the pusher's friction and the object's turn during the push) (deg)",
+    'tip_pcom_radius': 'tipping check: a push must be safe for every centre of mass this close to the PCOM '
+                       'estimate (m); 0 = the estimate alone. 0.01 refuses pushes rather than risk a '
+                       'tip-over where the estimate cannot tell (docs/RESULTS.md, tall-cautious)',
 }
 
 

@@ -37,7 +37,10 @@ What it cannot do: tell where in the footprint the centre of mass really is. On 
 upright blocks (2.5-3 cm thick) a random PCOM may lie a few mm from a long side, and pushes the
 check finds safe at the estimate still tip them, while the pushes it refuses leave few that turn
 the object (docs/RESULTS.md, "Precise placement and tip-overs": `tall-heights` against
-`tall-no-heights`).
+`tall-no-heights`). `pcom_radius` asks the lever of every centre of mass within that distance of
+the estimate (`pcom_disc`) instead: 1 cm leaves no tip-over by a push on the tall shapes and no
+push on them either (`tall-cautious`), and on low outlines of our own that are not steady it also
+refuses many pushes that succeed; so the planner's default is the estimate alone.
 """
 from __future__ import annotations
 
@@ -57,6 +60,8 @@ class TipModel:
     friction: float = 0.5         # the table's friction coefficient against the object
     margin: float = 0.003         # m the lever must exceed mu * h_c by
     spread_deg: float = 20.0      # the force's direction: the push's turned up to this either way
+    pcom_radius: float = 0.0      # m: the lever must be long enough from every point this close to
+                                  # the estimate (inside the footprint), not from the estimate alone
 
     @property
     def known(self) -> bool:
@@ -104,10 +109,28 @@ def safe_pushes(contour: np.ndarray, com, starts: np.ndarray, ends: np.ndarray, 
         return np.ones(len(starts), bool)
     d = ends - starts
     directions = np.concatenate([_turned(d, a) for a in (-model.spread_deg, 0.0, model.spread_deg)])
-    lever = _levers_seen(contour, com, directions, model, camera)
+    centre = com
+    lever = _levers_seen(contour, centre, directions, model, camera)
     if fallback is not None and not np.any(lever > 0):
-        lever = _levers_seen(contour, fallback, directions, model, camera)
+        centre = fallback
+        lever = _levers_seen(contour, centre, directions, model, camera)
+    for point in pcom_disc(contour, centre, model.pcom_radius):
+        lever = np.minimum(lever, _levers_seen(contour, point, directions, model, camera))
     return lever.reshape(3, len(d)).min(axis=0) >= model.required_lever
+
+
+DISC_DIRECTIONS = 12          # points on the circle of pcom_disc
+
+
+def pcom_disc(contour: np.ndarray, centre, radius: float) -> np.ndarray:
+    """(K, 2) points on the circle of `radius` about centre, each pulled in to just inside the
+    contour's hull where the circle leaves it (none for radius 0 or a centre outside the hull)."""
+    if radius <= 0:
+        return np.empty((0, 2))
+    angles = np.radians(np.arange(DISC_DIRECTIONS) * 360.0 / DISC_DIRECTIONS)
+    u = np.column_stack([np.cos(angles), np.sin(angles)])
+    reach = levers(contour, centre, u)
+    return np.asarray(centre, float) + np.minimum(radius, 0.999 * reach)[:, None] * u
 
 
 def steady(contour: np.ndarray, model: TipModel, centroid=None, camera=None) -> bool:

@@ -103,6 +103,7 @@ class PlannerConfig:
     tip_friction: float = 0.5              # ... the table's friction coefficient it assumes
     tip_margin: float = 0.003              # ... m the lever must exceed friction x contact height by
     tip_spread_deg: float = 20.0           # ... along the push and directions turned this far either way
+    tip_pcom_radius: float = 0.0           # ... m: from every point this close to the PCOM planned with
     seed: int = 0
 
     def check(self) -> None:
@@ -425,13 +426,15 @@ class TwoStagePlanner:
 
     def _tip_model(self) -> TipModel:
         cfg = self.config
-        return TipModel(cfg.object_height, cfg.tip_friction, cfg.tip_margin, cfg.tip_spread_deg)
+        return TipModel(cfg.object_height, cfg.tip_friction, cfg.tip_margin, cfg.tip_spread_deg,
+                        cfg.tip_pcom_radius)
 
     def _unsafe_reason(self, n: int) -> str:
         t = self._tip_model()
         return (f'no push is safe from tipping the object over: none of {n} candidates has the lever of '
                 f'{t.required_lever * 100:.1f} cm it needs (height {t.height * 100:.1f} cm, table '
-                f'friction {t.friction:g})')
+                f'friction {t.friction:g}' + (f', from every PCOM within {t.pcom_radius * 1000:.0f} mm of the '
+                                              'estimate' if t.pcom_radius > 0 else '') + ')')
 
     def _search_config(self, yaw_weight: float = 1.0) -> SearchConfig:
         cfg = self.config
