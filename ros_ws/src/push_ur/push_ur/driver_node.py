@@ -36,7 +36,7 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import CameraInfo, Image, JointState
+from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Bool, Float64
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
@@ -52,9 +52,10 @@ from push_perception.ros_io import CameraTracker, image_to_mask, stamp_ns
 from push_perception.threaded_node import ThreadedNode
 from push_ur.action_client import LockedActionClient
 from push_ur.command_checks import ExecutionWatch, SpeedRange, check_segment, check_start_clear
-from push_ur.kinematics import JOINT_NAMES, warm
+from push_ur.joint_reader import JointReader
+from push_ur.kinematics import warm
 from push_ur.push_motion import MotionError, MotionLimits, plan_push, pusher_kinematics
-from push_ur.trajectory_msg import error_code_name, joint_trajectory, joints_by_name, tip_path_markers
+from push_ur.trajectory_msg import error_code_name, joint_trajectory, tip_path_markers
 
 PROGRAM_TOPIC = '/io_and_status_controller/robot_program_running'
 SCALING_TOPIC = '/speed_scaling_state_broadcaster/speed_scaling'
@@ -137,7 +138,6 @@ class UrDriver(ThreadedNode):
         self._state_lock = threading.Lock()      # the readings below
         self._program_running = None             # None: nothing heard yet
         self._scaling = 1.0                      # fraction; 1 until the broadcaster says otherwise
-        self._joints = None
         self._object_height = float(p['object_height'])
         self._mask_msg = None
         self._mask_cond = threading.Condition(self._state_lock)
@@ -165,8 +165,7 @@ class UrDriver(ThreadedNode):
                                  callback_group=readings)
         self.create_subscription(Float64, SCALING_TOPIC, self._on_scaling, ANY_PUBLISHER,
                                  callback_group=readings)
-        self.create_subscription(JointState, '/joint_states', self._on_joints, ANY_PUBLISHER,
-                                 callback_group=readings)
+        self._joints = JointReader(self.context, p['tf_prefix'], self._on_bad_joints)
         self.create_subscription(Float64, '/push/object_height', self._on_object_height,
                                  ANY_PUBLISHER, callback_group=readings)
         self.create_subscription(Image, '/push/mask', self._on_mask, SENSOR_DATA,
@@ -230,15 +229,10 @@ class UrDriver(ThreadedNode):
             if self._watch is not None:
                 self._watch.scaling(fraction, time.monotonic())
 
-    def _on_joints(self, msg: JointState) -> None:
-        q = joints_by_name(msg.name, msg.position, JOINT_NAMES, self._params['tf_prefix'])
-        if q is None:
-            self.get_logger().warning(
-                f"/joint_states without the 6 finite joints '{self._params['tf_prefix']}"
-                f"shoulder_pan_joint'...: names {list(msg.name)}", throttle_duration_sec=5.0)
-            return
-        with self._state_lock:
-            self._joints = q
+    def _on_bad_joints(self, names: list) -> None:
+        self.get_logger().warning(
+            f"/joint_states without the 6 finite joints '{self._params['tf_prefix']}"
+            f"shoulder_pan_joint'...: names {names}", throttle_duration_sec=5.0)
 
     def _on_object_height(self, msg: Float64) -> None:
         if not (math.isfinite(msg.data) and 0.0 <= msg.data <= 0.5):
@@ -287,7 +281,8 @@ class UrDriver(ThreadedNode):
         start, end = (msg.start.x, msg.start.y), (msg.end.x, msg.end.y)
         _, speed = check_segment(start, end, msg.speed, self._speeds)
         with self._state_lock:
-            running, q0, height = self._program_running, self._joints, self._object_height
+            running, height = self._program_running, self._object_height
+        q0 = self._joints.latest()
         reason = (self._not_ready(running, q0) or self._object_problem(start))
         if reason:
             return result_for(msg, PushResult.REJECTED, reason)
@@ -452,6 +447,7 @@ class UrDriver(ThreadedNode):
             self.get_logger().warning('shutting down during a push: cancelling its trajectory')
             handle.cancel_goal_async()
         self._worker.join(timeout=5.0)
+        self._joints.close()
 
 
 def _done_event(future) -> threading.Event:

@@ -1,9 +1,10 @@
 """What the node graph costs at rest: CPU of each node process, in % of one core, over a window
 in which the graph is up and no goal is given.
 
-Two graphs, each on its own ROS domain: the fast sim (`bringup --sim-args mode:=fast`) and the
+Three graphs, each on its own ROS domain: the fast sim (`bringup --sim-args mode:=fast`), the
 real-robot stack on the sim (`bringup --robot ur --camera rgbd`: push_ur's driver, the sim as
-ur_robot_driver and a RealSense, rgbd_mask). Prints one JSON line {"name", "value", "unit"} per
+ur_robot_driver and a RealSense, rgbd_mask), and the arm alone with /joint_states at 500 Hz, an
+e-Series' rate (the sim publishing that fast is most of it). Prints one JSON line {"name", "value", "unit"} per
 node and per graph (scripts/run_bench.py collects them into bench/results.json).
 """
 from __future__ import annotations
@@ -18,7 +19,8 @@ from push_planner.nodes.bringup import stop_group
 from push_planner.nodes.graph_client import GraphClient, start_bringup
 
 GRAPHS = {'fast_sim': (141, ['--sim-args', 'mode:=fast', 'object:=arrow', 'seed:=3']),
-          'ur_rgbd': (142, ['--robot', 'ur', '--camera', 'rgbd', '--sim-args', 'object:=arrow', 'seed:=3'])}
+          'ur_rgbd': (142, ['--robot', 'ur', '--camera', 'rgbd', '--sim-args', 'object:=arrow', 'seed:=3']),
+          'ur_500hz': (144, ['--robot', 'ur', '--sim-args', 'object:=arrow', 'seed:=3', 'joint_state_rate:=500'])}
 TICK = os.sysconf('SC_CLK_TCK')
 
 
