@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The test command: pytest over tests/ and every package's test/, the files side by side in
-# PUSH_TEST_WORKERS pytest-xdist workers (default 3: on 2 cores the ROS tests' waits leave room
-# for a worker more than the cores; a fourth only adds the waiting graphs' idle work; `-n 0` among
-# the arguments runs them in this process), each file's
+# PUSH_TEST_WORKERS pytest-xdist workers (default 4: on 2 cores the ROS tests' waits leave room
+# for twice as many workers as cores, now that a graph at rest costs little (bench_idle_graph);
+# `-n 0` among the arguments runs them in this process), each file's
 # tests in one worker (conftest.py's groups); the 20 slowest are listed. No test collected is a
 # failure, and so is any process a test left running (found by a marker in its environment,
 # which the workers and their children inherit).
@@ -12,7 +12,7 @@ set -uo pipefail
 unset PYTHONDONTWRITEBYTECODE
 marker="push-tests-$$-$RANDOM"
 export PUSH_TEST_RUN=$marker
-python -m pytest -n "${PUSH_TEST_WORKERS:-3}" --dist loadgroup --no-loadscope-reorder --durations=20 "$@"
+python -m pytest -n "${PUSH_TEST_WORKERS:-4}" --dist loadgroup --no-loadscope-reorder --durations=20 "$@"
 code=$?
 if [ "$code" -eq 5 ]; then
   echo "run_tests: pytest collected no tests: treating that as a failure" >&2
