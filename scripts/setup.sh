@@ -80,4 +80,9 @@ log "numba kernels"
 (set +u; source "$root/env.sh" >/dev/null && python -c \
   'import push_ur.kinematics as k, push_perception.contact_kernels as c; k.warm(); c.warm()') ||
   { log "compiling the numba kernels failed"; exit 1; }
+# The project's bytecode, compiled once now rather than by each of the test workers and node
+# processes that first import a module at the same time (run_tests.sh keeps it cached).
+log "bytecode"
+"$venv/bin/python" -m compileall -q -j 0 ros_ws/src ros_ws/install tests tools scripts > /dev/null ||
+  { log "compiling the bytecode failed"; exit 1; }
 log "done: 'source env.sh' to use it"
