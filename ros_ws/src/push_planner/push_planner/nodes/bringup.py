@@ -26,7 +26,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 from push_perception.cli import parse_strict
@@ -196,9 +195,11 @@ def main(argv=None) -> int:
         print(f'bringup: {problem}', file=sys.stderr)
         return 1
     # The terminal's Ctrl-C reaches bringup twice (from the terminal and forwarded by `ros2 run`)
-    # and every node once: the first one ends the wait below, the rest are ignored.
-    interrupted = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: interrupted.set())
+    # and every node once: the first one ends the wait below, the rest are ignored. The handler
+    # takes no lock (a threading.Event's set() does, and the second signal, landing while the
+    # first handler held it, deadlocked bringup): it appends to a list.
+    interrupted: list[bool] = []
+    signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     procs, started, code = [], [], 0
     try:
         with tempfile.TemporaryDirectory(prefix='bringup_') as tmp:
@@ -209,7 +210,7 @@ def main(argv=None) -> int:
                 cmds.remove(sim)
                 procs.append(subprocess.Popen(guarded(sim)))
                 started.append(sim)
-                if calibrate_on_sim(procs[0], calibration) != 0 or interrupted.is_set():
+                if calibrate_on_sim(procs[0], calibration) != 0 or interrupted:
                     print('bringup: calibration on the sim failed or was interrupted; stopping',
                           file=sys.stderr)
                     return 1
@@ -217,15 +218,15 @@ def main(argv=None) -> int:
             names = [os.path.basename(c[0]) for c in started + cmds]
             print(f'bringup: started {", ".join(names)} (pids {", ".join(str(p.pid) for p in procs)}); '
                   'Ctrl-C stops them', flush=True)
-            while not interrupted.is_set() and all(p.poll() is None for p in procs):
+            while not interrupted and all(p.poll() is None for p in procs):
                 time.sleep(0.2)
-            if not interrupted.is_set():
+            if not interrupted:
                 ended = next(i for i, p in enumerate(procs) if p.poll() is not None)
                 code = procs[ended].returncode
                 print(f'bringup: {names[ended]} exited with {code}; stopping the others',
                       file=sys.stderr)
     finally:
-        stop_all(procs, 3.0 if interrupted.is_set() else 0.0)
+        stop_all(procs, 3.0 if interrupted else 0.0)
     return code
 
 
