@@ -13,7 +13,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[4] / 'tests'))
-from support.processes import Processes, output_of, stop  # noqa: E402
+from support.processes import Processes, stop  # noqa: E402
 
 DOMAIN = 213
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
@@ -53,7 +53,9 @@ def test_the_saved_view_shows_the_pushes_the_pcom_disc_and_the_errors(ros_node, 
     with Processes(DOMAIN) as procs:
         # the view first: the graph's nodes find its subscriptions as they come up, not once the
         # episode's per-decision messages (volatile, best effort) have gone by
-        view = procs.start([sys.executable, '-m', 'push_planner.view.node', '--port', '0', '--save', str(saved)])
+        view_log = tmp_path / 'view.log'
+        view = procs.start([sys.executable, '-m', 'push_planner.view.node', '--port', '0', '--save', str(saved)],
+                           log=view_log)
         assert spin_until(ros_node, lambda: view.poll() is not None or ros_node.count_subscribers(
             '/push/status') >= 1, 30), 'the view did not come up'
         graph = procs.start([sys.executable, '-m', 'push_planner.nodes.bringup', '--sim-args', 'mode:=fast',
@@ -70,6 +72,9 @@ def test_the_saved_view_shows_the_pushes_the_pcom_disc_and_the_errors(ros_node, 
         assert spin_until(ros_node, lambda: graph.poll() is not None or (
             poses and goals.get_subscription_count() >= 1 and ros_node.count_publishers('/push/pcom') >= 1
             and ros_node.count_subscribers('/push/markers') >= 1), 60), 'the graph or the view did not come up'
+        # the view has matched the planner (its latched pose came): the statuses and markers to come reach it
+        assert spin_until(ros_node, lambda: 'view: hearing /push/object_pose' in view_log.read_text(), 30), \
+            view_log.read_text()[-3000:]
         goal = PoseStamped()
         goal.header.frame_id = 'table'
         goal.pose.orientation.w = 1.0                  # to the middle of the table, no turn
@@ -80,8 +85,8 @@ def test_the_saved_view_shows_the_pushes_the_pcom_disc_and_the_errors(ros_node, 
         assert spin_until(ros_node, lambda: any(s.stage == PlannerStatus.STAGE_DONE for s in statuses), 40), \
             'the episode did not end'
         spin_until(ros_node, lambda: False, 1.5)        # the last messages reach the view
-        assert stop(view) == 0, output_of(view)
-        assert f'view: wrote {saved}' in output_of(view)
+        assert stop(view) == 0, view_log.read_text()[-3000:]
+        assert f'view: wrote {saved}' in view_log.read_text()
 
     n = counts(saved)
     assert n[model.MASK] >= 1 and n[model.CALIBRATION] >= 1 and n[model.TF] >= 1 and n[model.JOINTS] >= 1

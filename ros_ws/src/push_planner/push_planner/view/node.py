@@ -57,8 +57,14 @@ def make_node(mailbox: Mailbox, truth: bool):
                 self._truth = self.create_client(GetGroundTruth, model.TRUTH)
 
         def _handler(self, topic: str):
-            clock = self.get_clock()
-            return lambda msg: mailbox.put(topic, (msg, clock.now().nanoseconds))
+            clock, heard = self.get_clock(), []
+
+            def on_message(msg):
+                if not heard:           # what the view hears, once per topic (which nodes reach it)
+                    heard.append(True)
+                    self.get_logger().info(f'view: hearing {topic}')
+                mailbox.put(topic, (msg, clock.now().nanoseconds))
+            return on_message
 
         def ask_truth(self, pcom_msg) -> None:
             """The sim's true PCOM when it rendered the frame this estimate came from (only where
