@@ -58,6 +58,11 @@ def tipped(row: dict) -> bool:
     return 'has tipped over (' in (row['reason'] or '') or (row.get('final_tilt_deg') or 0.0) > TIPPED_DEG
 
 
+def overrides(res: dict) -> str:
+    """The planner fields a run set over its preset, as `field` value, ... ('' for none)."""
+    return ', '.join(f'`{k}` {v:g}' for k, v in sorted((res['planner_overrides'] or {}).items()))
+
+
 def tip_counts(rows: list) -> tuple[int, int, int]:
     """(tipped over by a push, fell before the first one, outline lost but not tipped over)."""
     by_push = sum(1 for r in rows if tipped(r) and pushes(r) > 0)
@@ -179,13 +184,11 @@ def section(folder: pathlib.Path) -> str:
                   'Wilson interval, pushes (both stages) with 95 % bootstrap intervals:', '',
                   *runs_table(runs), '']
     if 'tall-cautious' in runs:
-        fields = ', '.join(f'`{k}` {v:g}' for k, v in sorted((runs['tall-cautious'][0]['planner_overrides'] or {}).items()))
-        lines += [f"`tall-cautious` plans with {fields}: its tipping check asks a push to be safe for every "
+        lines += [f"`tall-cautious` plans with {overrides(runs['tall-cautious'][0])}: its tipping check asks a push to be safe for every "
                   'centre of mass that close to the PCOM estimate, not for the estimate alone.', '']
     if 'region-1cm' in runs:
         res = runs['region-1cm'][0]
-        fields = ', '.join(f'`{k}` {v:g}' for k, v in sorted((res['planner_overrides'] or {}).items()))
-        lines += [f"`region-1cm` plans with {fields or 'the preset'}; the planner claimed success in "
+        lines += [f"`region-1cm` plans with {overrides(res) or 'the preset'}; the planner claimed success in "
                   f"{res['planner_claimed_success']} of its trials.", '']
     if 'region-1cm' in runs and 'region-5cm' in runs:
         lines += ['Per novel object, 1 cm / 3 deg against 5 cm / 10 deg on the same trials (the ratio of '

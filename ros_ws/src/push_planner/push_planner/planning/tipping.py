@@ -39,8 +39,7 @@ check finds safe at the estimate still tip them, while the pushes it refuses lea
 the object (docs/RESULTS.md, "Precise placement and tip-overs": `tall-heights` against
 `tall-no-heights`). `pcom_radius` asks the lever of every centre of mass within that distance of
 the estimate (`pcom_disc`) instead: 1 cm leaves no tip-over by a push on the tall shapes and no
-push on them either (`tall-cautious`), and on low outlines of our own that are not steady it also
-refuses many pushes that succeed; so the planner's default is the estimate alone.
+success either (`tall-cautious`), so the planner's default is the estimate alone.
 """
 from __future__ import annotations
 
